@@ -1,0 +1,50 @@
+"""camlie: camera keyframes to dense, smooth camera paths, interpolated in the Lie group SE(3).
+
+>>> import camlie
+>>> keys = camlie.load_keyframes("examples/orbit.yaml")          # doctest: +SKIP
+>>> path = camlie.interpolate(keys, frames=400, method="lie")     # doctest: +SKIP
+>>> path.poses.shape                                               # doctest: +SKIP
+(400, 4, 4)
+>>> camlie.write(path, "orbit.glb")                               # doctest: +SKIP
+
+The names below are imported on first use, so ``import camlie`` stays cheap for the CLI.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from camlie._version import __version__
+
+_EXPORTS = {
+    "load_keyframes": "camlie.load",
+    "parse_keyframes": "camlie.load",
+    "Keyframes": "camlie.keyframes",
+    "interpolate": "camlie.solver",
+    "CameraPath": "camlie.path",
+    "write": "camlie.export",
+    "InputError": "camlie.errors",
+    "CamlieWarning": "camlie.errors",
+    "METHODS": "camlie.methods",
+    "FORMATS": "camlie.export",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+if TYPE_CHECKING:
+    from camlie.errors import CamlieWarning, InputError
+    from camlie.export import FORMATS, write
+    from camlie.keyframes import Keyframes
+    from camlie.load import load_keyframes, parse_keyframes
+    from camlie.methods import METHODS
+    from camlie.path import CameraPath
+    from camlie.solver import interpolate
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'camlie' has no attribute {name!r}")

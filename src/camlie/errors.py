@@ -1,0 +1,56 @@
+"""What camlie reports to its users: input errors (the CLI's exit code 2) and warnings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+class CamlieWarning(UserWarning):
+    """Something in the input or the result that a user should know of; the output is still written."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with an input: where it is (keyframe index, field) and what would fix it."""
+
+    message: str
+    key: int | None = None
+    field: str | None = None
+
+    def where(self) -> str:
+        parts = [f"keyframe {self.key}" if self.key is not None else "", f"field '{self.field}'" if self.field else ""]
+        return ", ".join(p for p in parts if p)
+
+    def __str__(self) -> str:
+        where = self.where()
+        return f"{where}: {self.message}" if where else self.message
+
+
+class InputError(ValueError):
+    """Bad input or usage: a keyframe file that fails validation, an impossible option combination.
+
+    ``source`` names the file (or ``<stdin>``); ``problems`` lists every problem found, each with
+    its keyframe index and field where it has them.
+    """
+
+    def __init__(self, problems: list[Problem] | str, source: str | None = None) -> None:
+        self.problems = [Problem(problems)] if isinstance(problems, str) else list(problems)
+        self.source = source
+        super().__init__(str(self))
+
+    def with_source(self, source: str) -> "InputError":
+        return self if self.source else InputError(self.problems, source)
+
+    def __str__(self) -> str:
+        head = f"{self.source}: " if self.source else ""
+        if len(self.problems) == 1:
+            return head + str(self.problems[0])
+        lines = [f"{head}{len(self.problems)} problems"]
+        shown = self.problems[:MAX_SHOWN]
+        lines += [f"  {p}" for p in shown]
+        if len(self.problems) > MAX_SHOWN:
+            lines.append(f"  ... and {len(self.problems) - MAX_SHOWN} more")
+        return "\n".join(lines)
+
+
+MAX_SHOWN = 20

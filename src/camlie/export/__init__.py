@@ -1,0 +1,122 @@
+"""Writers: one module per output format, each with ``write(path, stream, progress)``.
+
+:func:`write` picks the format (``format=``, else the file's extension, else ``csv``), converts the
+path to the requested camera axes, and writes atomically: into a temporary file beside the target,
+renamed over it only when complete, so a failure leaves no partial file and never clobbers an
+existing one. Adding a format means adding a module and a line in ``FORMATS``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import BinaryIO
+
+from camlie.errors import InputError
+from camlie.path import CameraPath
+
+Progress = Callable[[int], None]
+"""Called with the number of frames just written."""
+
+FORMATS: dict[str, tuple[str, bool]] = {
+    "csv": ("camlie.export.csv", False),
+    "json": ("camlie.export.json", False),
+    "tum": ("camlie.export.tum", False),
+    "npy": ("camlie.export.npy", True),
+    "gltf": ("camlie.export.gltf", False),
+    "glb": ("camlie.export.glb", True),
+}
+"""Format name -> (module, binary?)."""
+
+EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb"}
+
+
+def format_for(target: str | Path | None, format: str | None = None) -> str:
+    """The format to write: ``format`` if given, else from ``target``'s extension, else ``csv``."""
+    if format is not None:
+        if format not in FORMATS:
+            raise InputError(f"unknown format {format!r}; choose one of {', '.join(FORMATS)}")
+        return format
+    if target is None or str(target) == "-":
+        return "csv"
+    suffix = Path(target).suffix.lower()
+    if suffix not in EXTENSIONS:
+        raise InputError(
+            f"cannot tell the format of '{target}' from its extension; pass -f/--format "
+            f"({', '.join(FORMATS)}) or use one of {', '.join(EXTENSIONS)}")
+    return EXTENSIONS[suffix]
+
+
+def write(
+    path: CameraPath,
+    target: str | Path | BinaryIO | None = None,
+    *,
+    format: str | None = None,
+    axes: str | None = None,
+    progress: Progress | None = None,
+) -> str:
+    """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
+    stream) in ``format``, with poses in camera ``axes`` (default: the path's). Returns the format."""
+    name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
+    fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
+    module_name, binary = FORMATS[fmt]
+    writer = importlib.import_module(module_name)
+    if axes is not None:
+        from camlie.axes import AXES
+
+        if axes not in AXES:
+            raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
+        path = path.to_axes(axes)
+    if target is None or (isinstance(target, (str, Path)) and str(target) == "-"):
+        stream = sys.stdout.buffer
+        if binary and stream.isatty():
+            raise InputError(f"format '{fmt}' is binary; write it to a file with -o, or redirect standard output")
+        writer.write(path, stream, progress)
+        stream.flush()
+    elif isinstance(target, (str, Path)):
+        with atomic_output(Path(target)) as stream:
+            writer.write(path, stream, progress)
+    else:
+        writer.write(path, target, progress)
+    return fmt
+
+
+class atomic_output:
+    """A binary file that appears at ``target`` only once it is completely written."""
+
+    def __init__(self, target: Path) -> None:
+        self.target = target
+
+    def __enter__(self) -> BinaryIO:
+        directory = self.target.parent if str(self.target.parent) else Path(".")
+        if not directory.is_dir():
+            raise InputError(f"cannot write '{self.target}': no such directory '{directory}'")
+        try:
+            fd, self.temp = tempfile.mkstemp(dir=directory, prefix=f".{self.target.name}.", suffix=".part")
+        except OSError as error:
+            raise InputError(f"cannot write '{self.target}': {error.strerror}") from None
+        self.stream = os.fdopen(fd, "wb")
+        return self.stream
+
+    def __exit__(self, kind: object, error: object, trace: object) -> None:
+        self.stream.close()
+        if error is not None:
+            os.unlink(self.temp)
+            return
+        try:
+            mode = self.target.stat().st_mode & 0o777 if self.target.exists() else 0o666 & ~_umask()
+            os.chmod(self.temp, mode)
+            os.replace(self.temp, self.target)
+        except OSError as error_:
+            os.unlink(self.temp)
+            raise InputError(f"cannot write '{self.target}': {error_.strerror}") from None
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

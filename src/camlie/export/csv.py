@@ -1,0 +1,25 @@
+"""``csv``: ``frame,time,x,y,z,qx,qy,qz,qw`` (plus ``fov``), one frame a row.
+
+Camera centre and camera-to-world quaternion (scalar last, sign-continuous), at full float64
+precision: every value reads back to the same double.
+"""
+
+from __future__ import annotations
+
+from typing import BinaryIO
+
+import numpy as np
+
+from camlie.export.text import write_rows
+from camlie.path import CameraPath
+
+HEADER = ["frame", "time", "x", "y", "z", "qx", "qy", "qz", "qw"]
+
+
+def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+    header = HEADER + (["fov"] if path.fov is not None else [])
+    stream.write((",".join(header) + "\n").encode())
+    parts = [np.arange(len(path), dtype=float)[:, None], path.times[:, None], path.positions, path.quaternions]
+    if path.fov is not None:
+        parts.append(path.fov[:, None])
+    write_rows(stream, np.hstack(parts), ",", progress, int_columns=1)

@@ -1,0 +1,15 @@
+"""``npy``: an ``(N, 4, 4)`` float64 NumPy array of camera-to-world poses (``numpy.load`` reads it)."""
+
+from __future__ import annotations
+
+from typing import BinaryIO
+
+import numpy as np
+
+from camlie.path import CameraPath
+
+
+def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+    np.save(stream, np.ascontiguousarray(path.poses, dtype=np.float64), allow_pickle=False)
+    if progress is not None:
+        progress(len(path))

@@ -1,0 +1,32 @@
+"""Shared by the text writers: rows of numbers, formatted in chunks, at full float64 precision."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import BinaryIO
+
+import numpy as np
+
+CHUNK = 50_000
+"""Rows formatted and written at a time (the unit of progress)."""
+
+
+def write_rows(
+    stream: BinaryIO,
+    columns: np.ndarray,
+    separator: str,
+    progress: Callable[[int], None] | None,
+    int_columns: int = 0,
+) -> None:
+    """Write ``columns`` ``(N, M)`` as lines; floats as their shortest round-trip repr (``%r``),
+    the first ``int_columns`` as integers."""
+    width = columns.shape[1]
+    line = separator.join(["%d"] * int_columns + ["%r"] * (width - int_columns)) + "\n"
+    for start in range(0, len(columns), CHUNK):
+        block = columns[start : start + CHUNK]
+        rows = block.tolist()
+        if int_columns:
+            rows = [[int(x) for x in row[:int_columns]] + row[int_columns:] for row in rows]
+        stream.write("".join([line % tuple(row) for row in rows]).encode())
+        if progress is not None:
+            progress(len(block))

@@ -1,0 +1,332 @@
+"""Keyframes: camera poses with optional times and field of view, checked once on the way in.
+
+A :class:`Keyframes` holds camera-to-world poses ``[[R, C], [0, 1]]`` (``R`` a rotation, ``C`` the
+camera centre) in the camera ``axes`` it was given in. Every constructor checks what it is given:
+rigid poses (orthonormal rotation, det +1, bottom row ``0 0 0 1``), strictly increasing times, a
+field of view on every key or none.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Iterable
+
+import numpy as np
+
+from camlie import axes as axes_mod
+from camlie import se3, so3
+from camlie.errors import CamlieWarning, InputError, Problem
+
+if TYPE_CHECKING:
+    from camlie.schema import KeyframeFile
+
+ORTHONORMAL_TOL = 1e-6
+"""Largest ``|R^T R - I|_F`` accepted without ``repair``."""
+BOTTOM_ROW_TOL = 1e-9
+QUATERNION_NORM_WARN = 0.01
+"""A quaternion whose norm is off 1 by more than this is normalised with a warning."""
+
+
+@dataclass(frozen=True, eq=False)
+class Keyframes:
+    """Camera keys: ``poses`` ``(K, 4, 4)`` camera-to-world in camera ``axes``.
+
+    ``times`` ``(K,)`` seconds (strictly increasing) or ``None`` for "key k at k seconds";
+    ``fov`` ``(K,)`` vertical degrees or ``None``; ``up`` the world up vector; ``targets``
+    ``(K, 3)`` the look-at points of keys that had one (``NaN`` rows for the others), or ``None``.
+    """
+
+    poses: np.ndarray
+    times: np.ndarray | None = None
+    fov: np.ndarray | None = None
+    axes: str = "opengl"
+    up: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
+    targets: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        poses = np.array(self.poses, dtype=float)
+        if poses.ndim != 3 or poses.shape[1:] != (4, 4):
+            raise InputError(f"poses must have shape (K, 4, 4), not {poses.shape}")
+        if len(poses) < 2:
+            raise InputError(f"a camera path needs at least 2 keyframes, not {len(poses)}")
+        if self.axes not in axes_mod.AXES:
+            raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
+        problems = check_poses(poses, "pose")[0]
+        up = np.array(self.up, dtype=float)
+        if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) < 1e-12:
+            problems.append(Problem(f"must be a non-zero vector of 3 numbers, not {self.up!r}", field="up"))
+        times = _optional_array(self.times, len(poses), "time", problems)
+        fov = _optional_array(self.fov, len(poses), "fov", problems)
+        if times is not None:
+            problems += check_times(times)
+        if fov is not None:
+            bad = np.flatnonzero(~((fov > 0) & (fov < 180)))
+            problems += [Problem(f"{fov[k]} is not between 0 and 180 degrees", int(k), "fov") for k in bad]
+        if problems:
+            raise InputError(problems)
+        for name, value in (("poses", poses), ("times", times), ("fov", fov), ("up", up)):
+            if value is not None:
+                value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Camera centres ``(K, 3)``."""
+        return self.poses[:, :3, 3]
+
+    @property
+    def extrinsics(self) -> np.ndarray:
+        """World-to-camera matrices ``(K, 4, 4)``, the inverse poses."""
+        return se3.inverse(self.poses)
+
+    def to_axes(self, axes: str) -> "Keyframes":
+        """The same cameras in other camera axes (see :mod:`camlie.axes`)."""
+        return replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes)
+
+    def key_times(self) -> np.ndarray:
+        """The times of the keys: the given ones, else key ``k`` at ``k`` seconds."""
+        return np.arange(len(self), dtype=float) if self.times is None else np.asarray(self.times)
+
+    @classmethod
+    def from_poses(cls, poses: Any, **kwargs: Any) -> "Keyframes":
+        """Keys from camera-to-world matrices ``(K, 4, 4)``; ``kwargs`` as for the class."""
+        return cls(poses=np.asarray(poses, dtype=float), **kwargs)
+
+    @classmethod
+    def from_extrinsics(cls, extrinsics: Any, **kwargs: Any) -> "Keyframes":
+        """Keys from world-to-camera matrices ``(K, 4, 4)`` (the paper's extrinsics)."""
+        extrinsics = np.asarray(extrinsics, dtype=float)
+        problems = check_poses(extrinsics, "extrinsic")[0]
+        if problems:
+            raise InputError(problems)
+        return cls(poses=se3.inverse(extrinsics), **kwargs)
+
+    @classmethod
+    def from_positions(
+        cls,
+        positions: Any,
+        *,
+        quaternions: Any = None,
+        rotations: Any = None,
+        rotvecs: Any = None,
+        look_at: Any = None,
+        axes: str = "opengl",
+        up: Any = (0.0, 1.0, 0.0),
+        **kwargs: Any,
+    ) -> "Keyframes":
+        """Keys from camera centres ``(K, 3)`` and one orientation for all keys.
+
+        ``quaternions`` ``(K, 4)`` scalar-last, ``rotations`` ``(K, 3, 3)`` or ``rotvecs`` ``(K, 3)``
+        (all camera-to-world), or ``look_at`` ``(K, 3)`` target points (or one point for every key).
+        """
+        positions = np.asarray(positions, dtype=float)
+        given = {k: v for k, v in dict(quaternions=quaternions, rotations=rotations, rotvecs=rotvecs, look_at=look_at).items() if v is not None}
+        if len(given) != 1:
+            raise InputError("give exactly one of quaternions, rotations, rotvecs, look_at")
+        (kind, value), = given.items()
+        value = np.asarray(value, dtype=float)
+        targets = None
+        if kind == "quaternions":
+            rotations_ = so3.matrix_from_quat(value)
+        elif kind == "rotvecs":
+            rotations_ = so3.exp(value)
+        elif kind == "rotations":
+            rotations_ = value
+        else:
+            targets = np.broadcast_to(value, positions.shape).copy()
+            rotations_ = look_at_rotations(positions, targets, np.asarray(up, dtype=float), axes)
+        return cls(poses=se3.compose(rotations_, positions), axes=axes, up=np.asarray(up, dtype=float), targets=targets, **kwargs)
+
+    @classmethod
+    def from_document(cls, document: "KeyframeFile | dict[str, Any]", *, repair: bool = False) -> "Keyframes":
+        """Keys from a parsed keyframe file (a :class:`camlie.schema.KeyframeFile` or its dict)."""
+        from camlie.schema import KeyframeFile
+
+        if not isinstance(document, KeyframeFile):
+            document = KeyframeFile.model_validate(document)
+        return _from_document(document, repair)
+
+
+def check_poses(
+    matrices: np.ndarray, name: str, keys: np.ndarray | None = None, repair: bool = False
+) -> tuple[list[Problem], np.ndarray]:
+    """Problems with 4x4 rigid transforms (shape, finiteness, bottom row, rotation part), and the
+    matrices with their rotation parts projected onto SO(3) where ``repair`` fixed them."""
+    if matrices.ndim != 3 or matrices.shape[1:] != (4, 4):
+        return [Problem(f"must have shape (K, 4, 4), not {matrices.shape}", field=name)], matrices
+    keys = np.arange(len(matrices)) if keys is None else keys
+    finite = np.all(np.isfinite(matrices), axis=(1, 2))
+    problems = [Problem("has a non-finite entry", int(k), name) for k in keys[~finite]]
+    matrices = np.where(finite[:, None, None], matrices, np.eye(4))
+    bottom = np.abs(matrices[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1)
+    for i in np.flatnonzero(bottom > BOTTOM_ROW_TOL):
+        row = ", ".join(f"{x:g}" for x in matrices[i, 3])
+        problems.append(Problem(f"bottom row is [{row}], not [0, 0, 0, 1]; a rigid transform ends in 0 0 0 1", int(keys[i]), name))
+    found, rotations = check_rotations(matrices[:, :3, :3], name, keys, repair)
+    fixed = se3.compose(rotations, matrices[:, :3, 3])
+    return problems + found, fixed
+
+
+def check_rotations(
+    rotations: np.ndarray, name: str, keys: np.ndarray, repair: bool
+) -> tuple[list[Problem], np.ndarray]:
+    """Problems with rotation matrices, and the rotations (projected onto SO(3) where repaired)."""
+    error = so3.orthonormality_error(rotations)
+    det = np.linalg.det(rotations)
+    problems: list[Problem] = []
+    bad = np.flatnonzero((error > ORTHONORMAL_TOL) | (det <= 0.0))
+    fixed = rotations.copy()
+    for i in bad:
+        k = int(keys[i])
+        if det[i] <= 0.0:
+            problems.append(Problem(
+                f"rotation part has determinant {det[i]:.3g}: a reflection or a degenerate matrix, not a rotation "
+                "(a flipped axis? check the file's camera 'axes'); --repair cannot fix this", k, name))
+        elif repair:
+            fixed[i] = so3.project(rotations[i])
+            warnings.warn(
+                f"keyframe {k}, field '{name}': rotation part was off orthonormal by {error[i]:.2g} "
+                f"(|R^T R - I|); projected onto the nearest rotation (--repair)", CamlieWarning, stacklevel=2)
+        else:
+            problems.append(Problem(
+                f"rotation part is not orthonormal: |R^T R - I| = {error[i]:.2g}, det = {det[i]:.6g} "
+                f"(tolerance {ORTHONORMAL_TOL:g}); fix the matrix, or pass --repair (repair=True) to project "
+                "it onto the nearest rotation", k, name))
+    return problems, fixed
+
+
+def check_times(times: np.ndarray) -> list[Problem]:
+    """Problems with key times: they must increase strictly."""
+    steps = np.diff(times)
+    return [
+        Problem(f"time {times[k + 1]:g} is not after keyframe {k}'s time {times[k]:g}; times must increase strictly", int(k + 1), "time")
+        for k in np.flatnonzero(~(steps > 0))
+    ]
+
+
+def look_at_rotations(positions: np.ndarray, targets: np.ndarray, up: np.ndarray, axes: str) -> np.ndarray:
+    """Camera-to-world rotations of cameras at ``positions`` aiming at ``targets``, level with ``up``.
+
+    In OpenGL axes the camera's -z points at the target and its x axis is horizontal
+    (``x = forward x up``); ``axes`` converts the result. Callers check that the target is not
+    the position and not straight along ``up``.
+    """
+    forward = targets - positions
+    forward = forward / np.linalg.norm(forward, axis=-1, keepdims=True)
+    right = np.cross(forward, np.broadcast_to(up, forward.shape))
+    right = right / np.linalg.norm(right, axis=-1, keepdims=True)
+    rotations = np.stack([right, np.cross(right, forward), -forward], -1)
+    return rotations * axes_mod.FLIP[:3] if axes == "opencv" else rotations
+
+
+def _optional_array(value: Any, n: int, name: str, problems: list[Problem]) -> np.ndarray | None:
+    if value is None:
+        return None
+    array = np.array(value, dtype=float)
+    if array.shape != (n,):
+        problems.append(Problem(f"must have one value per key, shape ({n},), not {array.shape}", field=name))
+        return None
+    problems += [Problem("is not a finite number", int(k), name) for k in np.flatnonzero(~np.isfinite(array))]
+    return array
+
+
+def _all_or_none(values: list[Any], name: str, what: str) -> list[Problem]:
+    missing = [k for k, v in enumerate(values) if v is None]
+    if 0 < len(missing) < len(values):
+        have = [k for k, v in enumerate(values) if v is not None]
+        return [Problem(
+            f"keyframes {_list(have)} have '{name}' but keyframes {_list(missing)} do not; {what}",
+            missing[0], name)]
+    return []
+
+
+def _list(keys: Iterable[int], most: int = 8) -> str:
+    keys = list(keys)
+    text = ", ".join(str(k) for k in keys[:most])
+    return text + (f" (+{len(keys) - most} more)" if len(keys) > most else "")
+
+
+def _from_document(doc: "KeyframeFile", repair: bool) -> Keyframes:
+    """Build keys from a validated document: group keys by how they give their pose, check and
+    convert each group in one vectorised step, then put the poses back in key order."""
+    keys = doc.keyframes
+    n = len(keys)
+    problems = _all_or_none([k.time for k in keys], "time", "give every key a time, or none")
+    problems += _all_or_none([k.fov for k in keys], "fov", "give every key a field of view, or none")
+    world_up = np.array(doc.up)
+    if np.linalg.norm(world_up) < 1e-12:
+        problems.append(Problem("is the zero vector; the world up needs a direction", field="up"))
+        world_up = np.array([0.0, 1.0, 0.0])
+
+    groups: dict[str, list[int]] = {}
+    for k, key in enumerate(keys):
+        kind = "extrinsic" if key.extrinsic is not None else "pose" if key.pose is not None else next(
+            name for name in ("quaternion", "euler", "rotvec", "rotation", "look_at") if getattr(key, name) is not None)
+        groups.setdefault(kind, []).append(k)
+
+    poses = np.empty((n, 4, 4))
+    targets = np.full((n, 3), np.nan)
+    for kind, members in groups.items():
+        idx = np.array(members)
+        if kind in ("extrinsic", "pose"):
+            mats = np.array([getattr(keys[k], kind) for k in members]).reshape(-1, 4, 4)
+            found, mats = check_poses(mats, kind, idx, repair)
+            problems += found
+            poses[idx] = se3.inverse(mats) if kind == "extrinsic" else mats
+            continue
+        positions = np.array([keys[k].position for k in members])
+        if kind == "quaternion":
+            q = np.array([[keys[k].quaternion.x, keys[k].quaternion.y, keys[k].quaternion.z, keys[k].quaternion.w] for k in members])
+            norms = np.linalg.norm(q, axis=1)
+            for i in np.flatnonzero(norms < 1e-12):
+                problems.append(Problem("is zero; a rotation quaternion needs a non-zero norm (identity is {x: 0, y: 0, z: 0, w: 1})", members[i], "quaternion"))
+            for i in np.flatnonzero((norms >= 1e-12) & (np.abs(norms - 1.0) > QUATERNION_NORM_WARN)):
+                warnings.warn(f"keyframe {members[i]}, field 'quaternion': norm is {norms[i]:.6g}, not 1; normalised", CamlieWarning, stacklevel=2)
+            rotations = so3.matrix_from_quat(np.where(norms[:, None] < 1e-12, [0.0, 0.0, 0.0, 1.0], q))
+        elif kind == "euler":
+            rotations = np.empty((len(members), 3, 3))
+            by_order: dict[tuple[str, bool], list[int]] = {}
+            for i, k in enumerate(members):
+                by_order.setdefault((keys[k].euler.order, keys[k].euler.degrees), []).append(i)
+            for (order, degrees), rows in by_order.items():
+                angles = np.array([keys[members[i]].euler.angles for i in rows])
+                rotations[rows] = so3.from_euler(order, angles, degrees)
+        elif kind == "rotvec":
+            rotations = so3.exp(np.array([keys[k].rotvec for k in members]))
+        elif kind == "rotation":
+            mats = np.array([keys[k].rotation for k in members]).reshape(-1, 3, 3)
+            found, rotations = check_rotations(mats, "rotation", idx, repair)
+            problems += found
+        else:
+            aims = np.array([keys[k].look_at for k in members])
+            ups = np.array([world_up if keys[k].up is None else keys[k].up for k in members])
+            forward = aims - positions
+            dist = np.linalg.norm(forward, axis=1)
+            scale = np.maximum(1.0, np.abs(positions).max(axis=1))
+            ok = dist > 1e-12 * scale
+            for i in np.flatnonzero(~ok):
+                problems.append(Problem(f"target {list(aims[i])} is the camera position itself; aim at a point away from the camera", members[i], "look_at"))
+            sine = np.linalg.norm(np.cross(forward, ups), axis=1) / np.maximum(dist * np.linalg.norm(ups, axis=1), 1e-300)
+            for i in np.flatnonzero(ok & (sine < 1e-9)):
+                field_ = "up" if keys[members[i]].up is not None else "look_at"
+                problems.append(Problem(
+                    "the camera looks straight along the up vector, so 'up' cannot level it; "
+                    "move the target, or give this key its own 'up'", members[i], field_))
+            fine = ok & (sine >= 1e-9)
+            rotations = np.tile(np.eye(3), (len(members), 1, 1))
+            rotations[fine] = look_at_rotations(positions[fine], aims[fine], ups[fine], doc.axes)
+            targets[idx] = aims
+        poses[idx] = se3.compose(rotations, positions)
+
+    if problems:
+        raise InputError(sorted(problems, key=lambda p: -1 if p.key is None else p.key))
+    times = None if keys[0].time is None else np.array([k.time for k in keys])
+    fov = None if keys[0].fov is None else np.array([k.fov for k in keys])
+    return Keyframes(
+        poses=poses, times=times, fov=fov, axes=doc.axes, up=world_up,
+        targets=targets if "look_at" in groups else None,
+    )

@@ -1,0 +1,28 @@
+"""``lie``: the paper's method, screw motions in SE(3).
+
+Between keys ``P0`` and ``P1`` (camera-to-world), ``P(s) = P0 exp(s xi)`` with
+``xi = log(P0^-1 P1)``. Every frame is rigid, equal steps in ``s`` are equal steps of the motion
+(constant body twist), and the camera centre moves on a helix about the screw axis.
+Interpolating the extrinsics ``E = P^-1`` instead gives exactly the inverse path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from camlie import se3
+from camlie.methods.base import Method
+from camlie.methods.turns import relative_rotvecs
+
+
+class Lie(Method):
+    name = "lie"
+
+    def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
+        """Twists ``xi_k = log(P_k^-1 P_{k+1})``, with the 180-degree rule on the rotation."""
+        phi = relative_rotvecs(points[:, :3, :3], up)
+        relative = se3.inverse(points[:-1]) @ points[1:]
+        return se3.twist(phi, relative[:, :3, 3])
+
+    def geodesic(self, start: np.ndarray, tangent: np.ndarray, s: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
+        return se3.geodesic(start, tangent, s, segment)

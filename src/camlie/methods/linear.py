@@ -1,0 +1,50 @@
+"""``linear``: the paper's baseline, element-wise lerp of world-to-camera matrices.
+
+``E(s) = (1 - s) E0 + s E1`` (the paper's ``M0 + s (T - I) M0``). The result is not rigid: its
+rotation part shrinks and shears between the keys (the paper's Fig. 1(a)), and at 180 degrees it
+passes through a singular matrix. Poses are the matrix inverses of ``E(s)``.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from camlie import se3, so3
+from camlie.errors import CamlieWarning, InputError
+from camlie.methods.base import Method
+
+
+class Linear(Method):
+    name = "linear"
+    rigid = False
+
+    def encode(self, poses: np.ndarray) -> np.ndarray:
+        return se3.inverse(poses)
+
+    def decode(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Poses ``E^-1``, with a warning giving the largest orthonormality error."""
+        singular = np.abs(np.linalg.det(points[:, :3, :3])) < 1e-12
+        if np.any(singular):
+            frame = int(np.flatnonzero(singular)[0])
+            raise InputError(
+                f"method 'linear' lerps the matrices through a singular one at frame {frame} (keys half a turn apart), "
+                "so that frame has no camera pose; use --method lie or quaternion, or add a key in between")
+        error = so3.orthonormality_error(points[:, :3, :3])
+        worst = int(np.argmax(error))
+        if error[worst] > 1e-9:
+            warnings.warn(
+                f"method 'linear' is not rigid: the largest orthonormality error |R^T R - I| is {error[worst]:.3g} "
+                f"(frame {worst}); the camera shrinks and shears between keys. CSV and TUM give the nearest rotation",
+                CamlieWarning, stacklevel=3)
+        return np.linalg.inv(points), points
+
+    def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
+        return (points[1:] - points[:-1]).reshape(-1, 16)
+
+    def geodesic(self, start: np.ndarray, tangent: np.ndarray, s: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
+        s = np.asarray(s, dtype=float)
+        start = start if segment is None else start[segment]
+        tangent = tangent if segment is None else tangent[segment]
+        return start + s[..., None, None] * tangent.reshape(tangent.shape[:-1] + (4, 4))

@@ -1,0 +1,30 @@
+"""``quaternion``: orientation and position apart, in SO(3) x R^3.
+
+``R(s) = R0 exp(s log(R0^T R1))`` (slerp along the shortest arc) and ``C(s) = C0 + s (C1 - C0)``:
+the camera centre moves on a straight line, whatever the rotation does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from camlie import se3
+from camlie.methods.base import Method
+from camlie.methods.turns import relative_rotvecs
+
+
+class Quaternion(Method):
+    name = "quaternion"
+
+    def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
+        """``(C_{k+1} - C_k, phi_k)``: the centre's chord and the body rotation vector."""
+        phi = relative_rotvecs(points[:, :3, :3], up)
+        return np.concatenate([points[1:, :3, 3] - points[:-1, :3, 3], phi], -1)
+
+    def geodesic(self, start: np.ndarray, tangent: np.ndarray, s: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
+        """The screw terms of a pure rotation, with the centre's chord in place of ``R rho``."""
+        rotation_only = np.concatenate([np.zeros_like(tangent[..., :3]), tangent[..., 3:]], -1)
+        terms = se3.screw_terms(start, rotation_only).reshape(-1, 6, 4, 4)
+        terms[:, 4, :3, 3] = tangent[..., :3]
+        weights = se3.screw_weights(np.linalg.norm(tangent[..., 3:], axis=-1), s, segment)
+        return se3.blend(weights, terms.reshape(-1, 6, 16), segment)

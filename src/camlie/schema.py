@@ -1,0 +1,159 @@
+"""The keyframe file format (YAML or JSON), as pydantic models.
+
+These models check structure: known fields, shapes, finite numbers, one orientation per key. The
+numeric checks that need the whole matrix (orthonormality, bottom row, a look-at target on the
+camera) run vectorised over all keys in :mod:`camlie.keyframes`. ``camlie schema`` prints
+``KeyframeFile.model_json_schema()``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+
+ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
+"""The ways a key with a ``position`` gives its orientation; exactly one per key."""
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{where} is {value!r}, not a number")
+    if not math.isfinite(value):
+        raise ValueError(f"{where} is {value}, not a finite number")
+    return float(value)
+
+
+def _matrix_parser(n: int):
+    """Parse an ``n x n`` matrix given as ``n`` rows of ``n`` numbers or ``n*n`` numbers row-major."""
+    shape = f"a {n}x{n} matrix: {n} rows of {n} numbers, or {n * n} numbers in row-major order"
+
+    def parse(value: Any) -> tuple[float, ...]:
+        if not isinstance(value, (list, tuple)):
+            raise ValueError(f"must be {shape}, not {type(value).__name__}")
+        if len(value) == n and all(isinstance(row, (list, tuple)) for row in value):
+            for i, row in enumerate(value):
+                if len(row) != n:
+                    raise ValueError(f"row {i} has {len(row)} numbers; expected {shape}")
+            flat = [x for row in value for x in row]
+        elif any(isinstance(x, (list, tuple)) for x in value):
+            raise ValueError(f"has {len(value)} rows; expected {shape}")
+        elif len(value) == n * n:
+            flat = list(value)
+        else:
+            raise ValueError(f"has {len(value)} numbers; expected {shape}")
+        return tuple(_number(x, f"entry ({i // n}, {i % n})") for i, x in enumerate(flat))
+
+    rows = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
+    schema = {
+        "anyOf": [
+            {"type": "array", "items": rows, "minItems": n, "maxItems": n},
+            {"type": "array", "items": {"type": "number"}, "minItems": n * n, "maxItems": n * n},
+        ]
+    }
+    return Annotated[tuple[float, ...], BeforeValidator(parse), WithJsonSchema(schema)]
+
+
+def _vector_parser(n: int):
+    def parse(value: Any) -> tuple[float, ...]:
+        if not isinstance(value, (list, tuple)) or len(value) != n:
+            got = f"{len(value)} numbers" if isinstance(value, (list, tuple)) else type(value).__name__
+            raise ValueError(f"must be {n} numbers, not {got}")
+        return tuple(_number(x, f"entry {i}") for i, x in enumerate(value))
+
+    schema = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
+    return Annotated[tuple[float, ...], BeforeValidator(parse), WithJsonSchema(schema)]
+
+
+Matrix4 = _matrix_parser(4)
+Matrix3 = _matrix_parser(3)
+Vector3 = _vector_parser(3)
+
+_STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=False)
+
+
+class Quaternion(BaseModel):
+    """A rotation quaternion by named components, so that no one has to guess wxyz or xyzw order."""
+
+    model_config = _STRICT
+    x: float
+    y: float
+    z: float
+    w: float
+
+
+class Euler(BaseModel):
+    """Euler angles with scipy's meaning: lower-case ``order`` is extrinsic, upper-case intrinsic."""
+
+    model_config = _STRICT
+    angles: list[float] = Field(min_length=1, max_length=3, description="One angle per axis of `order`.")
+    order: Annotated[str, Field(pattern=r"^([xyz]{1,3}|[XYZ]{1,3})$")] = Field(
+        description="Axes in application order, e.g. 'xyz' (extrinsic) or 'ZYX' (intrinsic)."
+    )
+    degrees: bool = Field(True, description="Angles in degrees (default) or radians.")
+
+    @model_validator(mode="after")
+    def _check(self) -> "Euler":
+        if len(self.angles) != len(self.order):
+            raise ValueError(f"order '{self.order}' has {len(self.order)} axes but {len(self.angles)} angles are given")
+        if re.search(r"(.)\1", self.order.lower()):
+            raise ValueError(f"order '{self.order}' repeats an axis twice in a row; neighbouring axes must differ")
+        return self
+
+
+class Keyframe(BaseModel):
+    """One camera key: ``extrinsic``, ``pose``, or ``position`` with exactly one orientation."""
+
+    model_config = _STRICT
+    time: float | None = Field(None, description="Seconds; every key has one, strictly increasing, or none has.")
+    extrinsic: Matrix4 | None = Field(None, description="World-to-camera 4x4 matrix (the paper's extrinsic).")
+    pose: Matrix4 | None = Field(None, description="Camera-to-world 4x4 matrix.")
+    position: Vector3 | None = Field(None, description="Camera centre in world coordinates.")
+    quaternion: Quaternion | None = Field(None, description="Camera-to-world rotation (normalised if not unit).")
+    euler: Euler | None = Field(None, description="Camera-to-world rotation as Euler angles.")
+    rotvec: Vector3 | None = Field(None, description="Camera-to-world rotation vector, axis * angle in radians.")
+    rotation: Matrix3 | None = Field(None, description="Camera-to-world 3x3 rotation matrix.")
+    look_at: Vector3 | None = Field(None, description="World point the camera aims at.")
+    up: Vector3 | None = Field(None, description="World up for this key's look_at (default: the file's up).")
+    fov: float | None = Field(None, gt=0, lt=180, description="Vertical field of view, degrees.")
+
+    @model_validator(mode="after")
+    def _one_orientation(self) -> "Keyframe":
+        given = [name for name in ORIENTATIONS if getattr(self, name) is not None]
+        matrices = [name for name in ("extrinsic", "pose") if getattr(self, name) is not None]
+        if len(matrices) == 2:
+            raise ValueError("has both 'extrinsic' and 'pose'; give one of them")
+        if matrices:
+            extra = given + (["position"] if self.position is not None else [])
+            if extra:
+                raise ValueError(f"has '{matrices[0]}' and also {_names(extra)}; a 4x4 matrix already holds the whole pose")
+        elif self.position is None:
+            raise ValueError("has no pose: give 'extrinsic', 'pose', or 'position' with one of " + _names(ORIENTATIONS, "or"))
+        elif not given:
+            raise ValueError("has a 'position' but no orientation: add one of " + _names(ORIENTATIONS, "or"))
+        elif len(given) > 1:
+            raise ValueError(f"has two orientations, {_names(given)}; keep exactly one")
+        if self.up is not None and self.look_at is None:
+            raise ValueError("has 'up', which only goes with 'look_at' (the file's 'up' is the world up)")
+        return self
+
+
+def _names(names: list[str] | tuple[str, ...], conj: str = "and") -> str:
+    quoted = [f"'{n}'" for n in names]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + f" {conj} " + quoted[-1]
+
+
+class KeyframeFile(BaseModel):
+    """A camlie keyframe file: camera keys that ``camlie interp`` turns into a dense path."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, title="camlie keyframe file", populate_by_name=True)
+    schema_: str | None = Field(None, alias="$schema", description="Optional URL of this JSON Schema, for editors.")
+    axes: Literal["opengl", "opencv"] = Field(
+        "opengl",
+        description="Camera axes of every orientation in this file: opengl (x right, y up, looks down -z) "
+        "or opencv (x right, y down, looks down +z).",
+    )
+    up: Vector3 = Field((0.0, 1.0, 0.0), description="World up vector, used by look_at and the 180-degree rule.")
+    keyframes: list[Keyframe] = Field(min_length=2, description="At least two keys.")

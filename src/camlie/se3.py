@@ -1,0 +1,153 @@
+"""Rigid motions: the group SE(3) and its Lie algebra se(3), as closed forms over stacks of arrays.
+
+A pose is a 4x4 homogeneous matrix ``[[R, t], [0, 1]]``; a twist ``xi`` (shape ``(..., 6)``) is
+``(rho, phi)``, translation first (the order of Sophus, manif and jaxlie; scipy's exponential
+coordinates put rotation first). With ``Phi = hat(phi)`` and the coefficients of
+:func:`camlie.so3.coefficients`:
+
+- ``exp(xi) = [[R, V rho], [0, 1]]``, ``R = exp_so3(phi)``, ``V = I + B Phi + C Phi^2``;
+- ``log(T) = (V^-1 t, log_so3(R))``, ``V^-1 = I - Phi/2 + D Phi^2``, exact up to 180 degrees.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from camlie import so3
+
+
+def compose(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    """Homogeneous matrices ``[[R, t], [0, 0, 0, 1]]`` from stacks of ``R`` and ``t``."""
+    rotation, translation = np.asarray(rotation, dtype=float), np.asarray(translation, dtype=float)
+    shape = np.broadcast_shapes(rotation.shape[:-2], translation.shape[:-1])
+    out = np.zeros(shape + (4, 4))
+    out[..., :3, :3] = rotation
+    out[..., :3, 3] = translation
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def inverse(pose: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid transform, ``[[R^T, -R^T t], [0, 1]]`` (no general matrix inverse)."""
+    pose = np.asarray(pose, dtype=float)
+    rt = np.swapaxes(pose[..., :3, :3], -1, -2)
+    return compose(rt, -np.einsum("...ij,...j->...i", rt, pose[..., :3, 3]))
+
+
+def exp(xi: np.ndarray) -> np.ndarray:
+    """``exp`` of twists ``(rho, phi)``: rotation by Rodrigues, translation ``V rho``."""
+    xi = np.asarray(xi, dtype=float)
+    rho, phi = xi[..., :3], xi[..., 3:]
+    _, b, c = so3.coefficients(np.linalg.norm(phi, axis=-1))
+    phi_rho = np.cross(phi, rho)
+    t = rho + b[..., None] * phi_rho + c[..., None] * np.cross(phi, phi_rho)
+    return compose(so3.exp(phi), t)
+
+
+def log(pose: np.ndarray) -> np.ndarray:
+    """Twist ``(rho, phi)`` with ``exp(xi) = pose``; ``|phi|`` in ``[0, pi]``."""
+    pose = np.asarray(pose, dtype=float)
+    return twist(so3.log(pose[..., :3, :3]), pose[..., :3, 3])
+
+
+def twist(phi: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    """The twist ``(V(phi)^-1 t, phi)`` whose exp rotates by ``phi`` and ends at ``t``.
+
+    :func:`log` with the rotation vector chosen by the caller: at 180 degrees the two signs of
+    ``phi`` give two different screws, and ``V^-1`` is finite for ``|phi| < 2 pi``.
+    """
+    phi, translation = np.asarray(phi, dtype=float), np.asarray(translation, dtype=float)
+    d = so3.coefficient_d(np.linalg.norm(phi, axis=-1))
+    phi_t = np.cross(phi, translation)
+    rho = translation - 0.5 * phi_t + d[..., None] * np.cross(phi, phi_t)
+    return np.concatenate([rho, phi], -1)
+
+
+def left_jacobian(phi: np.ndarray) -> np.ndarray:
+    """``V = J_l(phi) = I + B Phi + C Phi^2``, the SO(3) left Jacobian."""
+    phi = np.asarray(phi, dtype=float)
+    _, b, c = so3.coefficients(np.linalg.norm(phi, axis=-1))
+    big_phi = so3.hat(phi)
+    return np.eye(3) + b[..., None, None] * big_phi + c[..., None, None] * (big_phi @ big_phi)
+
+
+def left_jacobian_inverse(phi: np.ndarray) -> np.ndarray:
+    """``V^-1 = I - Phi/2 + D Phi^2``."""
+    phi = np.asarray(phi, dtype=float)
+    d = so3.coefficient_d(np.linalg.norm(phi, axis=-1))
+    big_phi = so3.hat(phi)
+    return np.eye(3) - 0.5 * big_phi + d[..., None, None] * (big_phi @ big_phi)
+
+
+def geodesic(
+    start: np.ndarray, xi: np.ndarray, s: np.ndarray, segment: np.ndarray | None = None
+) -> np.ndarray:
+    """The screw motion ``start[k] @ exp(s * xi[k])`` at each sample ``s``, with ``k = segment``.
+
+    ``start`` is ``(K, 4, 4)`` and ``xi`` ``(K, 6)``, one per segment; ``s`` and ``segment`` are
+    ``(N,)``. Without ``segment``, ``K`` must be 1. See :func:`screw_terms` for how it is evaluated.
+    """
+    xi = np.asarray(xi, dtype=float)
+    return blend(screw_weights(np.linalg.norm(xi[..., 3:], axis=-1), s, segment), screw_terms(start, xi), segment)
+
+
+def screw_terms(start: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """Per-segment matrices whose weighted sum is ``start @ exp(s xi)``, shape ``(K, 6, 16)``.
+
+    With ``start = [[R, t], [0, 1]]``, ``xi = (rho, phi)`` and the weights of
+    :func:`screw_weights`, ``start @ exp(s xi)`` is::
+
+        cos(s th) [R 0] + A s [R Phi 0] + B s^2 [R phi phi^T, R (phi x rho)]
+        + [0 t; 0 1] + s [0 R rho] + C s^3 [0 R (phi x (phi x rho))]
+
+    so a frame costs a few scalar functions and one 6-term sum, with no matrix product, and the
+    bottom row ``0 0 0 1`` comes out exactly.
+    """
+    start, xi = np.asarray(start, dtype=float), np.asarray(xi, dtype=float)
+    rotation, rho, phi = start[..., :3, :3], xi[..., :3], xi[..., 3:]
+    phi_rho = np.cross(phi, rho)
+    terms = np.zeros(start.shape[:-2] + (6, 4, 4))
+    terms[..., 0, :3, :3] = rotation
+    terms[..., 1, :3, :3] = rotation @ so3.hat(phi)
+    terms[..., 2, :3, :3] = (rotation @ phi[..., None]) * phi[..., None, :]
+    terms[..., 2, :3, 3] = np.einsum("...ij,...j->...i", rotation, phi_rho)
+    terms[..., 3, :, 3] = start[..., :, 3]
+    terms[..., 4, :3, 3] = np.einsum("...ij,...j->...i", rotation, rho)
+    terms[..., 5, :3, 3] = np.einsum("...ij,...j->...i", rotation, np.cross(phi, phi_rho))
+    return terms.reshape(start.shape[:-2] + (6, 16))
+
+
+def screw_weights(theta: np.ndarray, s: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
+    """``(cos(s th), A(s th) s, B(s th) s^2, 1, s, C(s th) s^3)`` per sample, shape ``(N, 6)``."""
+    s = np.asarray(s, dtype=float)
+    theta = np.asarray(theta, dtype=float)
+    theta = theta.reshape(-1)[0] if segment is None else theta[segment]
+    st = s * theta
+    a, b, c = so3.coefficients(st)
+    return np.stack([np.cos(st), a * s, b * s * s, np.ones_like(st), s, c * s * s * s], -1)
+
+
+# Samples per chunk where a blend gathers per-segment terms (bounds its memory to ~50 MB).
+_CHUNK = 1 << 16
+
+
+def blend(weights: np.ndarray, terms: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
+    """``sum_k weights[n, k] * terms[segment[n], k]``, reshaped to ``(N, 4, 4)``.
+
+    Samples come in runs on one segment (they are ordered in time): a long run is one matrix
+    product with that segment's terms; short runs (many keys, few frames each) gather the terms a
+    chunk of samples at a time.
+    """
+    n = len(weights)
+    if segment is None or len(terms) == 1:
+        return (weights @ terms.reshape(terms.shape[-2:])).reshape(n, 4, 4)
+    out = np.empty((n, terms.shape[-1]))
+    bounds = np.concatenate([[0], np.flatnonzero(np.diff(segment)) + 1, [n]])
+    if n >= 32 * len(bounds):
+        for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+            np.matmul(weights[lo:hi], terms[segment[lo]], out=out[lo:hi])
+    else:
+        for lo in range(0, n, _CHUNK):
+            hi = min(lo + _CHUNK, n)
+            np.einsum("nk,nkj->nj", weights[lo:hi], terms[segment[lo:hi]], out=out[lo:hi])
+    return out.reshape(n, 4, 4)

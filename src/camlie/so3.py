@@ -1,0 +1,202 @@
+"""Rotations: the group SO(3), its Lie algebra so(3), and the representations camlie reads and writes.
+
+Every function works on stacks: a leading batch shape ``...`` is carried through, and a single
+rotation is the batch case with no leading axes. Conventions, stated once:
+
+- a rotation vector ``phi`` (shape ``(..., 3)``) is ``axis * angle`` in radians, ``theta = |phi|``;
+- quaternions are scalar-last ``(x, y, z, w)``, as in scipy and glTF;
+- ``hat(phi)`` is the skew matrix with ``hat(phi) @ v == cross(phi, v)``.
+
+Closed forms follow ``math.md`` section 1: ``exp(phi) = cos(theta) I + A hat(phi) + B phi phi^T`` with
+``A = sin(theta)/theta`` and ``B = (1 - cos(theta))/theta^2``; the log goes through a quaternion
+(Shepperd's rule) and ``atan2``, so it is exact up to and including 180 degrees.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Below these angles the coefficients switch to their Taylor series (math.md section 1): C and D
+# lose about 6 eps/theta^2 and 12 eps/theta^2 in closed form, so they switch later than A and B.
+TAYLOR_AB = 1e-3
+TAYLOR_CD = 1e-2
+
+
+def hat(phi: np.ndarray) -> np.ndarray:
+    """Skew-symmetric matrix of ``phi``: ``hat(phi) @ v == cross(phi, v)``."""
+    phi = np.asarray(phi, dtype=float)
+    x, y, z = phi[..., 0], phi[..., 1], phi[..., 2]
+    zero = np.zeros_like(x)
+    return np.stack(
+        [np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2
+    )
+
+
+def vee(omega: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`hat` (reads the antisymmetric part)."""
+    omega = np.asarray(omega, dtype=float)
+    return 0.5 * np.stack(
+        [
+            omega[..., 2, 1] - omega[..., 1, 2],
+            omega[..., 0, 2] - omega[..., 2, 0],
+            omega[..., 1, 0] - omega[..., 0, 1],
+        ],
+        -1,
+    )
+
+
+def coefficients(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The coefficients of the SO(3)/SE(3) exponential at angle ``theta``.
+
+    ``A = sin(t)/t``, ``B = (1 - cos t)/t^2`` and ``C = (t - sin t)/t^3``. ``A`` and ``B`` are
+    sinc forms (``B = sinc(t/2)^2 / 2`` does not cancel), exact at 0; ``C`` switches to its Taylor
+    series below ``TAYLOR_CD``.
+    """
+    theta = np.asarray(theta, dtype=float)
+    a = np.sinc(theta / np.pi)
+    b = 0.5 * np.sinc(theta / (2.0 * np.pi)) ** 2
+    small = theta < TAYLOR_CD
+    ts = np.where(small, 1.0, theta)
+    t2 = theta * theta
+    c = np.where(small, 1 / 6 - t2 / 120 + t2 * t2 / 5040, (ts - np.sin(ts)) / ts**3)
+    return a, b, c
+
+
+def coefficient_d(theta: np.ndarray) -> np.ndarray:
+    """``D = (1 - (t/2) cot(t/2))/t^2`` of ``V^-1 = I - Phi/2 + D Phi^2``, finite for ``t < 2 pi``.
+
+    Computed from ``cos(t/2)/sin(t/2)``, which stays accurate near ``pi``; Taylor below ``TAYLOR_CD``.
+    """
+    theta = np.asarray(theta, dtype=float)
+    small = theta < TAYLOR_CD
+    half = 0.5 * np.where(small, 1.0, theta)
+    t2 = theta * theta
+    closed = (1.0 - half * np.cos(half) / np.sin(half)) / (4.0 * half * half)
+    return np.where(small, 1 / 12 + t2 / 720 + t2 * t2 / 30240, closed)
+
+
+def exp(phi: np.ndarray) -> np.ndarray:
+    """Rotation matrix ``exp(hat(phi)) = cos(t) I + A hat(phi) + B phi phi^T`` (Rodrigues)."""
+    phi = np.asarray(phi, dtype=float)
+    theta = np.linalg.norm(phi, axis=-1)
+    a, b, _ = coefficients(theta)
+    eye = np.eye(3)
+    return (
+        np.cos(theta)[..., None, None] * eye
+        + a[..., None, None] * hat(phi)
+        + b[..., None, None] * phi[..., :, None] * phi[..., None, :]
+    )
+
+
+def log(rotation: np.ndarray) -> np.ndarray:
+    """Rotation vector of a rotation matrix, with angle in ``[0, pi]``.
+
+    At exactly ``pi`` both ``+pi a`` and ``-pi a`` are logs; which one is returned is an accident of
+    rounding, so callers that care (a 180-degree segment) choose the sign themselves.
+    """
+    return rotvec_from_quat(quat_from_matrix(rotation))
+
+
+def quat_from_matrix(rotation: np.ndarray) -> np.ndarray:
+    """Unit quaternion ``(x, y, z, w)`` with ``w >= 0`` by Shepperd's rule.
+
+    Of the four algebraically equal formulas, each row uses the one whose pivot (``1 + trace`` or
+    ``1 - trace + 2 R_ii``) is largest, so none divides by a small number.
+    """
+    r = np.asarray(rotation, dtype=float)
+    trace = r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2]
+    pivots = np.stack([r[..., 0, 0], r[..., 1, 1], r[..., 2, 2], trace], -1)
+    choice = np.argmax(pivots, axis=-1)
+    candidates = np.empty(r.shape[:-2] + (4, 4))
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        candidates[..., i, i] = 1.0 - trace + 2.0 * r[..., i, i]
+        candidates[..., i, j] = r[..., j, i] + r[..., i, j]
+        candidates[..., i, k] = r[..., k, i] + r[..., i, k]
+        candidates[..., i, 3] = r[..., k, j] - r[..., j, k]
+    candidates[..., 3, 0] = r[..., 2, 1] - r[..., 1, 2]
+    candidates[..., 3, 1] = r[..., 0, 2] - r[..., 2, 0]
+    candidates[..., 3, 2] = r[..., 1, 0] - r[..., 0, 1]
+    candidates[..., 3, 3] = 1.0 + trace
+    q = np.take_along_axis(candidates, choice[..., None, None], axis=-2)[..., 0, :]
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., 3:] < 0.0, -q, q)
+
+
+def matrix_from_quat(quat: np.ndarray) -> np.ndarray:
+    """Rotation matrix of a quaternion ``(x, y, z, w)``; the quaternion is normalised first."""
+    q = np.asarray(quat, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
+
+
+def rotvec_from_quat(quat: np.ndarray) -> np.ndarray:
+    """Rotation vector of a unit quaternion: ``theta = 2 atan2(|v|, |w|)``, ``phi = theta v / sin(theta/2)``."""
+    q = np.asarray(quat, dtype=float)
+    q = np.where(q[..., 3:] < 0.0, -q, q)
+    v = q[..., :3]
+    sin_half = np.linalg.norm(v, axis=-1)
+    theta = 2.0 * np.arctan2(sin_half, q[..., 3])
+    small = theta <= 1e-3
+    safe = np.where(small, 1.0, sin_half)
+    scale = np.where(small, 2.0 + theta**2 / 12.0 + 7.0 * theta**4 / 2880.0, theta / safe)
+    return scale[..., None] * v
+
+
+def continuous_quats(quat: np.ndarray) -> np.ndarray:
+    """Flip signs along the first axis so that neighbouring quaternions have ``q_i . q_{i+1} >= 0``.
+
+    ``q`` and ``-q`` are one rotation, but a consumer that blends neighbours (glTF LINEAR slerp,
+    a video editor) would take the long way round at a flip.
+    """
+    q = np.asarray(quat, dtype=float)
+    if len(q) < 2:
+        return q.copy()
+    dots = np.einsum("ij,ij->i", q[1:], q[:-1])
+    signs = np.cumprod(np.where(dots < 0.0, -1.0, 1.0))
+    out = q.copy()
+    out[1:] *= signs[:, None]
+    return out
+
+
+_AXIS = {"x": 0, "y": 1, "z": 2}
+
+
+def from_euler(order: str, angles: np.ndarray, degrees: bool = True) -> np.ndarray:
+    """Rotation matrix from Euler angles, with scipy's meaning of ``order``.
+
+    Lower case (``"xyz"``) is extrinsic: rotate about the fixed world axes x, then y, then z, so
+    ``R = Rz @ Ry @ Rx``. Upper case (``"XYZ"``) is intrinsic: about the moving axes, ``R = Rx @ Ry @ Rz``.
+    ``order`` has 1 to 3 axes, neighbours distinct; ``angles`` has one angle per axis.
+    """
+    angles = np.asarray(angles, dtype=float)
+    if degrees:
+        angles = np.deg2rad(angles)
+    elementary = [exp(np.eye(3)[_AXIS[axis.lower()]] * angles[..., i, None]) for i, axis in enumerate(order)]
+    result = elementary[0]
+    for r in elementary[1:]:
+        result = r @ result if order.islower() else result @ r
+    return result
+
+
+def project(matrix: np.ndarray) -> np.ndarray:
+    """Nearest rotation in the Frobenius norm (the orthogonal polar factor), by SVD with a det fix."""
+    u, _, vt = np.linalg.svd(np.asarray(matrix, dtype=float))
+    det = np.linalg.det(u @ vt)
+    u = u.copy()
+    u[..., :, 2] *= np.where(det < 0.0, -1.0, 1.0)[..., None]
+    return u @ vt
+
+
+def orthonormality_error(matrix: np.ndarray) -> np.ndarray:
+    """``|R^T R - I|_F``: zero for a rotation (or a reflection; check the determinant too)."""
+    m = np.asarray(matrix, dtype=float)
+    return np.linalg.norm(np.swapaxes(m, -1, -2) @ m - np.eye(3), axis=(-2, -1))
