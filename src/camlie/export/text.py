@@ -20,6 +20,7 @@ def write_rows(
 ) -> None:
     """Write ``columns`` ``(N, M)`` as lines; floats as their shortest round-trip repr (``%r``),
     the first ``int_columns`` as integers."""
+    columns = columns + 0.0  # -0.0 prints as 0.0
     width = columns.shape[1]
     line = separator.join(["%d"] * int_columns + ["%r"] * (width - int_columns)) + "\n"
     for start in range(0, len(columns), CHUNK):

@@ -58,6 +58,15 @@ def relative_rotvecs(rotations: np.ndarray, up: np.ndarray) -> np.ndarray:
     return phi
 
 
+def turn_note(theta: float) -> str:
+    """A short note on a segment's turning angle: a 180-degree tie, near 180 degrees, or nothing."""
+    if theta > np.pi - TIE:
+        return "180 deg: tie broken by rule"
+    if theta > np.pi - NEAR_PI:
+        return "near 180 deg: direction fragile"
+    return ""
+
+
 def _previous_axis(rotations: np.ndarray, phi: np.ndarray, k: int) -> np.ndarray | None:
     if k == 0:
         return None
