@@ -20,6 +20,10 @@ import typer
 
 from camlie._version import __version__
 
+# Pydantic scans every installed package's entry points for plugins on first use (~15 ms of
+# importlib.metadata); the CLI validates only camlie's own schema, so it skips that scan.
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+
 
 class MethodName(StrEnum):
     lie = "lie"

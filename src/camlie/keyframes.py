@@ -239,15 +239,15 @@ def _all_or_none(values: list[Any], name: str, what: str) -> list[Problem]:
     if 0 < len(missing) < len(values):
         have = [k for k, v in enumerate(values) if v is not None]
         return [Problem(
-            f"keyframes {_list(have)} have '{name}' but keyframes {_list(missing)} do not; {what}",
-            missing[0], name)]
+            f"{_keys(have)} {'has' if len(have) == 1 else 'have'} '{name}' but {_keys(missing)} "
+            f"{'does' if len(missing) == 1 else 'do'} not; {what}", missing[0], name)]
     return []
 
 
-def _list(keys: Iterable[int], most: int = 8) -> str:
+def _keys(keys: Iterable[int], most: int = 8) -> str:
     keys = list(keys)
     text = ", ".join(str(k) for k in keys[:most])
-    return text + (f" (+{len(keys) - most} more)" if len(keys) > most else "")
+    return ("keyframe " if len(keys) == 1 else "keyframes ") + text + (f" (+{len(keys) - most} more)" if len(keys) > most else "")
 
 
 def _from_document(doc: "KeyframeFile", repair: bool) -> Keyframes:
@@ -309,7 +309,7 @@ def _from_document(doc: "KeyframeFile", repair: bool) -> Keyframes:
             scale = np.maximum(1.0, np.abs(positions).max(axis=1))
             ok = dist > 1e-12 * scale
             for i in np.flatnonzero(~ok):
-                problems.append(Problem(f"target {list(aims[i])} is the camera position itself; aim at a point away from the camera", members[i], "look_at"))
+                problems.append(Problem(f"target {aims[i].tolist()} is the camera position itself; aim at a point away from the camera", members[i], "look_at"))
             sine = np.linalg.norm(np.cross(forward, ups), axis=1) / np.maximum(dist * np.linalg.norm(ups, axis=1), 1e-300)
             for i in np.flatnonzero(ok & (sine < 1e-9)):
                 field_ = "up" if keys[members[i]].up is not None else "look_at"

@@ -182,6 +182,12 @@ def validation_problems(error: Any) -> list[Problem]:
                 message += f"; did you mean '{suggestion}'?"
             elif fields:
                 message += " (known: " + ", ".join(f for f in fields if not f.endswith("_")) + ")"
+        elif item["type"] == "string_pattern_mismatch" and rest[-1:] == ["order"]:
+            message = (f"is {item['input']!r}; give 1 to 3 of the axes x, y, z, all lower case (extrinsic) "
+                       "or all upper case (intrinsic), neighbours different: e.g. 'xyz' or 'ZYX'")
+        elif item["type"] == "model_type":
+            what = "a keyframe" if key is not None else "a keyframe file" if not rest else f"'{rest[-1]}'"
+            message = f"should be a mapping of fields for {what}, not {type(item['input']).__name__} {_short(item['input'])}"
         elif item["type"] == "missing" and field == "keyframes":
             message = "is missing; a keyframe file holds 'keyframes:' with at least 2 keys"
         elif item["type"] == "too_short" and field == "keyframes":
@@ -191,6 +197,11 @@ def validation_problems(error: Any) -> list[Problem]:
             seen.add(marker)
             problems.append(Problem(message, key, field))
     return problems
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _close_match(word: str, candidates: list[str]) -> str | None:

@@ -89,8 +89,9 @@ class Euler(BaseModel):
 
     model_config = _STRICT
     angles: list[float] = Field(min_length=1, max_length=3, description="One angle per axis of `order`.")
-    order: Annotated[str, Field(pattern=r"^([xyz]{1,3}|[XYZ]{1,3})$")] = Field(
-        description="Axes in application order, e.g. 'xyz' (extrinsic) or 'ZYX' (intrinsic)."
+    order: str = Field(
+        pattern=r"^([xyz]{1,3}|[XYZ]{1,3})$",
+        description="Axes in application order, e.g. 'xyz' (extrinsic) or 'ZYX' (intrinsic).",
     )
     degrees: bool = Field(True, description="Angles in degrees (default) or radians.")
 

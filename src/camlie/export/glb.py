@@ -1,0 +1,39 @@
+"""``glb``: the glTF 2.0 camera of :mod:`camlie.export.gltf` in the binary GLB container.
+
+The same document and buffer as ``gltf`` (see there for the content and its float32 precision),
+laid out as a 12-byte header (``glTF``, version 2, total length), a JSON chunk padded with spaces
+to a multiple of 4 bytes, and a BIN chunk padded with zeros.
+"""
+
+from __future__ import annotations
+
+import struct
+from typing import BinaryIO
+
+from camlie.errors import InputError
+from camlie.export.gltf import build, dumps
+from camlie.path import CameraPath
+
+MAGIC = 0x46546C67  # b"glTF"
+VERSION = 2
+JSON_CHUNK = 0x4E4F534A  # b"JSON"
+BIN_CHUNK = 0x004E4942  # b"BIN\0"
+
+
+def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+    document, binary = build(path)
+    text = dumps(document, separators=(",", ":"))
+    text += b" " * (-len(text) % 4)
+    pad = b"\0" * (-len(binary) % 4)
+    total = 12 + 8 + len(text) + 8 + len(binary) + len(pad)
+    if total > 0xFFFFFFFF:
+        raise InputError(f"cannot write GLB: {len(path)} frames make a file over the format's 4 GiB limit; "
+                         "use fewer frames, or write .gltf or npy")
+    stream.write(struct.pack("<III", MAGIC, VERSION, total))
+    stream.write(struct.pack("<II", len(text), JSON_CHUNK))
+    stream.write(text)
+    stream.write(struct.pack("<II", len(binary) + len(pad), BIN_CHUNK))
+    stream.write(binary)
+    stream.write(pad)
+    if progress is not None:
+        progress(len(path))

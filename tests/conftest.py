@@ -1,0 +1,69 @@
+"""Shared fixtures: run the CLI in process (typer's CliRunner) or as a real subprocess."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from camlie.cli import app
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+
+
+@dataclass
+class Run:
+    exit_code: int
+    stdout: str
+    stderr: str
+    stdout_bytes: bytes
+
+
+@pytest.fixture
+def cli():
+    """``cli(*args, input=None) -> Run``: the CLI in this process, stdout and stderr apart."""
+    runner = CliRunner()
+
+    def run(*args: str, input: str | bytes | None = None) -> Run:
+        result = runner.invoke(app, list(args), input=input, catch_exceptions=False)
+        return Run(result.exit_code, result.stdout, result.stderr, result.stdout_bytes)
+
+    return run
+
+
+def camlie_executable() -> list[str]:
+    script = Path(sys.executable).parent / "camlie"
+    found = str(script) if script.exists() else shutil.which("camlie")
+    return [found] if found else [sys.executable, "-m", "camlie"]
+
+
+@pytest.fixture
+def sh():
+    """``sh(*args, input=None, cwd=None) -> Run``: the installed ``camlie`` command as a subprocess."""
+
+    def run(*args: str, input: bytes | str | None = None, cwd: Path | None = None) -> Run:
+        data = input.encode() if isinstance(input, str) else input
+        env = {k: v for k, v in os.environ.items() if k != "CAMLIE_DEBUG"}
+        proc = subprocess.run([*camlie_executable(), *args], input=data, capture_output=True, cwd=cwd, env=env, timeout=120)
+        return Run(proc.returncode, proc.stdout.decode(errors="replace"), proc.stderr.decode(errors="replace"), proc.stdout)
+
+    return run
+
+
+@pytest.fixture
+def write_keys(tmp_path):
+    """``write_keys(text, name="keys.yaml") -> Path``: a keyframe file in a temporary folder."""
+
+    def write(text: str, name: str = "keys.yaml") -> Path:
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    return write

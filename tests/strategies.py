@@ -1,0 +1,188 @@
+"""Shared hypothesis strategies and small helpers for the property tests.
+
+Rotations are drawn in three regimes that exercise different branches of the closed forms:
+
+- near 0: ``1e-12 .. 1e-4`` rad (log-uniform), where the Taylor branches and the sinc forms matter;
+- near pi: ``pi - 1e-4 .. pi - 1e-12`` (log-uniform distance to pi), and exactly ``pi``, where the
+  log is (nearly) set-valued and the quaternion's ``w`` vanishes;
+- generic: uniform in ``[0, pi]``.
+
+Axes are random unit vectors, or exactly a coordinate axis (signed), which puts exact zeros in the
+matrices and hits every pivot of Shepperd's rule at pi. Rotation matrices built here come from scipy
+(``Rotation.from_rotvec``), not from camlie, so they are an independent input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+PI = float(np.pi)
+
+# ---------------------------------------------------------------------------------------------
+# Scalars
+
+
+def _log_uniform(lo_exp: float, hi_exp: float) -> st.SearchStrategy[float]:
+    return st.floats(lo_exp, hi_exp, allow_nan=False, allow_infinity=False).map(lambda e: 10.0**e)
+
+
+small_angles = _log_uniform(-12, -4)
+"""Angles in ``[1e-12, 1e-4]`` rad."""
+
+near_pi_angles = st.one_of(_log_uniform(-12, -4).map(lambda d: PI - d), st.just(PI))
+"""Angles in ``[pi - 1e-4, pi - 1e-12]``, or exactly ``pi``."""
+
+generic_angles = st.floats(0.0, PI, allow_nan=False)
+
+
+def angles(max_angle: float = PI, min_angle: float = 0.0) -> st.SearchStrategy[float]:
+    """Rotation angles in ``[min_angle, max_angle]``, mixing the near-0, near-pi and generic regimes.
+
+    Regimes outside the range are dropped (not clipped), so e.g. ``max_angle=3`` has no near-pi
+    angles, and exact ``0`` is included when ``min_angle == 0``.
+    """
+    parts: list[st.SearchStrategy[float]] = [st.floats(min_angle, max_angle, allow_nan=False)]
+    if min_angle <= 1e-12 and max_angle >= 1e-4:
+        parts.append(small_angles)
+    if min_angle == 0.0:
+        parts.append(st.just(0.0))
+    if max_angle >= PI - 1e-12 and min_angle <= PI - 1e-4:
+        near = near_pi_angles if max_angle >= PI else _log_uniform(-12, -4).map(lambda d: PI - d)
+        parts.append(near.filter(lambda a: min_angle <= a <= max_angle))
+    return st.one_of(parts)
+
+
+# ---------------------------------------------------------------------------------------------
+# Vectors
+
+_coord = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@st.composite
+def unit_vectors(draw) -> np.ndarray:
+    """Random unit 3-vectors, or a signed coordinate axis."""
+    if draw(st.booleans()):
+        axis = np.zeros(3)
+        axis[draw(st.integers(0, 2))] = draw(st.sampled_from([-1.0, 1.0]))
+        return axis
+    v = np.array([draw(_coord), draw(_coord), draw(_coord)])
+    n = np.linalg.norm(v)
+    if n < 1e-3:
+        v, n = np.array([0.3, -0.5, 0.8]), np.linalg.norm([0.3, -0.5, 0.8])
+    return v / n
+
+
+def rotvecs(max_angle: float = PI, min_angle: float = 0.0) -> st.SearchStrategy[np.ndarray]:
+    """Rotation vectors ``axis * angle`` with the angle regimes of :func:`angles`."""
+    return st.builds(lambda axis, angle: axis * angle, unit_vectors(), angles(max_angle, min_angle))
+
+
+def translations(max_norm: float = 100.0) -> st.SearchStrategy[np.ndarray]:
+    """Vectors up to ``max_norm`` long: zero, tiny, or any length, in a random direction."""
+    length = st.one_of(st.just(0.0), _log_uniform(-9, 0), st.floats(0.0, max_norm, allow_nan=False))
+    return st.builds(lambda axis, n: axis * n, unit_vectors(), length)
+
+
+# ---------------------------------------------------------------------------------------------
+# Group elements (built with scipy, independently of camlie)
+
+
+def rotation_from_rotvec(phi: np.ndarray) -> np.ndarray:
+    return Rotation.from_rotvec(np.asarray(phi, dtype=float)).as_matrix()
+
+
+def pose_matrix(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, :3] = rotation
+    out[:3, 3] = translation
+    return out
+
+
+def rotations(max_angle: float = PI, min_angle: float = 0.0) -> st.SearchStrategy[np.ndarray]:
+    """Rotation matrices (scipy's ``from_rotvec``) with the angle regimes of :func:`angles`."""
+    return rotvecs(max_angle, min_angle).map(rotation_from_rotvec)
+
+
+@st.composite
+def unit_quaternions(draw) -> np.ndarray:
+    """Unit quaternions ``(x, y, z, w)`` of either sign: from a rotation vector (all angle regimes,
+    so ``w`` near 0 and near 1), or a random 4-vector normalised."""
+    if draw(st.booleans()):
+        axis, angle = draw(unit_vectors()), draw(angles())
+        q = np.concatenate([np.sin(angle / 2) * axis, [np.cos(angle / 2)]])
+    else:
+        v = np.array([draw(_coord) for _ in range(4)])
+        if np.linalg.norm(v) < 1e-3:
+            v = np.array([0.1, 0.2, -0.3, 0.9])
+        q = v / np.linalg.norm(v)
+    return q * draw(st.sampled_from([-1.0, 1.0]))
+
+
+def poses(max_angle: float = PI, max_translation: float = 100.0) -> st.SearchStrategy[np.ndarray]:
+    """Rigid 4x4 camera-to-world matrices, bottom row exactly ``0 0 0 1``."""
+    return st.builds(pose_matrix, rotations(max_angle), translations(max_translation))
+
+
+def twists(max_angle: float = PI, max_rho: float = 100.0, min_angle: float = 0.0) -> st.SearchStrategy[np.ndarray]:
+    """Twists ``(rho, phi)``, translation first."""
+    return st.builds(lambda rho, phi: np.concatenate([rho, phi]), translations(max_rho), rotvecs(max_angle, min_angle))
+
+
+@st.composite
+def pose_lists(draw, min_size: int = 2, max_size: int = 5, max_step_angle: float = 3.0, max_translation: float = 100.0) -> np.ndarray:
+    """Stacks ``(K, 4, 4)`` of poses whose neighbours differ by a rotation of at most
+    ``max_step_angle`` (keep it below ``pi - 1e-3`` to avoid the 180-degree warnings)."""
+    k = draw(st.integers(min_size, max_size))
+    first = draw(poses(PI, max_translation))
+    out = [first]
+    for _ in range(k - 1):
+        step = pose_matrix(draw(rotations(max_step_angle)), draw(translations(max_translation)))
+        nxt = out[-1] @ step
+        nxt[3] = [0.0, 0.0, 0.0, 1.0]
+        # Keep the centres within ~max_translation of the origin, so tolerances scale simply.
+        nxt[:3, 3] = np.clip(nxt[:3, 3], -max_translation, max_translation)
+        out.append(nxt)
+    return np.stack(out)
+
+
+def generic_pose_pairs(max_angle: float = 3.0, max_translation: float = 100.0) -> st.SearchStrategy[np.ndarray]:
+    """Two-key stacks ``(2, 4, 4)`` with a relative rotation of at most ``max_angle``."""
+    return pose_lists(2, 2, max_angle, max_translation)
+
+
+# ---------------------------------------------------------------------------------------------
+# Checks
+
+
+def scale(*arrays: np.ndarray) -> float:
+    """``1 + max |entry|``: absolute tolerances are ``tol * scale`` when translations are ~100."""
+    return 1.0 + max(float(np.max(np.abs(a))) for a in arrays)
+
+
+def rigidity_errors(poses_: np.ndarray) -> tuple[float, float, float]:
+    """``max |R^T R - I|_F``, ``max |det R - 1|``, ``max |bottom row - (0 0 0 1)|``."""
+    poses_ = np.asarray(poses_)
+    r = poses_[..., :3, :3]
+    ortho = np.linalg.norm(np.swapaxes(r, -1, -2) @ r - np.eye(3), axis=(-2, -1)).max()
+    det = np.abs(np.linalg.det(r) - 1.0).max()
+    bottom = np.abs(poses_[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max()
+    return float(ortho), float(det), float(bottom)
+
+
+def twist_matrix(xi: np.ndarray) -> np.ndarray:
+    """The 4x4 matrix ``[[hat(phi), rho], [0, 0]]`` of a twist ``(rho, phi)``."""
+    rho, phi = xi[:3], xi[3:]
+    out = np.zeros((4, 4))
+    out[:3, :3] = [[0.0, -phi[2], phi[1]], [phi[2], 0.0, -phi[0]], [-phi[1], phi[0], 0.0]]
+    out[:3, 3] = rho
+    return out
+
+
+def rot(axis: str | np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix about a named axis or a vector (normalised), by scipy."""
+    if isinstance(axis, str):
+        axis = np.eye(3)["xyz".index(axis)]
+    axis = np.asarray(axis, dtype=float)
+    return rotation_from_rotvec(axis / np.linalg.norm(axis) * angle)
