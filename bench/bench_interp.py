@@ -158,6 +158,13 @@ def header(args: argparse.Namespace, camlie_exe: Path) -> None:
     print(f"  camlie    {camlie_exe}")
     env = [f"{k}={os.environ[k]}" for k in ENV_VARS if k in os.environ]
     print(f"  env       {' '.join(env) if env else '(no OPENBLAS_*/thread env vars set)'}")
+    if "PYTHONDONTWRITEBYTECODE" in os.environ:
+        print("            (PYTHONDONTWRITEBYTECODE: modules without a __pycache__, e.g. an editable camlie's src/, "
+              "are compiled at every start)")
+    try:
+        print(f"  load      {' '.join(f'{x:.2f}' for x in os.getloadavg())} (1/5/15 min; other work on the machine adds noise)")
+    except OSError:
+        pass
     print(f"  frames    {args.frames:,}   best of {args.repeat} (start-up: best of {args.startup_repeat})")
     print()
 

@@ -24,33 +24,35 @@ PI = float(np.pi)
 # Scalars
 
 
-def _log_uniform(lo_exp: float, hi_exp: float) -> st.SearchStrategy[float]:
-    return st.floats(lo_exp, hi_exp, allow_nan=False, allow_infinity=False).map(lambda e: 10.0**e)
+def log_uniform(lo: float, hi: float) -> st.SearchStrategy[float]:
+    """Floats in ``[lo, hi]`` (``0 < lo <= hi``), uniform in ``log10``."""
+    return st.floats(np.log10(lo), np.log10(hi), allow_nan=False).map(lambda e: min(max(10.0**e, lo), hi))
 
 
-small_angles = _log_uniform(-12, -4)
+small_angles = log_uniform(1e-12, 1e-4)
 """Angles in ``[1e-12, 1e-4]`` rad."""
-
-near_pi_angles = st.one_of(_log_uniform(-12, -4).map(lambda d: PI - d), st.just(PI))
-"""Angles in ``[pi - 1e-4, pi - 1e-12]``, or exactly ``pi``."""
-
-generic_angles = st.floats(0.0, PI, allow_nan=False)
 
 
 def angles(max_angle: float = PI, min_angle: float = 0.0) -> st.SearchStrategy[float]:
     """Rotation angles in ``[min_angle, max_angle]``, mixing the near-0, near-pi and generic regimes.
 
-    Regimes outside the range are dropped (not clipped), so e.g. ``max_angle=3`` has no near-pi
-    angles, and exact ``0`` is included when ``min_angle == 0``.
+    The near-0 regime is ``1e-12 .. 1e-4`` (clipped to the range); the near-pi regime is a
+    log-uniform distance ``1e-12 .. 1e-4`` below ``max_angle`` when ``max_angle`` is within
+    ``1e-4`` of pi (so ``max_angle = pi - 1e-6`` still draws ``pi - 1e-6 .. pi - 1e-4``), and exactly
+    ``pi`` when ``max_angle >= pi``. Exact ``0`` is included when ``min_angle == 0``.
     """
     parts: list[st.SearchStrategy[float]] = [st.floats(min_angle, max_angle, allow_nan=False)]
-    if min_angle <= 1e-12 and max_angle >= 1e-4:
-        parts.append(small_angles)
+    lo, hi = max(min_angle, 1e-12), min(max_angle, 1e-4)
+    if lo <= hi:
+        parts.append(log_uniform(lo, hi))
     if min_angle == 0.0:
         parts.append(st.just(0.0))
-    if max_angle >= PI - 1e-12 and min_angle <= PI - 1e-4:
-        near = near_pi_angles if max_angle >= PI else _log_uniform(-12, -4).map(lambda d: PI - d)
-        parts.append(near.filter(lambda a: min_angle <= a <= max_angle))
+    top = min(max_angle, PI)
+    d_lo, d_hi = max(PI - top, 1e-12), 1e-4
+    if d_lo <= d_hi and PI - d_hi >= min_angle:
+        parts.append(log_uniform(d_lo, d_hi).map(lambda d: PI - d).filter(lambda a: min_angle <= a <= max_angle))
+    if max_angle >= PI >= min_angle:
+        parts.append(st.just(PI))
     return st.one_of(parts)
 
 
@@ -81,7 +83,7 @@ def rotvecs(max_angle: float = PI, min_angle: float = 0.0) -> st.SearchStrategy[
 
 def translations(max_norm: float = 100.0) -> st.SearchStrategy[np.ndarray]:
     """Vectors up to ``max_norm`` long: zero, tiny, or any length, in a random direction."""
-    length = st.one_of(st.just(0.0), _log_uniform(-9, 0), st.floats(0.0, max_norm, allow_nan=False))
+    length = st.one_of(st.just(0.0), log_uniform(1e-9, 1.0), st.floats(0.0, max_norm, allow_nan=False))
     return st.builds(lambda axis, n: axis * n, unit_vectors(), length)
 
 

@@ -375,3 +375,10 @@ def test_a_million_frames_is_fast():
         elapsed = time.perf_counter() - start
         assert len(stream.getvalue()) > 32 * n
         assert elapsed < 1.5, f"writing {n} frames as {fmt} took {elapsed:.2f} s"
+
+
+def test_positions_beyond_float32_are_refused():
+    poses = np.tile(np.eye(4), (3, 1, 1))
+    poses[1, 0, 3] = 1e39
+    with pytest.raises(InputError, match="float32"):
+        camlie.write(CameraPath(times=np.array([0.0, 1.0, 2.0]), poses=poses), io.BytesIO(), format="gltf")

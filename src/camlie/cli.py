@@ -185,6 +185,8 @@ def interp(
     from camlie.solver import interpolate
 
     fmt = format_for(output, format and format.value)
+    if out_axes is not None and fmt in ("gltf", "glb"):
+        _say("warning", "--out-axes does not apply to glTF, whose cameras always use glTF's own axes (OpenGL)")
     path = interpolate(
         load_keyframes(keys, repair=repair, max_bytes=max_bytes), frames, fps=fps, duration=duration, method=method.value
     )

@@ -108,7 +108,8 @@ def _load_yaml(text: str, name: str) -> Any:
         node = loader.get_single_node()
         if node is None:
             raise InputError("is empty; a keyframe file holds 'keyframes:' with at least 2 keys", name)
-        _check_aliases(node, name)
+        if "*" in text:  # an alias is written '*name'; without one there is nothing to expand
+            _check_aliases(node, name)
         return loader.construct_document(node)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)

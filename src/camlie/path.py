@@ -63,4 +63,8 @@ class CameraPath:
         if axes == self.axes:
             return self
         raw = None if self.raw_extrinsics is None else axes_mod.convert_extrinsics(self.raw_extrinsics, self.axes, axes)
-        return replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes, raw_extrinsics=raw)
+        converted = replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes, raw_extrinsics=raw)
+        if "quaternions" in self.__dict__:  # q * (1, 0, 0, 0): the half turn about x, keeping signs continuous
+            x, y, z, w = self.quaternions.T
+            converted.__dict__["quaternions"] = np.stack([w, z, -y, -x], -1)
+        return converted

@@ -104,21 +104,20 @@ def quat_from_matrix(rotation: np.ndarray) -> np.ndarray:
     ``1 - trace + 2 R_ii``) is largest, so none divides by a small number.
     """
     r = np.asarray(rotation, dtype=float)
-    trace = r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2]
-    pivots = np.stack([r[..., 0, 0], r[..., 1, 1], r[..., 2, 2], trace], -1)
-    choice = np.argmax(pivots, axis=-1)
-    candidates = np.empty(r.shape[:-2] + (4, 4))
-    for i in range(3):
-        j, k = (i + 1) % 3, (i + 2) % 3
-        candidates[..., i, i] = 1.0 - trace + 2.0 * r[..., i, i]
-        candidates[..., i, j] = r[..., j, i] + r[..., i, j]
-        candidates[..., i, k] = r[..., k, i] + r[..., i, k]
-        candidates[..., i, 3] = r[..., k, j] - r[..., j, k]
-    candidates[..., 3, 0] = r[..., 2, 1] - r[..., 1, 2]
-    candidates[..., 3, 1] = r[..., 0, 2] - r[..., 2, 0]
-    candidates[..., 3, 2] = r[..., 1, 0] - r[..., 0, 1]
-    candidates[..., 3, 3] = 1.0 + trace
-    q = np.take_along_axis(candidates, choice[..., None, None], axis=-2)[..., 0, :]
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = (
+        (r[..., i, 0], r[..., i, 1], r[..., i, 2]) for i in range(3)
+    )
+    trace = r00 + r11 + r22
+    choice = np.argmax(np.stack([r00, r11, r22, trace], -1), axis=-1)
+    candidates = (
+        (1.0 - trace + 2.0 * r00, r10 + r01, r20 + r02, r21 - r12),
+        (r01 + r10, 1.0 - trace + 2.0 * r11, r21 + r12, r02 - r20),
+        (r02 + r20, r12 + r21, 1.0 - trace + 2.0 * r22, r10 - r01),
+        (r21 - r12, r02 - r20, r10 - r01, 1.0 + trace),
+    )
+    q = np.empty(r.shape[:-2] + (4,))
+    for component in range(4):
+        q[..., component] = np.choose(choice, [c[component] for c in candidates])
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     return np.where(q[..., 3:] < 0.0, -q, q)
 

@@ -14,7 +14,7 @@ the same two in a GLB container.
   quaternions are rounded once, from float64; quaternions are re-normalised in float64 first and
   keep their frame-to-frame sign continuity. Times must stay strictly increasing after rounding,
   so a path with more frames than float32 can tell apart over its duration (frames closer than
-  about ``duration * 6e-8`` seconds) is refused with :class:`~camlie.errors.InputError`.
+  about ``duration * 1e-7`` seconds) is refused with :class:`~camlie.errors.InputError`.
 - The field of view is not animated (core glTF cannot animate camera properties; that needs the
   ``KHR_animation_pointer`` extension): ``yfov`` is the first frame's ``fov``, or 50 degrees
   without one, and a varying ``fov`` gives a :class:`~camlie.errors.CamlieWarning`.
@@ -58,9 +58,12 @@ def build(path: CameraPath) -> tuple[dict[str, Any], bytes]:
         if not np.all(np.isfinite(values)):
             raise InputError(f"cannot write glTF: the path's {name} are not all finite numbers")
 
-    t32 = (times - times[0]).astype("<f4")
+    with np.errstate(over="ignore"):
+        t32 = (times - times[0]).astype("<f4")
+        p32 = positions.astype("<f4")
+    if not np.all(np.isfinite(t32)) or not np.all(np.isfinite(p32)):
+        raise InputError("cannot write glTF: a time or camera position is beyond float32's range (about 3.4e38)")
     _check_increasing(t32, times)
-    p32 = positions.astype("<f4")
     q32 = (quats / np.sqrt(np.einsum("ij,ij->i", quats, quats))[:, None]).astype("<f4")
 
     blobs = [t32.tobytes(), p32.tobytes(), q32.tobytes()]

@@ -1,0 +1,125 @@
+"""Every bundled example through the CLI, and the README's commands and code, run as written."""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from camlie.load import load_keyframes, parse_keyframes
+from camlie.solver import interpolate
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").rglob("*.yaml"))
+README = (ROOT / "README.md").read_text()
+
+
+def test_there_are_the_examples_the_readme_lists():
+    names = {p.relative_to(ROOT / "examples").as_posix() for p in EXAMPLES}
+    assert {"orbit.yaml", "dolly_pan.yaml", "paper_extrinsics.yaml"} <= names
+    assert len([n for n in names if n.startswith("paper/fig2")]) == 9
+    for name in names:
+        assert Path(name).stem.split("_")[0] in README or Path(name).stem in README, name
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("method", ["lie", "quaternion", "linear"])
+def test_example_runs_through_the_cli(cli, tmp_path, example, method):
+    out = tmp_path / "path.csv"
+    result = cli("interp", str(example), "-n", "400", "-m", method, "-o", str(out))
+    assert result.exit_code == 0, result.stderr
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert len(rows) == 400
+    keys = load_keyframes(example)
+    for row, k in ((rows[0], 0), (rows[-1], -1)):
+        np.testing.assert_allclose([float(row[c]) for c in "xyz"], keys.positions[k], atol=1e-12)
+    assert cli("validate", str(example)).exit_code == 0
+
+
+def test_examples_as_a_real_process(sh, tmp_path):
+    for example in EXAMPLES[:3]:
+        out = tmp_path / f"{example.stem}.glb"
+        result = sh("interp", str(example), "-n", "400", "-o", str(out))
+        assert result.exit_code == 0, result.stderr
+        assert out.read_bytes()[:4] == b"glTF"
+
+
+def test_orbit_stays_on_its_circle_with_lie_not_with_quaternion():
+    keys = load_keyframes(ROOT / "examples" / "orbit.yaml")
+    lie = interpolate(keys, frames=401, method="lie")
+    quat = interpolate(keys, frames=401, method="quaternion")
+    radius = lambda p: np.hypot(p.positions[:, 0], p.positions[:, 2])  # noqa: E731
+    np.testing.assert_allclose(radius(lie), 5.0, atol=1e-12)
+    assert radius(quat)[50] == pytest.approx(5 / np.sqrt(2), abs=1e-12)  # mid-segment: the chord
+
+
+def test_paper_180_degree_case_warns(cli):
+    result = cli("interp", str(ROOT / "examples" / "paper" / "fig2i_rotate_z180_translate_xyz.yaml"), "-n", "5")
+    assert result.exit_code == 0
+    assert "turns 180 degrees" in result.stderr
+
+
+# --- the README, as written ----------------------------------------------------------------------
+
+
+def blocks(language: str) -> list[str]:
+    return re.findall(rf"```{language}\n(.*?)```", README, flags=re.S)
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    return tmp_path
+
+
+def test_readme_gives_exactly_two_setup_commands():
+    setup = README.split("## Set up", 1)[1].split("\n## ", 1)[0]
+    commands = re.findall(r"```sh\n(.*?)```", setup, flags=re.S)
+    assert [c.strip() for c in commands] == [
+        "pip install . && camlie interp examples/orbit.yaml -n 400 -o orbit.glb",
+        'pip install ".[test]" && npm ci --prefix tests/js && python -m pytest',
+    ]
+    assert commands[1].strip() in (ROOT / ".ci" / "run").read_text()
+
+
+def test_readme_main_job_runs(workdir):
+    command = blocks("sh")[0].strip().split(" && ", 1)[1]
+    assert command.startswith("camlie interp")
+    subprocess.run(command, shell=True, check=True, cwd=workdir)
+    assert (workdir / "orbit.glb").read_bytes()[:4] == b"glTF"
+
+
+def test_readme_quick_start_runs_and_prints_what_it_says(workdir):
+    quick = README.split("## Quick start", 1)[1].split("\n## ", 1)[0]
+    commands = [line.split("  #")[0].strip() for line in re.findall(r"```sh\n(.*?)```", quick, flags=re.S)[0].splitlines()]
+    outputs = []
+    for command in commands:
+        proc = subprocess.run(command, shell=True, cwd=workdir, capture_output=True, text=True)
+        assert proc.returncode == 0, (command, proc.stderr)
+        outputs.append(proc.stdout)
+    printed = re.findall(r"```\n(frame,time.*?)```", quick, flags=re.S)[0]
+    expected = np.loadtxt(io.StringIO(printed), delimiter=",", skiprows=1)
+    got = np.loadtxt(io.StringIO(outputs[3]), delimiter=",", skiprows=1)
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+    assert (workdir / "camlie-keyframes.schema.json").stat().st_size > 1000
+
+
+def test_readme_python_runs(workdir, monkeypatch):
+    monkeypatch.chdir(workdir)
+    code = blocks("python")[0]
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    assert (workdir / "orbit.glb").exists()
+    assert namespace["path"].poses.shape == (61, 4, 4)
+
+
+def test_readme_keyframe_format_block_is_a_valid_file():
+    text = blocks("yaml")[0]
+    keys = parse_keyframes(text, "README.md")
+    assert len(keys) == 7

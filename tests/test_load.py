@@ -1,0 +1,90 @@
+"""Reading keyframe files: hostile input refused quickly, large valid input simply works."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import pytest
+
+from camlie.errors import InputError
+from camlie.load import load_keyframes, parse_keyframes
+from camlie.solver import interpolate
+
+
+def test_alias_bomb_is_refused_quickly(cli, write_keys):
+    lines = ["a0: &a0 [1, 2, 3, 4, 5, 6, 7, 8, 9]"]
+    for i in range(1, 12):
+        lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
+    lines.append("keyframes: [*a11, *a11]")
+    start = time.perf_counter()
+    result = cli("interp", str(write_keys("\n".join(lines))))
+    assert time.perf_counter() - start < 5  # a guard against hanging, not a benchmark
+    assert result.exit_code == 2
+    assert "alias" in result.stderr and "bomb" in result.stderr
+
+
+def test_recursive_alias_is_refused(cli, write_keys):
+    result = cli("interp", str(write_keys("keyframes: &k [*k, 1]")))
+    assert result.exit_code == 2
+    assert "refers to itself" in result.stderr
+
+
+def test_a_few_aliases_are_fine():
+    text = (
+        "target: &t [0, 0, 0]\n"
+        "keyframes:\n  - {position: [0, 0, 5], look_at: *t}\n  - {position: [5, 0, 0], look_at: *t}\n"
+    )
+    with pytest.raises(InputError, match="'target'"):  # an unknown top-level field, but parsed
+        parse_keyframes(text, "k.yaml")
+    keys = parse_keyframes("keyframes:\n  - {position: [0, 0, 5], look_at: &t [0, 0, 0]}\n  - {position: [5, 0, 0], look_at: *t}\n", "k.yaml")
+    np.testing.assert_array_equal(keys.targets, [[0, 0, 0], [0, 0, 0]])
+
+
+@pytest.mark.parametrize("text,name", [("[" * 100_000 + "]" * 100_000, "k.yaml"), ("[" * 100_000 + "]" * 100_000, "k.json"),
+                                       ("- " * 50_000 + "x", "k.yaml"), ('{"a":' * 50_000 + "1" + "}" * 50_000, "k.json")])
+def test_deep_nesting_is_an_error_not_a_crash(cli, write_keys, text, name):
+    result = cli("interp", str(write_keys(text, name)))
+    assert result.exit_code == 2
+    assert "Traceback" not in result.stderr and result.stderr.startswith("error:")
+
+
+def test_size_limit_and_how_to_raise_it(cli, write_keys):
+    text = "keyframes:\n" + "".join(f"  - {{position: [{i}, 0, 0], quaternion: {{x: 0, y: 0, z: 0, w: 1}}}}\n" for i in range(50))
+    path = write_keys(text)
+    result = cli("interp", str(path), "--max-bytes", "1000")
+    assert result.exit_code == 2 and "1,000 bytes limit" in result.stderr and "--max-bytes" in result.stderr
+    assert cli("interp", str(path), "--max-bytes", str(len(text)), "-n", "3").exit_code == 0
+
+
+def test_stdin_size_limit(cli):
+    result = cli("interp", "-", "--max-bytes", "10", input="keyframes: []" + " " * 100)
+    assert result.exit_code == 2 and "<stdin>" in result.stderr
+
+
+def _many_keys(n: int) -> dict:
+    angle = np.linspace(0, 20 * np.pi, n)
+    return {"keyframes": [
+        {"time": float(i), "position": [float(5 * np.cos(a)), 0.01 * i, float(5 * np.sin(a))], "look_at": [0, 0.01 * i, 0]}
+        for i, a in enumerate(angle)
+    ]}
+
+
+def test_100k_keys_in_json_and_yaml(tmp_path):
+    """Large valid input works (the README quotes the time it takes; no timing is asserted here)."""
+    import yaml
+
+    document = _many_keys(100_000)
+    as_json = tmp_path / "keys.json"
+    as_json.write_text(json.dumps(document))
+    as_yaml = tmp_path / "keys.yaml"
+    as_yaml.write_text(yaml.dump(document, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper)))
+    a = load_keyframes(as_json)
+    b = load_keyframes(as_yaml)
+    assert len(a) == len(b) == 100_000
+    np.testing.assert_array_equal(a.poses, b.poses)
+    path = interpolate(a, frames=400_000)
+    assert path.poses.shape == (400_000, 4, 4)
+    # the frames at the key times are the keys
+    np.testing.assert_array_equal(interpolate(a, fps=1).poses, a.poses)
