@@ -150,6 +150,7 @@ def header(args: argparse.Namespace, camlie_exe: Path) -> None:
         blas = f"{blas.get('name')} {blas.get('version')}"
     except Exception:
         blas = "?"
+    blas += openblas_runtime()
     print("camlie interpolation benchmark")
     print(f"  machine   {platform.platform()}, {platform.machine()}, {cpu}")
     print(f"  CPUs      {os.cpu_count()} ({usable} usable by this process)")
@@ -162,11 +163,50 @@ def header(args: argparse.Namespace, camlie_exe: Path) -> None:
         print("            (PYTHONDONTWRITEBYTECODE: modules without a __pycache__, e.g. an editable camlie's src/, "
               "are compiled at every start)")
     try:
-        print(f"  load      {' '.join(f'{x:.2f}' for x in os.getloadavg())} (1/5/15 min; other work on the machine adds noise)")
+        load = " ".join(f"{x:.2f}" for x in os.getloadavg())
     except OSError:
-        pass
+        load = "?"
+    busy = cpu_busy()
+    note = "" if busy is None else f"; {busy:.0%} of the CPUs busy over 0.5 s before the run" + (
+        " -- OTHER WORK IS RUNNING, figures will be noisy" if busy > 0.25 else "")
+    print(f"  load      {load} (1/5/15 min){note}")
     print(f"  frames    {args.frames:,}   best of {args.repeat} (start-up: best of {args.startup_repeat})")
     print()
+
+
+def cpu_busy(seconds: float = 0.5) -> float | None:
+    """Fraction of all CPUs not idle over ``seconds`` (Linux /proc/stat), i.e. other work running."""
+    def sample() -> tuple[int, int]:
+        with open("/proc/stat") as handle:
+            fields = [int(x) for x in handle.readline().split()[1:]]
+        return sum(fields), fields[3] + fields[4]  # total, idle + iowait
+
+    try:
+        total0, idle0 = sample()
+        time.sleep(seconds)
+        total1, idle1 = sample()
+    except (OSError, ValueError, IndexError):
+        return None
+    return 1.0 - (idle1 - idle0) / max(total1 - total0, 1)
+
+
+def openblas_runtime() -> str:
+    """OpenBLAS's detected core and thread count, read from the library numpy loaded (Linux)."""
+    import ctypes
+
+    try:
+        lib = next(line.split()[-1] for line in open("/proc/self/maps") if "openblas" in line.lower() and ".so" in line)
+        handle = ctypes.CDLL(lib)
+    except (OSError, StopIteration):
+        return ""
+    found = []
+    for prefix in ("scipy_openblas_", "openblas_"):
+        for suffix in ("64_", ""):
+            core, threads = getattr(handle, f"{prefix}get_corename{suffix}", None), getattr(handle, f"{prefix}get_num_threads{suffix}", None)
+            if core is not None and threads is not None:
+                core.restype, threads.restype = ctypes.c_char_p, ctypes.c_int
+                found.append(f", core {core().decode()}, {threads()} threads")
+    return found[0] if found else ""
 
 
 def verdict(ok: bool | None) -> str:
@@ -315,17 +355,25 @@ def import_trace(exe: Path, tmp: Path) -> list[tuple[int, int, int, str]]:
     return rows
 
 
-def report_imports(exe: Path, tmp: Path, full: bool) -> bool:
-    rows = import_trace(exe, tmp)
+def report_imports(exe: Path, tmp: Path, full: bool, traces: int = 3) -> bool:
+    """Print what `camlie interp` imports; each module's times are its fastest of ``traces`` runs
+    (one trace can show a one-off stall of tens of ms in any module)."""
+    runs = [import_trace(exe, tmp) for _ in range(traces)]
+    fastest: dict[str, tuple[int, int]] = {}
+    for trace in runs:
+        for own, cumulative, _, module in trace:
+            old = fastest.get(module, (own, cumulative))
+            fastest[module] = (min(old[0], own), min(old[1], cumulative))
+    rows = [(*fastest[module], depth, module) for _, _, depth, module in runs[0]]
     packages: dict[str, int] = {}
     for own, cumulative, depth, module in rows:
         top = module.split(".")[0]
         packages[top] = packages.get(top, 0) + own
-    scipy_modules = [m for *_, m in rows if m.split(".")[0] == "scipy"]
+    scipy_modules = sorted({m for trace in runs for *_, m in trace if m.split(".")[0] == "scipy"})
     total = sum(own for own, *_ in rows)
     heavy = sorted(((t, p) for p, t in packages.items() if not p.startswith("_")), reverse=True)[:10]
-    print(f"Imports of `camlie interp two_keys.yaml -n 400 -o out.csv` (python -X importtime): {len(rows)} modules, "
-          f"{total / 1e3:.0f} ms of import time in all; heaviest top-level packages (own time summed):")
+    print(f"Imports of `camlie interp two_keys.yaml -n 400 -o out.csv` (python -X importtime, fastest of {traces} traces): "
+          f"{len(rows)} modules, {total / 1e3:.0f} ms of import time in all; heaviest top-level packages (own time summed):")
     print("  " + ", ".join(f"{p} {t / 1e3:.0f} ms" for t, p in heavy))
     if scipy_modules:
         print(f"  scipy: IMPORTED on the interp path ({len(scipy_modules)} modules, first {scipy_modules[0]}) -- REGRESSION")

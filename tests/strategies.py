@@ -164,11 +164,14 @@ def scale(*arrays: np.ndarray) -> float:
 
 
 def rigidity_errors(poses_: np.ndarray) -> tuple[float, float, float]:
-    """``max |R^T R - I|_F``, ``max |det R - 1|``, ``max |bottom row - (0 0 0 1)|``."""
+    """``max |R^T R - I|_F``, ``max |det R - 1|``, ``max |bottom row - (0 0 0 1)|`` of 4x4 poses
+    (or 3x3 rotations, with 0 for the bottom row)."""
     poses_ = np.asarray(poses_)
     r = poses_[..., :3, :3]
     ortho = np.linalg.norm(np.swapaxes(r, -1, -2) @ r - np.eye(3), axis=(-2, -1)).max()
     det = np.abs(np.linalg.det(r) - 1.0).max()
+    if poses_.shape[-1] == 3:  # rotations only
+        return float(ortho), float(det), 0.0
     bottom = np.abs(poses_[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max()
     return float(ortho), float(det), float(bottom)
 

@@ -61,7 +61,8 @@ def test_exp_matches_scipy_expm(xi):
     _assert_close(se3.exp(xi), scipy.linalg.expm(twist_matrix(xi)))
 
 
-@FAST
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # logm's norm estimator, on subnormal entries
+@settings(max_examples=80, deadline=None)
 @given(twists(max_angle=3.0))
 def test_log_matches_scipy_logm(xi):
     t = se3.exp(xi)

@@ -303,10 +303,10 @@ def test_closed_forms_are_accurate_above_the_thresholds(theta):
     assert _rel(d, ed) <= 1e-15 + 24 * eps / theta**2
 
 
-@pytest.mark.parametrize("threshold", [so3.TAYLOR_AB, so3.TAYLOR_CD], ids=["TAYLOR_AB", "TAYLOR_CD"])
-def test_coefficients_continuous_across_taylor_thresholds(threshold):
-    """Just below and just above each threshold the coefficients agree to ~1e-15 relative (the
-    functions themselves change by ~1e-30 over a few ulps of theta)."""
+def test_coefficients_continuous_across_taylor_thresholds():
+    """Just below and just above the series threshold the coefficients agree to ~1e-15 relative
+    (the functions themselves change by ~1e-17 over one ulp of theta)."""
+    threshold = so3.TAYLOR_CD
     below = np.nextafter(threshold, 0.0)
     above = np.nextafter(threshold, 1.0)
     names = "ABCD"
@@ -315,10 +315,11 @@ def test_coefficients_continuous_across_taylor_thresholds(threshold):
 
 
 def test_rotvec_from_quat_continuous_across_its_threshold():
-    """rotvec_from_quat switches to a Taylor series of theta/sin(theta/2) at theta = 1e-3."""
+    """rotvec_from_quat switches to a Taylor series of theta/sin(theta/2) at TAYLOR_ROTVEC."""
     axis = np.array([0.48, -0.6, 0.64])
     out = []
-    for theta in (np.nextafter(1e-3, 0.0), 1e-3, np.nextafter(1e-3, 1.0)):
+    t = so3.TAYLOR_ROTVEC
+    for theta in (np.nextafter(t, 0.0), t, np.nextafter(t, 1.0)):
         q = np.concatenate([np.sin(theta / 2) * axis, [np.cos(theta / 2)]])
         out.append(np.linalg.norm(so3.rotvec_from_quat(q)) / theta)
     assert max(out) - min(out) <= 2e-15

@@ -23,6 +23,9 @@ if TYPE_CHECKING:
 
 ORTHONORMAL_TOL = 1e-6
 """Largest ``|R^T R - I|_F`` accepted without ``repair``."""
+RIGID_TOL = 1e-12
+"""Rotations off orthonormal by more than this (and at most ``ORTHONORMAL_TOL``, such as matrices
+rounded to 8 decimals in a text file) are projected onto SO(3) silently, so outputs are rigid."""
 BOTTOM_ROW_TOL = 1e-9
 QUATERNION_NORM_WARN = 0.01
 """A quaternion whose norm is off 1 by more than this is normalised with a warning."""
@@ -52,7 +55,7 @@ class Keyframes:
             raise InputError(f"a camera path needs at least 2 keyframes, not {len(poses)}")
         if self.axes not in axes_mod.AXES:
             raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
-        problems = check_poses(poses, "pose")[0]
+        problems, poses = check_poses(poses, "pose")
         up = np.array(self.up, dtype=float)
         if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) < 1e-12:
             problems.append(Problem(f"must be a non-zero vector of 3 numbers, not {self.up!r}", field="up"))
@@ -100,7 +103,7 @@ class Keyframes:
     def from_extrinsics(cls, extrinsics: Any, **kwargs: Any) -> "Keyframes":
         """Keys from world-to-camera matrices ``(K, 4, 4)`` (the paper's extrinsics)."""
         extrinsics = np.asarray(extrinsics, dtype=float)
-        problems = check_poses(extrinsics, "extrinsic")[0]
+        problems, extrinsics = check_poses(extrinsics, "extrinsic")
         if problems:
             raise InputError(problems)
         return cls(poses=se3.inverse(extrinsics), **kwargs)
@@ -174,12 +177,16 @@ def check_poses(
 def check_rotations(
     rotations: np.ndarray, name: str, keys: np.ndarray, repair: bool
 ) -> tuple[list[Problem], np.ndarray]:
-    """Problems with rotation matrices, and the rotations (projected onto SO(3) where repaired)."""
+    """Problems with rotation matrices, and the rotations: projected onto SO(3) where ``repair``
+    fixed them or where they were within ``ORTHONORMAL_TOL`` but not rigid to ``RIGID_TOL``."""
     error = so3.orthonormality_error(rotations)
     det = np.linalg.det(rotations)
     problems: list[Problem] = []
     bad = np.flatnonzero((error > ORTHONORMAL_TOL) | (det <= 0.0))
     fixed = rotations.copy()
+    nearly = (error > RIGID_TOL) & (error <= ORTHONORMAL_TOL) & (det > 0.0)
+    if np.any(nearly):
+        fixed[nearly] = so3.project(rotations[nearly])
     for i in bad:
         k = int(keys[i])
         if det[i] <= 0.0:

@@ -111,7 +111,8 @@ def screw_terms(start: np.ndarray, xi: np.ndarray) -> np.ndarray:
     terms[..., 1, :3, :3] = rotation @ so3.hat(phi)
     terms[..., 2, :3, :3] = (rotation @ phi[..., None]) * phi[..., None, :]
     terms[..., 2, :3, 3] = np.einsum("...ij,...j->...i", rotation, phi_rho)
-    terms[..., 3, :, 3] = start[..., :, 3]
+    terms[..., 3, :3, 3] = start[..., :3, 3]
+    terms[..., 3, 3, 3] = 1.0
     terms[..., 4, :3, 3] = np.einsum("...ij,...j->...i", rotation, rho)
     terms[..., 5, :3, 3] = np.einsum("...ij,...j->...i", rotation, np.cross(phi, phi_rho))
     return terms.reshape(start.shape[:-2] + (6, 16))

@@ -14,12 +14,31 @@ Closed forms follow ``math.md`` section 1: ``exp(phi) = cos(theta) I + A hat(phi
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-# Below these angles the coefficients switch to their Taylor series (math.md section 1): C and D
-# lose about 6 eps/theta^2 and 12 eps/theta^2 in closed form, so they switch later than A and B.
-TAYLOR_AB = 1e-3
-TAYLOR_CD = 1e-2
+# Below TAYLOR_CD the coefficients C and D switch from their closed forms, which lose about
+# 6 eps/theta^2 and 12 eps/theta^2 to cancellation, to their power series, summed far enough that
+# both sides of the switch agree to about 1e-15 (math.md section 1).
+TAYLOR_CD = 0.5
+TAYLOR_ROTVEC = 1e-3
+"""Below this angle ``theta / sin(theta / 2)`` uses its Taylor series."""
+_C_SERIES = tuple((-1) ** k / math.factorial(2 * k + 3) for k in range(9))
+"""``C = (t - sin t)/t^3 = sum_k (-1)^k t^2k / (2k + 3)!``."""
+_D_SERIES = (
+    1 / 12, 1 / 720, 1 / 30240, 1 / 1209600, 1 / 47900160, 691 / 1307674368000, 1 / 74724249600,
+    3617 / 10670622842880000, 43867 / 5109094217170944000, 174611 / 802857662698291200000,
+)
+"""``D = sum_n |B_2n| t^(2n - 2) / (2n)!`` (Bernoulli numbers), from ``x cot x``'s series."""
+
+
+def _series(coefficients: tuple[float, ...], t2: np.ndarray) -> np.ndarray:
+    """``sum_k coefficients[k] * t2^k`` by Horner's rule."""
+    total = np.full_like(t2, coefficients[-1])
+    for c in coefficients[-2::-1]:
+        total = total * t2 + c
+    return total
 
 
 def hat(phi: np.ndarray) -> np.ndarray:
@@ -49,7 +68,7 @@ def coefficients(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     """The coefficients of the SO(3)/SE(3) exponential at angle ``theta``.
 
     ``A = sin(t)/t``, ``B = (1 - cos t)/t^2`` and ``C = (t - sin t)/t^3``. ``A`` and ``B`` are
-    sinc forms (``B = sinc(t/2)^2 / 2`` does not cancel), exact at 0; ``C`` switches to its Taylor
+    sinc forms (``B = sinc(t/2)^2 / 2`` does not cancel), exact at 0; ``C`` switches to its power
     series below ``TAYLOR_CD``.
     """
     theta = np.asarray(theta, dtype=float)
@@ -57,22 +76,21 @@ def coefficients(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     b = 0.5 * np.sinc(theta / (2.0 * np.pi)) ** 2
     small = theta < TAYLOR_CD
     ts = np.where(small, 1.0, theta)
-    t2 = theta * theta
-    c = np.where(small, 1 / 6 - t2 / 120 + t2 * t2 / 5040, (ts - np.sin(ts)) / ts**3)
+    c = np.where(small, _series(_C_SERIES, theta * theta), (ts - np.sin(ts)) / ts**3)
     return a, b, c
 
 
 def coefficient_d(theta: np.ndarray) -> np.ndarray:
     """``D = (1 - (t/2) cot(t/2))/t^2`` of ``V^-1 = I - Phi/2 + D Phi^2``, finite for ``t < 2 pi``.
 
-    Computed from ``cos(t/2)/sin(t/2)``, which stays accurate near ``pi``; Taylor below ``TAYLOR_CD``.
+    Computed from ``cos(t/2)/sin(t/2)``, which stays accurate near ``pi``; its power series below
+    ``TAYLOR_CD``.
     """
     theta = np.asarray(theta, dtype=float)
     small = theta < TAYLOR_CD
     half = 0.5 * np.where(small, 1.0, theta)
-    t2 = theta * theta
     closed = (1.0 - half * np.cos(half) / np.sin(half)) / (4.0 * half * half)
-    return np.where(small, 1 / 12 + t2 / 720 + t2 * t2 / 30240, closed)
+    return np.where(small, _series(_D_SERIES, theta * theta), closed)
 
 
 def exp(phi: np.ndarray) -> np.ndarray:
@@ -140,11 +158,12 @@ def matrix_from_quat(quat: np.ndarray) -> np.ndarray:
 def rotvec_from_quat(quat: np.ndarray) -> np.ndarray:
     """Rotation vector of a unit quaternion: ``theta = 2 atan2(|v|, |w|)``, ``phi = theta v / sin(theta/2)``."""
     q = np.asarray(quat, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     q = np.where(q[..., 3:] < 0.0, -q, q)
     v = q[..., :3]
     sin_half = np.linalg.norm(v, axis=-1)
     theta = 2.0 * np.arctan2(sin_half, q[..., 3])
-    small = theta <= 1e-3
+    small = theta <= TAYLOR_ROTVEC
     safe = np.where(small, 1.0, sin_half)
     scale = np.where(small, 2.0 + theta**2 / 12.0 + 7.0 * theta**4 / 2880.0, theta / safe)
     return scale[..., None] * v
@@ -174,9 +193,14 @@ def from_euler(order: str, angles: np.ndarray, degrees: bool = True) -> np.ndarr
 
     Lower case (``"xyz"``) is extrinsic: rotate about the fixed world axes x, then y, then z, so
     ``R = Rz @ Ry @ Rx``. Upper case (``"XYZ"``) is intrinsic: about the moving axes, ``R = Rx @ Ry @ Rz``.
-    ``order`` has 1 to 3 axes, neighbours distinct; ``angles`` has one angle per axis.
+    ``order`` has 1 to 3 axes, neighbours distinct; ``angles`` has one angle per axis (a scalar
+    for one axis), with a leading batch shape.
     """
+    if not (order.islower() or order.isupper()) or not 1 <= len(order) <= 3 or set(order.lower()) - set("xyz"):
+        raise ValueError(f"order must be 1 to 3 of x, y, z, all lower or all upper case, not {order!r}")
     angles = np.asarray(angles, dtype=float)
+    if len(order) == 1 and (angles.ndim == 0 or angles.shape[-1] != 1):
+        angles = angles[..., None]
     if degrees:
         angles = np.deg2rad(angles)
     elementary = [exp(np.eye(3)[_AXIS[axis.lower()]] * angles[..., i, None]) for i, axis in enumerate(order)]

@@ -3,7 +3,9 @@
 Between keys ``P0`` and ``P1`` (camera-to-world), ``P(s) = P0 exp(s xi)`` with
 ``xi = log(P0^-1 P1)``. Every frame is rigid, equal steps in ``s`` are equal steps of the motion
 (constant body twist), and the camera centre moves on a helix about the screw axis.
-Interpolating the extrinsics ``E = P^-1`` instead gives exactly the inverse path.
+Interpolating the extrinsics ``E = P^-1`` instead gives exactly the inverse path, except at an
+exact 180-degree tie, where camlie's rule (:mod:`camlie.methods.turns`) picks the turn in the world
+frame whatever the input's form.
 """
 
 from __future__ import annotations

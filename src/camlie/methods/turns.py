@@ -4,7 +4,8 @@ At exactly 180 degrees a rotation has two shortest turns (about ``+a`` and ``-a`
 returns either, by rounding. camlie chooses, deterministically, the turning axis ``a`` (in world
 coordinates) with
 
-1. a positive dot product with the previous segment's turning axis, where that is not ~0;
+1. a positive dot product with the previous segment's turning axis, where that segment turns by
+   more than ``MIN_TURN`` (a noise-level turn does not decide) and the product is not ~0;
 2. else a positive dot product with the world ``up``, where that is not ~0;
 3. else its first non-zero component positive,
 
@@ -25,6 +26,8 @@ TIE = 1e-9
 """A segment turning within this many radians of pi is a tie, broken by the rule above."""
 NEAR_PI = 1e-3
 """Within this many radians of pi, the turning direction is fragile and a warning says so."""
+MIN_TURN = 1e-3
+"""A previous segment turning less than this many radians has no turning axis for the rule."""
 _ZERO_DOT = 1e-6
 
 
@@ -71,7 +74,7 @@ def _previous_axis(rotations: np.ndarray, phi: np.ndarray, k: int) -> np.ndarray
     if k == 0:
         return None
     theta = np.linalg.norm(phi[k - 1])
-    return None if theta < TIE else rotations[k - 1] @ (phi[k - 1] / theta)
+    return None if theta < MIN_TURN else rotations[k - 1] @ (phi[k - 1] / theta)
 
 
 def _tie_sign(axis: np.ndarray, previous: np.ndarray | None, up: np.ndarray) -> tuple[float, str]:
