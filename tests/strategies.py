@@ -191,3 +191,99 @@ def rot(axis: str | np.ndarray, angle: float) -> np.ndarray:
         axis = np.eye(3)["xyz".index(axis)]
     axis = np.asarray(axis, dtype=float)
     return rotation_from_rotvec(axis / np.linalg.norm(axis) * angle)
+
+
+# --- keyframe documents (dicts as YAML or JSON give them) -------------------------------------
+# Mostly near-valid documents with random mutations, for fuzzing the reader, and fully valid
+# ones in the plain form most files have.
+
+scalars = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**6, 10**6), st.text(max_size=8),
+    st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0, 1, -1, 0.5, 1e-300, 1e300]),
+)
+json_values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=5) | st.dictionaries(st.text(max_size=6), inner, max_size=4), max_leaves=20)
+number = st.one_of(st.floats(-100, 100), st.integers(-5, 5))
+vector = st.lists(number, min_size=2, max_size=4)
+matrix = st.one_of(
+    st.lists(st.lists(number, min_size=3, max_size=5), min_size=3, max_size=5),
+    st.lists(number, min_size=15, max_size=17),
+    st.just([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
+)
+field_values = {
+    "time": number,
+    "extrinsic": matrix,
+    "pose": matrix,
+    "position": vector,
+    "quaternion": st.fixed_dictionaries({"x": number, "y": number, "z": number, "w": number}) | json_values,
+    "euler": st.fixed_dictionaries({"angles": vector, "order": st.sampled_from(["xyz", "ZYX", "xx", "zxz", "q"])}) | json_values,
+    "rotvec": vector,
+    "rotation": matrix,
+    "look_at": vector,
+    "up": vector,
+    "fov": number,
+    "postion": vector,
+}
+keyframe = st.dictionaries(st.sampled_from(sorted(field_values)), st.none(), min_size=1, max_size=4).flatmap(
+    lambda keys: st.fixed_dictionaries({k: st.one_of(field_values[k], json_values) for k in keys})
+)
+documents = st.fixed_dictionaries(
+    {"keyframes": st.one_of(st.lists(keyframe, min_size=0, max_size=5), json_values)},
+    optional={"axes": st.sampled_from(["opengl", "opencv", "directx"]) | json_values, "up": vector | json_values},
+)
+
+
+def _rows(matrix: np.ndarray) -> list:
+    return matrix.tolist()
+
+
+@st.composite
+def valid_keys(draw) -> dict:
+    """One valid keyframe, of any of the seven kinds, with JSON-plain values."""
+    kind = draw(st.sampled_from(["extrinsic", "pose", "quaternion", "euler", "rotvec", "rotation", "look_at"]))
+    position = draw(st.lists(st.floats(-50, 50), min_size=3, max_size=3))
+    rotation = draw(rotations())
+    if kind in ("extrinsic", "pose"):
+        pose = pose_matrix(rotation, np.array(position))
+        matrix = np.linalg.inv(pose) if kind == "extrinsic" else pose
+        matrix[3] = [0, 0, 0, 1]
+        value = _rows(matrix) if draw(st.booleans()) else matrix.ravel().tolist()
+        return {kind: value}
+    key: dict = {"position": position}
+    if kind == "quaternion":
+        q = draw(unit_quaternions())
+        key[kind] = dict(zip("xyzw", q.tolist()))
+    elif kind == "euler":
+        order = draw(st.sampled_from(["xyz", "ZYX", "zxz", "Y", "xy"]))
+        key[kind] = {"angles": draw(st.lists(st.floats(-360, 360), min_size=len(order), max_size=len(order))), "order": order}
+        if draw(st.booleans()):
+            key[kind]["degrees"] = draw(st.booleans())
+    elif kind == "rotvec":
+        key[kind] = draw(rotvecs()).tolist()
+    elif kind == "rotation":
+        key[kind] = _rows(rotation) if draw(st.booleans()) else rotation.ravel().tolist()
+    else:
+        offset = draw(st.lists(st.floats(-10, 10), min_size=3, max_size=3).filter(lambda v: abs(v[0]) > 0.5))
+        key[kind] = [p + o for p, o in zip(position, offset)]
+        if draw(st.booleans()):
+            key["up"] = [0.0, 1.0, 0.0]
+    return key
+
+
+@st.composite
+def valid_documents(draw) -> dict:
+    """A valid keyframe document: 2 to 6 keys, with times and fov on all keys or none."""
+    keys = draw(st.lists(valid_keys(), min_size=2, max_size=6))
+    if draw(st.booleans()):
+        time = draw(st.floats(-100, 100))
+        for key in keys:
+            key["time"] = time
+            time += draw(st.sampled_from([0.5, 1, 2.25]))
+    if draw(st.booleans()):
+        for key in keys:
+            key["fov"] = draw(st.floats(1, 179) | st.integers(1, 179))
+    document: dict = {"keyframes": keys}
+    if draw(st.booleans()):
+        document["axes"] = draw(st.sampled_from(["opengl", "opencv"]))
+    if draw(st.booleans()):
+        document["up"] = draw(st.sampled_from([[0, 1, 0], [0.0, 0.0, 1.0], [0, 0, -1]]))
+    return document

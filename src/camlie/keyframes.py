@@ -10,16 +10,13 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any, Iterable
+from typing import Any, Iterable
 
 import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
 from camlie.errors import CamlieWarning, InputError, Problem
-
-if TYPE_CHECKING:
-    from camlie.schema import KeyframeFile
 
 ORTHONORMAL_TOL = 1e-6
 """Largest ``|R^T R - I|_F`` accepted without ``repair``."""
@@ -145,12 +142,13 @@ class Keyframes:
         return cls(poses=se3.compose(rotations_, positions), axes=axes, up=np.asarray(up, dtype=float), targets=targets, **kwargs)
 
     @classmethod
-    def from_document(cls, document: "KeyframeFile | dict[str, Any]", *, repair: bool = False) -> "Keyframes":
-        """Keys from a parsed keyframe file (a :class:`camlie.schema.KeyframeFile` or its dict)."""
-        from camlie.schema import KeyframeFile
+    def from_document(cls, document: Any, *, repair: bool = False) -> "Keyframes":
+        """Keys from a keyframe document: a dict as read from YAML or JSON, or a validated one (a
+        :class:`camlie.schema.KeyframeFile`)."""
+        if isinstance(document, dict):
+            from camlie.load import validate_document
 
-        if not isinstance(document, KeyframeFile):
-            document = KeyframeFile.model_validate(document)
+            document = validate_document(document)
         return _from_document(document, repair)
 
 
@@ -257,7 +255,7 @@ def _keys(keys: Iterable[int], most: int = 8) -> str:
     return ("keyframe " if len(keys) == 1 else "keyframes ") + text + (f" (+{len(keys) - most} more)" if len(keys) > most else "")
 
 
-def _from_document(doc: "KeyframeFile", repair: bool) -> Keyframes:
+def _from_document(doc: Any, repair: bool) -> Keyframes:
     """Build keys from a validated document: group keys by how they give their pose, check and
     convert each group in one vectorised step, then put the poses back in key order."""
     keys = doc.keyframes

@@ -37,21 +37,31 @@ def load_keyframes(source: Source, *, repair: bool = False, max_bytes: int = MAX
 
 def parse_keyframes(text: str, name: str = "<keyframes>", *, repair: bool = False) -> Keyframes:
     """Parse keyframe-file text (YAML or JSON, detected from ``name`` or the content)."""
-    from pydantic import ValidationError
-
-    from camlie.schema import KeyframeFile
-
-    data = parse_document(text, name)
-    try:
-        document = KeyframeFile.model_validate(data)
-    except ValidationError as error:
-        raise InputError(validation_problems(error), name) from None
-    except RecursionError:
-        raise InputError("the document is nested too deeply to be a keyframe file", name) from None
+    document = validate_document(parse_document(text, name), name)
     try:
         return Keyframes.from_document(document, repair=repair)
     except InputError as error:
         raise error.with_source(name) from None
+
+
+def validate_document(data: Any, name: str | None = None) -> Any:
+    """A parsed document checked against the schema: through :mod:`camlie.plain` when it is plainly
+    valid, else through the pydantic models, whose errors become an :class:`InputError`."""
+    from camlie import plain
+
+    document = plain.read(data)
+    if document is not None:
+        return document
+    from pydantic import ValidationError
+
+    from camlie.schema import KeyframeFile
+
+    try:
+        return KeyframeFile.model_validate(data)
+    except ValidationError as error:
+        raise InputError(validation_problems(error), name) from None
+    except RecursionError:
+        raise InputError("the document is nested too deeply to be a keyframe file", name) from None
 
 
 def read_text(source: Source, max_bytes: int = MAX_BYTES) -> tuple[str, str]:

@@ -1,6 +1,8 @@
 """The keyframe file format (YAML or JSON), as pydantic models.
 
-These models check structure: known fields, shapes, finite numbers, one orientation per key. The
+The models are the format's one definition: ``camlie schema`` prints their JSON Schema, and every
+message about a malformed file comes from them. (:mod:`camlie.plain` reads plainly valid files
+without building them, for start-up time, and defers everything else to them.) They check structure: known fields, shapes, finite numbers, one orientation per key. The
 numeric checks that need the whole matrix (orthonormality, bottom row, a look-at target on the
 camera) run vectorised over all keys in :mod:`camlie.keyframes`. ``camlie schema`` prints
 ``KeyframeFile.model_json_schema()``.
@@ -67,6 +69,12 @@ def _vector_parser(n: int):
     return Annotated[tuple[float, ...], BeforeValidator(parse), WithJsonSchema(schema)]
 
 
+def _scalar(value: Any) -> float:
+    return _number(value, "value")
+
+
+Number = Annotated[float, BeforeValidator(_scalar), WithJsonSchema({"type": "number"})]
+"""A finite JSON number (strings and booleans are not numbers)."""
 Matrix4 = _matrix_parser(4)
 Matrix3 = _matrix_parser(3)
 Vector3 = _vector_parser(3)
@@ -78,17 +86,17 @@ class Quaternion(BaseModel):
     """A rotation quaternion by named components, so that no one has to guess wxyz or xyzw order."""
 
     model_config = _STRICT
-    x: float
-    y: float
-    z: float
-    w: float
+    x: Number
+    y: Number
+    z: Number
+    w: Number
 
 
 class Euler(BaseModel):
     """Euler angles with scipy's meaning: lower-case ``order`` is extrinsic, upper-case intrinsic."""
 
     model_config = _STRICT
-    angles: list[float] = Field(min_length=1, max_length=3, description="One angle per axis of `order`.")
+    angles: list[Number] = Field(min_length=1, max_length=3, description="One angle per axis of `order`.")
     order: str = Field(
         pattern=r"^([xyz]{1,3}|[XYZ]{1,3})$",
         description="Axes in application order, e.g. 'xyz' (extrinsic) or 'ZYX' (intrinsic).",
@@ -108,7 +116,7 @@ class Keyframe(BaseModel):
     """One camera key: ``extrinsic``, ``pose``, or ``position`` with exactly one orientation."""
 
     model_config = _STRICT
-    time: float | None = Field(None, description="Seconds; every key has one, strictly increasing, or none has.")
+    time: Number | None = Field(None, description="Seconds; every key has one, strictly increasing, or none has.")
     extrinsic: Matrix4 | None = Field(None, description="World-to-camera 4x4 matrix (the paper's extrinsic).")
     pose: Matrix4 | None = Field(None, description="Camera-to-world 4x4 matrix.")
     position: Vector3 | None = Field(None, description="Camera centre in world coordinates.")
@@ -118,7 +126,7 @@ class Keyframe(BaseModel):
     rotation: Matrix3 | None = Field(None, description="Camera-to-world 3x3 rotation matrix.")
     look_at: Vector3 | None = Field(None, description="World point the camera aims at.")
     up: Vector3 | None = Field(None, description="World up for this key's look_at (default: the file's up).")
-    fov: float | None = Field(None, gt=0, lt=180, description="Vertical field of view, degrees.")
+    fov: Number | None = Field(None, gt=0, lt=180, description="Vertical field of view, degrees.")
 
     @model_validator(mode="after")
     def _one_orientation(self) -> "Keyframe":

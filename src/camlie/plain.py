@@ -1,0 +1,112 @@
+"""The fast path for well-formed keyframe documents, without pydantic.
+
+Building pydantic's models costs about 80 ms at every start of the CLI, more than the rest of
+``camlie interp`` on a small file. Most files are plainly valid, so :func:`read` accepts exactly
+the documents whose every field has the plain, expected form (numbers as JSON numbers, matrices
+as lists, no nulls) and that pass the rules of :mod:`camlie.schema`; it returns ``None`` for
+anything else, and the caller validates that with the pydantic models, which give the messages.
+
+So this module never decides that a document is wrong, and what it accepts the models accept
+with the same values: ``tests/test_plain.py`` checks that on generated documents. A field added to
+the schema and not here only makes documents that use it take the pydantic path.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from types import SimpleNamespace
+from typing import Any
+
+_TOP = {"$schema", "axes", "up", "keyframes"}
+_VECTORS = ("position", "rotvec", "look_at", "up")
+_MATRICES = {"extrinsic": 4, "pose": 4, "rotation": 3}
+_KEY_FIELDS = {"time", "fov", "quaternion", "euler", *_VECTORS, *_MATRICES}
+_ORDER = re.compile(r"^([xyz]{1,3}|[XYZ]{1,3})$")
+_ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
+
+
+class _Defer(Exception):
+    """Not plainly valid: let the pydantic models judge."""
+
+
+def read(data: Any) -> SimpleNamespace | None:
+    """The document as the attributes the models would give it, or ``None`` to defer to them."""
+    try:
+        return _document(data)
+    except _Defer:
+        return None
+
+
+def _document(data: Any) -> SimpleNamespace:
+    if type(data) is not dict or not data.keys() <= _TOP:
+        raise _Defer
+    schema = data.get("$schema")
+    axes = data.get("axes", "opengl")
+    if (schema is not None and type(schema) is not str) or axes not in ("opengl", "opencv"):
+        raise _Defer
+    up = _vector(data["up"]) if "up" in data else (0.0, 1.0, 0.0)
+    keys = data.get("keyframes")
+    if type(keys) is not list or len(keys) < 2:
+        raise _Defer
+    return SimpleNamespace(axes=axes, up=up, keyframes=[_key(key) for key in keys])
+
+
+def _key(key: Any) -> SimpleNamespace:
+    if type(key) is not dict or not key.keys() <= _KEY_FIELDS:
+        raise _Defer
+    out = dict.fromkeys(_KEY_FIELDS)
+    for name, value in key.items():
+        if name in _MATRICES:
+            out[name] = _matrix(value, _MATRICES[name])
+        elif name in _VECTORS:
+            out[name] = _vector(value)
+        elif name == "quaternion":
+            if type(value) is not dict or value.keys() != {"x", "y", "z", "w"}:
+                raise _Defer
+            out[name] = SimpleNamespace(**{c: _number(value[c]) for c in "xyzw"})
+        elif name == "euler":
+            out[name] = _euler(value)
+        else:
+            out[name] = _number(value)
+    if out["fov"] is not None and not 0.0 < out["fov"] < 180.0:
+        raise _Defer
+    orientations = sum(out[name] is not None for name in _ORIENTATIONS)
+    matrices = (out["extrinsic"] is not None) + (out["pose"] is not None)
+    plain_pose = matrices == 1 and orientations == 0 and out["position"] is None
+    plain_position = matrices == 0 and orientations == 1 and out["position"] is not None
+    if not (plain_pose or plain_position) or (out["up"] is not None and out["look_at"] is None):
+        raise _Defer
+    return SimpleNamespace(**out)
+
+
+def _number(value: Any) -> float:
+    if (type(value) is not float and type(value) is not int) or not math.isfinite(value):
+        raise _Defer
+    return float(value)
+
+
+def _vector(value: Any) -> tuple[float, ...]:
+    if type(value) is not list or len(value) != 3:
+        raise _Defer
+    return tuple(_number(x) for x in value)
+
+
+def _matrix(value: Any, n: int) -> tuple[float, ...]:
+    if type(value) is not list:
+        raise _Defer
+    if len(value) == n and all(type(row) is list and len(row) == n for row in value):
+        return tuple(_number(x) for row in value for x in row)
+    if len(value) == n * n:
+        return tuple(_number(x) for x in value)
+    raise _Defer
+
+
+def _euler(value: Any) -> SimpleNamespace:
+    if type(value) is not dict or not {"angles", "order"} <= value.keys() <= {"angles", "order", "degrees"}:
+        raise _Defer
+    angles, order, degrees = value["angles"], value["order"], value.get("degrees", True)
+    if (type(angles) is not list or type(order) is not str or type(degrees) is not bool
+            or not _ORDER.match(order) or len(angles) != len(order) or re.search(r"(.)\1", order.lower())):
+        raise _Defer
+    return SimpleNamespace(angles=[_number(a) for a in angles], order=order, degrees=degrees)
