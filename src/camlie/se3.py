@@ -128,25 +128,32 @@ def screw_weights(theta: np.ndarray, s: np.ndarray, segment: np.ndarray | None =
     return np.stack([np.cos(st), a * s, b * s * s, np.ones_like(st), s, c * s * s * s], -1)
 
 
-# Samples per chunk where a blend gathers per-segment terms (bounds its memory to ~50 MB).
+# Samples per chunk where a blend gathers per-segment terms (bounds its memory to ~50 MB), and
+# per matrix product along one segment.
 _CHUNK = 1 << 16
+_BLOCK = 4096
 
 
 def blend(weights: np.ndarray, terms: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
     """``sum_k weights[n, k] * terms[segment[n], k]``, reshaped to ``(N, 4, 4)``.
 
-    Samples come in runs on one segment (they are ordered in time): a long run is one matrix
-    product with that segment's terms; short runs (many keys, few frames each) gather the terms a
+    Samples come in runs on one segment (they are ordered in time): a long run is a few matrix
+    products with that segment's terms; short runs (many keys, few frames each) gather the terms a
     chunk of samples at a time.
     """
     n = len(weights)
-    if segment is None or len(terms) == 1:
-        return (weights @ terms.reshape(terms.shape[-2:])).reshape(n, 4, 4)
     out = np.empty((n, terms.shape[-1]))
-    bounds = np.concatenate([[0], np.flatnonzero(np.diff(segment)) + 1, [n]])
+    if segment is None or len(terms) == 1:
+        bounds = np.array([0, n])
+        segment = np.zeros(1, dtype=int)
+    else:
+        bounds = np.concatenate([[0], np.flatnonzero(np.diff(segment)) + 1, [n]])
     if n >= 32 * len(bounds):
         for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
-            np.matmul(weights[lo:hi], terms[segment[lo]], out=out[lo:hi])
+            k = segment[lo]
+            for a in range(lo, hi, _BLOCK):  # small blocks stay in cache and off BLAS threads
+                b = min(a + _BLOCK, hi)
+                np.matmul(weights[a:b], terms[k], out=out[a:b])
     else:
         for lo in range(0, n, _CHUNK):
             hi = min(lo + _CHUNK, n)
