@@ -180,7 +180,7 @@ def test_failed_write_leaves_the_old_file(cli, write_keys, tmp_path, monkeypatch
     out = tmp_path / "path.csv"
     out.write_text("precious\n")
 
-    def failing(path, stream, progress=None):
+    def failing(path, stream, options):
         stream.write(b"partial")
         raise RuntimeError("disk on fire")
 

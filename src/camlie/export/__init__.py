@@ -1,4 +1,4 @@
-"""Writers: one module per output format, each with ``write(path, stream, progress)``.
+"""Writers: one module per output format, each with ``write(path, stream, options)``.
 
 :func:`write` picks the format (``format=``, else the file's extension, else ``csv``), converts the
 path to the requested camera axes, and writes atomically: into a temporary file beside the target,
@@ -13,6 +13,7 @@ import os
 import sys
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
@@ -21,6 +22,19 @@ from camlie.path import CameraPath
 
 Progress = Callable[[int], None]
 """Called with the number of frames just written."""
+
+
+@dataclass(frozen=True)
+class Options:
+    """What a writer may need beyond the path: ``progress`` (called with frames written),
+    ``target`` (the output file, for formats that write a companion file beside it)."""
+
+    progress: Progress | None = None
+    target: Path | None = None
+
+    def advance(self, frames: int) -> None:
+        if self.progress is not None:
+            self.progress(frames)
 
 FORMATS: dict[str, tuple[str, bool]] = {
     "csv": ("camlie.export.csv", False),
@@ -60,7 +74,8 @@ def write(
     progress: Progress | None = None,
 ) -> str:
     """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
-    stream) in ``format``, with poses in camera ``axes`` (default: the path's). Returns the format."""
+    stream) in ``format``, with poses in camera ``axes`` (default: the path's). ``progress`` is
+    called with the number of frames written so far. Returns the format."""
     name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
     fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
     module_name, binary = FORMATS[fmt]
@@ -75,13 +90,13 @@ def write(
         stream = sys.stdout.buffer
         if binary and stream.isatty():
             raise InputError(f"format '{fmt}' is binary; write it to a file with -o, or redirect standard output")
-        writer.write(path, stream, progress)
+        writer.write(path, stream, Options(progress))
         stream.flush()
     elif isinstance(target, (str, Path)):
         with atomic_output(Path(target)) as stream:
-            writer.write(path, stream, progress)
+            writer.write(path, stream, Options(progress, Path(target)))
     else:
-        writer.write(path, target, progress)
+        writer.write(path, target, Options(progress))
     return fmt
 
 

@@ -11,15 +11,16 @@ from typing import BinaryIO
 import numpy as np
 
 from camlie.export.text import write_rows
+from camlie.export import Options
 from camlie.path import CameraPath
 
 HEADER = ["frame", "time", "x", "y", "z", "qx", "qy", "qz", "qw"]
 
 
-def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     header = HEADER + (["fov"] if path.fov is not None else [])
     stream.write((",".join(header) + "\n").encode())
     parts = [np.arange(len(path), dtype=float)[:, None], path.times[:, None], path.positions, path.quaternions]
     if path.fov is not None:
         parts.append(path.fov[:, None])
-    write_rows(stream, np.hstack(parts), ",", progress, int_columns=1)
+    write_rows(stream, np.hstack(parts), ",", options.advance, int_columns=1)

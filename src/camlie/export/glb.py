@@ -12,6 +12,7 @@ from typing import BinaryIO
 
 from camlie.errors import InputError
 from camlie.export.gltf import build, dumps
+from camlie.export import Options
 from camlie.path import CameraPath
 
 MAGIC = 0x46546C67  # b"glTF"
@@ -20,7 +21,7 @@ JSON_CHUNK = 0x4E4F534A  # b"JSON"
 BIN_CHUNK = 0x004E4942  # b"BIN\0"
 
 
-def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     document, binary = build(path)
     text = dumps(document, separators=(",", ":"))
     text += b" " * (-len(text) % 4)
@@ -35,5 +36,4 @@ def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
     stream.write(struct.pack("<II", len(binary) + len(pad), BIN_CHUNK))
     stream.write(binary)
     stream.write(pad)
-    if progress is not None:
-        progress(len(path))
+    options.advance(len(path))

@@ -34,6 +34,7 @@ import numpy as np
 
 from camlie import __version__
 from camlie.errors import CamlieWarning, InputError
+from camlie.export import Options
 from camlie.path import CameraPath
 
 DEFAULT_FOV = 50.0
@@ -117,7 +118,7 @@ def dumps(document: dict[str, Any], **kwargs: Any) -> bytes:
     return json.dumps(document, allow_nan=False, **kwargs).encode("utf-8")
 
 
-def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     document, binary = build(path)
     document["buffers"][0]["uri"] = _URI_PLACEHOLDER
     head, tail = dumps(document, indent=1).split(_URI_PLACEHOLDER.encode(), 1)
@@ -127,8 +128,7 @@ def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
     stream.write(base64.b64encode(binary))
     stream.write(tail)
     stream.write(b"\n")
-    if progress is not None:
-        progress(len(path))
+    options.advance(len(path))
 
 
 def _accessor(view: int, count: int, kind: str, values: np.ndarray) -> dict[str, Any]:

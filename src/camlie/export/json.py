@@ -13,10 +13,11 @@ from typing import BinaryIO
 
 from camlie import __version__
 from camlie.export.text import CHUNK
+from camlie.export import Options
 from camlie.path import CameraPath
 
 
-def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     head = {"camlie": __version__, "method": path.method, "curve": path.curve, "axes": path.axes, "rigid": path.rigid}
     stream.write(json.dumps(head)[:-1].encode() + b', "frames": [\n')
     fov = None if path.fov is None else path.fov.tolist()
@@ -36,6 +37,5 @@ def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
                 frame["fov"] = fov[i]
             rows.append(json.dumps(frame))
         stream.write(((",\n" if start else "") + ",\n".join(rows)).encode())
-        if progress is not None:
-            progress(stop - start)
+        options.advance(stop - start)
     stream.write(b"\n]}\n")

@@ -6,10 +6,10 @@ from typing import BinaryIO
 
 import numpy as np
 
+from camlie.export import Options
 from camlie.path import CameraPath
 
 
-def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     np.save(stream, np.ascontiguousarray(path.poses, dtype=np.float64), allow_pickle=False)
-    if progress is not None:
-        progress(len(path))
+    options.advance(len(path))

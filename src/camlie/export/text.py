@@ -15,7 +15,7 @@ def write_rows(
     stream: BinaryIO,
     columns: np.ndarray,
     separator: str,
-    progress: Callable[[int], None] | None,
+    advance: Callable[[int], None],
     int_columns: int = 0,
 ) -> None:
     """Write ``columns`` ``(N, M)`` as lines; floats as their shortest round-trip repr (``%r``),
@@ -29,5 +29,4 @@ def write_rows(
         if int_columns:
             rows = [[int(x) for x in row[:int_columns]] + row[int_columns:] for row in rows]
         stream.write("".join([line % tuple(row) for row in rows]).encode())
-        if progress is not None:
-            progress(len(block))
+        advance(len(block))

@@ -11,9 +11,10 @@ from typing import BinaryIO
 import numpy as np
 
 from camlie.export.text import write_rows
+from camlie.export import Options
 from camlie.path import CameraPath
 
 
-def write(path: CameraPath, stream: BinaryIO, progress=None) -> None:
+def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     stream.write(f"# camlie {path.method} path, camera axes {path.axes}\n# timestamp tx ty tz qx qy qz qw\n".encode())
-    write_rows(stream, np.hstack([path.times[:, None], path.positions, path.quaternions]), " ", progress)
+    write_rows(stream, np.hstack([path.times[:, None], path.positions, path.quaternions]), " ", options.advance)
