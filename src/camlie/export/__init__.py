@@ -26,11 +26,19 @@ Progress = Callable[[int], None]
 
 @dataclass(frozen=True)
 class Options:
-    """What a writer may need beyond the path: ``progress`` (called with frames written),
-    ``target`` (the output file, for formats that write a companion file beside it)."""
+    """What a writer may need beyond the path.
+
+    ``progress`` is called with frames written; ``target`` is the output file (for formats that
+    write a companion file beside it); ``size`` the render ``(width, height)`` in pixels for
+    formats with intrinsics; ``world_up`` ``"y"`` or ``"z"``, the world's up axis, for glTF (whose
+    world is Y-up); ``scene`` an existing glTF/GLB scene to add the camera to.
+    """
 
     progress: Progress | None = None
     target: Path | None = None
+    size: tuple[int, int] | None = None
+    world_up: str = "y"
+    scene: Path | None = None
 
     def advance(self, frames: int) -> None:
         if self.progress is not None:
