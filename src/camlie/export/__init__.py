@@ -80,10 +80,13 @@ def write(
     format: str | None = None,
     axes: str | None = None,
     progress: Progress | None = None,
+    size: tuple[int, int] | None = None,
+    world_up: str = "y",
+    scene: str | Path | None = None,
 ) -> str:
     """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
-    stream) in ``format``, with poses in camera ``axes`` (default: the path's). ``progress`` is
-    called with the number of frames written so far. Returns the format."""
+    stream) in ``format``, with poses in camera ``axes`` (default: the path's). ``progress``,
+    ``size``, ``world_up`` and ``scene`` are as in :class:`Options`. Returns the format."""
     name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
     fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
     module_name, binary = FORMATS[fmt]
@@ -94,17 +97,18 @@ def write(
         if axes not in AXES:
             raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
         path = path.to_axes(axes)
+    settings = dict(progress=progress, size=size, world_up=world_up, scene=None if scene is None else Path(scene))
     if target is None or (isinstance(target, (str, Path)) and str(target) == "-"):
         stream = sys.stdout.buffer
         if binary and stream.isatty():
             raise InputError(f"format '{fmt}' is binary; write it to a file with -o, or redirect standard output")
-        writer.write(path, stream, Options(progress))
+        writer.write(path, stream, Options(**settings))
         stream.flush()
     elif isinstance(target, (str, Path)):
         with atomic_output(Path(target)) as stream:
-            writer.write(path, stream, Options(progress, Path(target)))
+            writer.write(path, stream, Options(target=Path(target), **settings))
     else:
-        writer.write(path, target, Options(progress))
+        writer.write(path, target, Options(**settings))
     return fmt
 
 
