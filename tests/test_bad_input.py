@@ -36,7 +36,6 @@ CASES = [
     ("two-orientations", "keyframes:\n  - {position: [0, 0, 0], " + Q + ", rotvec: [0, 0, 1]}\n  - " + OK, ["keyframe 0", "two orientations", "'quaternion' and 'rotvec'"]),
     ("pose-and-extrinsic", "keyframes:\n  - {pose: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1], extrinsic: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}\n  - " + OK, ["keyframe 0", "both 'extrinsic' and 'pose'"]),
     ("pose-and-position", "keyframes:\n  - {pose: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1], position: [0, 0, 0]}\n  - " + OK, ["keyframe 0", "'pose'", "'position'"]),
-    ("no-orientation", "keyframes:\n  - {position: [0, 0, 0]}\n  - " + OK, ["keyframe 0", "no orientation"]),
     ("no-pose", "keyframes:\n  - {time: 3}\n  - " + OK, ["keyframe 0", "no pose"]),
     ("up-without-look-at", "keyframes:\n  - {position: [0, 0, 0], " + Q + ", up: [0, 0, 1]}\n  - " + OK, ["keyframe 0", "'up'", "only goes with 'look_at'"]),
     ("some-fov", "keyframes:\n  - {position: [0, 0, 0], " + Q + ", fov: 40}\n  - " + OK, ["keyframe 1", "'fov'", "every key a field of view"]),
@@ -87,7 +86,7 @@ def test_not_utf8(cli, tmp_path):
 
 
 def test_all_problems_are_reported_at_once():
-    text = "keyframes:\n  - {postion: [0, 0, 0], " + Q + "}\n  - {position: [0, 0, 0]}\n  - {pose: [1]}\n"
+    text = "keyframes:\n  - {postion: [0, 0, 0], " + Q + "}\n  - {position: [0, 0, 0], rotvec: [0, 0, 1], " + Q + "}\n  - {pose: [1]}\n"
     with pytest.raises(InputError) as error:
         parse_keyframes(text, "k.yaml")
     assert [p.key for p in error.value.problems] == [0, 1, 2]
@@ -124,3 +123,13 @@ def test_quaternion_normalised_warns_only_past_one_percent(recwarn):
     with pytest.warns(CamlieWarning, match="keyframe 0, field 'quaternion': norm is 2"):
         keys = parse_keyframes(far, "k.yaml")
     np.testing.assert_array_equal(keys.poses[0], np.eye(4))
+
+
+def test_a_position_alone_needs_orient_path(cli, write_keys, tmp_path):
+    keys = write_keys("keyframes:\n  - {position: [0, 0, 0]}\n  - " + OK)
+    out = tmp_path / "out.csv"
+    result = cli("interp", str(keys), "-o", str(out))
+    assert result.exit_code == 2 and not out.exists()
+    assert str(keys) in result.stderr and "keyframe 0 has a position but no orientation" in result.stderr
+    assert "--orient path" in result.stderr
+    assert cli("interp", str(keys), "--orient", "path", "-n", "3").exit_code == 0

@@ -145,9 +145,9 @@ def test_validate_flags_a_half_turn(cli, write_keys):
 
 
 def test_validate_bad_file_exits_2(cli, write_keys):
-    result = cli("validate", str(write_keys("keyframes:\n  - {position: [0, 0, 5]}\n  - {position: [1, 0, 0], rotvec: [0, 0, 0]}\n")))
+    result = cli("validate", str(write_keys("keyframes:\n  - {position: [0, 0, 5], rotvec: [0, 0, 0], look_at: [1, 1, 1]}\n  - {position: [1, 0, 0], rotvec: [0, 0, 0]}\n")))
     assert result.exit_code == 2
-    assert "keyframe 0" in result.stderr and "orientation" in result.stderr
+    assert "keyframe 0" in result.stderr and "two orientations" in result.stderr
 
 
 def test_schema_is_the_json_schema_of_the_models(cli):
@@ -157,7 +157,7 @@ def test_schema_is_the_json_schema_of_the_models(cli):
     assert schema["title"] == "camlie keyframe file"
     assert schema == camlie.schema.KeyframeFile.model_json_schema(by_alias=True)
     keyframe = schema["$defs"]["Keyframe"]
-    assert {"extrinsic", "pose", "position", "quaternion", "euler", "rotvec", "rotation", "look_at", "up", "fov", "time"} == set(keyframe["properties"])
+    assert {"extrinsic", "pose", "position", "quaternion", "euler", "rotvec", "rotation", "look_at", "up", "fov", "time", "hold"} == set(keyframe["properties"])
     assert keyframe["additionalProperties"] is False
 
 
@@ -197,7 +197,7 @@ def test_output_into_a_missing_directory(cli, write_keys, tmp_path):
 
 
 def test_progress_only_on_a_terminal(monkeypatch):
-    with cli_module._progress(10**7, "x.csv") as advance:
+    with cli_module._progress(10**7, "x.csv", "csv") as advance:
         assert advance is None  # stderr is not a terminal under pytest
 
 

@@ -52,11 +52,13 @@ def test_examples_as_a_real_process(sh, tmp_path):
 
 def test_orbit_stays_on_its_circle_with_lie_not_with_quaternion():
     keys = load_keyframes(ROOT / "examples" / "orbit.yaml")
-    lie = interpolate(keys, frames=401, method="lie")
-    quat = interpolate(keys, frames=401, method="quaternion")
     radius = lambda p: np.hypot(p.positions[:, 0], p.positions[:, 2])  # noqa: E731
-    np.testing.assert_allclose(radius(lie), 5.0, atol=1e-12)
-    assert radius(quat)[50] == pytest.approx(5 / np.sqrt(2), abs=1e-12)  # mid-segment: the chord
+    for curve in ("piecewise", "catmull-rom", "c2"):  # the keys lie on one screw: every curve keeps it
+        np.testing.assert_allclose(radius(interpolate(keys, frames=401, method="lie", curve=curve)), 5.0, atol=1e-12)
+    chord = interpolate(keys, frames=401, method="quaternion", curve="piecewise")
+    assert radius(chord)[50] == pytest.approx(5 / np.sqrt(2), abs=1e-12)  # mid-segment: the chord
+    spline = interpolate(keys, frames=401, method="quaternion")
+    assert 5 / np.sqrt(2) < radius(spline)[50] < 4.5  # a spline through the corners cuts them less
 
 
 def test_paper_180_degree_case_warns(cli):

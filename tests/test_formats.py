@@ -96,7 +96,7 @@ def test_npy_round_trips_exactly(tmp_path, path):
 def test_linear_outputs_keep_the_raw_matrices(tmp_path):
     keys = parse_keyframes(KEYS, "k.yaml")
     with pytest.warns(camlie.CamlieWarning, match="not rigid"):
-        path = interpolate(keys, frames=101, method="linear")
+        path = interpolate(keys, frames=101, method="linear", curve="piecewise")
     write(path, tmp_path / "p.json")
     frames = json.loads((tmp_path / "p.json").read_text())["frames"]
     raw = np.array([f["extrinsic"] for f in frames])

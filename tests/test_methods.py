@@ -64,7 +64,7 @@ def run(keys, method, per_segment=4, frames=None, **kwargs):
     frames = per_segment * (len(keys) - 1) + 1 if frames is None else frames
     with warnings.catch_warnings():
         warnings.simplefilter("ignore" if method == "linear" else "error", CamlieWarning)
-        return interpolate(keys, frames=frames, method=method, **kwargs)
+        return interpolate(keys, frames=frames, method=method, **{"curve": "piecewise", **kwargs})
 
 
 def close(actual, expected, tol=TOL, *refs):
@@ -148,7 +148,7 @@ def test_keys_accepted_as_rigid_give_a_rigid_path(method):
     keys = _rounded_keys()
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        path = interpolate(Keyframes.from_poses(keys), frames=5, method=method)
+        path = interpolate(Keyframes.from_poses(keys), frames=5, method=method, curve="piecewise")
     interior = path.poses[1:-1]
     ortho, det, _ = rigidity_errors(interior)
     assert ortho < TOL and det < TOL, f"interior frames: |R^T R - I| = {ortho:.3g}, |det - 1| = {det:.3g}"
@@ -160,7 +160,7 @@ def test_bottom_row_within_tolerance_gives_an_exact_bottom_row(method):
     is accepted as is, and screw_terms copies the key's [3, 3] entry into every frame."""
     keys = np.stack([np.eye(4), pose_matrix(rot("y", 1.0), [1.0, 2.0, 3.0])])
     keys[0, 3, 3] = 1.0 + 5e-10
-    path = interpolate(Keyframes.from_poses(keys), frames=5, method=method)
+    path = interpolate(Keyframes.from_poses(keys), frames=5, method=method, curve="piecewise")
     np.testing.assert_array_equal(path.poses[:, 3], np.tile([0.0, 0.0, 0.0, 1.0], (5, 1)))
 
 
@@ -183,7 +183,7 @@ def test_endpoints_exact_with_given_times_and_fps(method, keys, gaps, fps):
     times = np.concatenate([[-1.5], -1.5 + np.cumsum(gaps[: len(keys) - 1])])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CamlieWarning)
-        path = interpolate(Keyframes.from_poses(keys, times=times), fps=fps, method=method)
+        path = interpolate(Keyframes.from_poses(keys, times=times), fps=fps, method=method, curve="piecewise")
     np.testing.assert_array_equal(path.times[[0, -1]], times[[0, -1]])
     close(path.poses[[0, -1]], keys[[0, -1]])
     on_key = np.isin(path.times, times)
@@ -434,7 +434,7 @@ UP = np.array([0.0, 1.0, 0.0])
 
 def _half_turn_midpoint(method, keys, up, frames=3, match="turns 180 degrees"):
     with pytest.warns(CamlieWarning, match=match) as record:
-        path = interpolate(Keyframes.from_poses(keys, up=up), frames=frames, method=method)
+        path = interpolate(Keyframes.from_poses(keys, up=up), frames=frames, method=method, curve="piecewise")
     # Keys hit exactly, and the poses are rigid.
     per = (frames - 1) // (len(keys) - 1)
     close(path.poses[::per], keys)
@@ -517,7 +517,7 @@ def test_no_warning_just_outside_near_pi(method):
     keys = np.stack([np.eye(4), pose_matrix(rot("x", PI - 1.01 * NEAR_PI), [1.0, 0.0, 0.0])])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        interpolate(Keyframes.from_poses(keys), frames=5, method=method)
+        interpolate(Keyframes.from_poses(keys), frames=5, method=method, curve="piecewise")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -561,4 +561,4 @@ def test_linear_poses_extrinsics_and_rotations(keys, per_segment):
 def test_linear_half_turn_is_singular():
     keys = np.stack([np.eye(4), pose_matrix(rot("z", PI), [1.0, 0.0, 0.0])])
     with pytest.raises(InputError, match="singular"):
-        interpolate(Keyframes.from_poses(keys), frames=3, method="linear")
+        interpolate(Keyframes.from_poses(keys), frames=3, method="linear", curve="piecewise")

@@ -73,7 +73,8 @@ def test_every_example_takes_the_fast_path(example):
     {"keyframes": [{"position": [0, 0, 0], "rotvec": [0, 0, True]}, {"position": [1, 0, 0], "rotvec": [0, 0, 0]}]},
     {"keyframes": [{"position": [0, 0, 0], "rotvec": [0, 0, "1"]}, {"position": [1, 0, 0], "rotvec": [0, 0, 0]}]},
     {"keyframes": [{"position": [0, 0, 0], "rotvec": [0, 0, 0], "quaternion": {"x": 0, "y": 0, "z": 0, "w": 1}}, {"pose": [1] * 16}]},
-    {"keyframes": [{"position": [0, 0, 0], "rotvec": [0, 0, 0], "hold": 2}, {"position": [1, 0, 0], "rotvec": [0, 0, 0]}]},
+    {"keyframes": [{"position": [0, 0, 0], "rotvec": [0, 0, 0], "hold": -2}, {"position": [1, 0, 0], "rotvec": [0, 0, 0]}]},
+    {"keyframes": [{"position": [0, 0, 0], "rotvec": [0, 0, 0], "dwell": 2}, {"position": [1, 0, 0], "rotvec": [0, 0, 0]}]},
     {"keyframes": [{"position": [0, 0, 0], "euler": {"angles": [1, 2], "order": "xyz"}}, {"position": [1, 0, 0], "rotvec": [0, 0, 0]}]},
     {"keyframes": [{"position": [0, 0, 0], "rotvec": [0, 0, 0], "fov": 180}, {"position": [1, 0, 0], "rotvec": [0, 0, 0], "fov": 20}]},
 ])

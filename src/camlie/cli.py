@@ -13,8 +13,7 @@ import sys
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from enum import StrEnum
-from typing import Annotated, Any, Optional
+from typing import Annotated, Any, Literal, Optional
 
 import typer
 
@@ -25,28 +24,21 @@ from camlie._version import __version__
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 
-class MethodName(StrEnum):
-    lie = "lie"
-    quaternion = "quaternion"
-    linear = "linear"
+# The choices, as the library names them (tests/test_cli.py checks that they agree); spelled out
+# here so that the CLI module imports nothing heavy before a command runs.
+Method = Literal["lie", "quaternion", "linear"]
+CurveName = Literal["catmull-rom", "c2", "piecewise"]
+Format = Literal["csv", "json", "tum", "npy", "gltf", "glb"]
+Axes = Literal["opengl", "opencv"]
+Timing = Literal["given", "uniform", "chord", "centripetal"]
+Speed = Literal["natural", "constant"]
+Ease = Literal["none", "smooth", "smoother"]
+Orient = Literal["keys", "target", "path"]
+Ends = Literal["natural", "chord"]
 
-
-class FormatName(StrEnum):
-    csv = "csv"
-    json = "json"
-    tum = "tum"
-    npy = "npy"
-    gltf = "gltf"
-    glb = "glb"
-
-
-class AxesName(StrEnum):
-    opengl = "opengl"
-    opencv = "opencv"
-
-DEFAULT_MAX_BYTES = 64 * 1024 * 1024
-PROGRESS_FRAMES = 200_000
-"""Outputs with at least this many frames show a progress bar (when standard error is a terminal)."""
+PROGRESS_FRAMES = {"csv": 200_000, "tum": 200_000, "json": 40_000}
+"""Outputs of at least this many frames (about a second of writing) show a progress bar, when
+standard error is a terminal; the binary formats write millions of frames in well under a second."""
 
 app = typer.Typer(
     name="camlie",
@@ -91,6 +83,9 @@ def _reporting() -> Iterator[None]:
             raise typer.Exit(2) from None
         except (typer.Exit, typer.Abort):
             raise
+        except BrokenPipeError:  # the reader of standard output went away (| head): stop quietly
+            sys.stdout = open(os.devnull, "w")
+            raise typer.Exit(141) from None
         except KeyboardInterrupt:
             _say("error", "interrupted")
             raise typer.Exit(130) from None
@@ -135,71 +130,99 @@ RepairOpt = Annotated[
     bool, typer.Option("--repair", help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
 ]
 MaxBytesOpt = Annotated[
-    int, typer.Option("--max-bytes", min=1, help="Refuse keyframe files larger than this many bytes.", show_default="64 MiB")
+    Optional[int], typer.Option("--max-bytes", min=1, help="Refuse keyframe files larger than this many bytes. \\[default: 64 MiB]")
 ]
+SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
 
 
 @app.command(
     epilog=(
         "Examples:\n\n"
         "  camlie interp examples/orbit.yaml -n 400 -o orbit.glb\n\n"
-        "  camlie interp keys.json --fps 60 -m quaternion -f tum > path.tum\n\n"
+        "  camlie interp examples/orbit.yaml --loop --speed constant --fps 60 -o orbit.csv\n\n"
+        "  camlie interp keys.json -m quaternion -c c2 -f tum > path.tum\n\n"
         "  cat keys.yaml | camlie interp - -n 100 --out-axes opencv -o path.json"
     )
 )
 @_reported
 def interp(
     keys: KeysArg,
-    frames: Annotated[
-        Optional[int], typer.Option("-n", "--frames", min=2, help="Frames in total, from the first key to the last (both exactly).")
-    ] = None,
-    fps: Annotated[
-        Optional[float],
-        typer.Option("--fps", help="Frames per second from the first key's time, instead of -n. [default: 30 when -n is not given]"),
-    ] = None,
-    duration: Annotated[
-        Optional[float], typer.Option("--duration", help="Spread keys without times evenly over this many seconds.")
-    ] = None,
-    method: Annotated[
-        MethodName,
-        typer.Option(
-            "-m", "--method",
-            help="lie: screw motions in SE(3) (the paper's); quaternion: slerp + lerp; linear: matrix lerp (not rigid).",
-        ),
-    ] = MethodName.lie,
-    output: Annotated[Optional[str], typer.Option("-o", "--output", help="Output file; '-' or none for standard output.")] = None,
-    format: Annotated[
-        Optional[FormatName],
-        typer.Option("-f", "--format", help="Output format. [default: from -o's extension; csv on standard output]"),
-    ] = None,
-    out_axes: Annotated[
-        Optional[AxesName],
-        typer.Option("--out-axes", help="Camera axes of the output poses. [default: the keyframe file's]"),
-    ] = None,
+    frames: Annotated[Optional[int], typer.Option("-n", "--frames", min=2, rich_help_panel=TIME,
+        help="Frames in total, from the path's start to its end (both exactly).")] = None,
+    fps: Annotated[Optional[float], typer.Option("--fps", rich_help_panel=TIME,
+        help="Frames per second from the start, instead of -n. \\[default: 30 when -n is not given]")] = None,
+    duration: Annotated[Optional[float], typer.Option("--duration", rich_help_panel=TIME,
+        help="Spread keys without times evenly over this many seconds (holds included).")] = None,
+    timing: Annotated[Timing, typer.Option("--timing", rich_help_panel=TIME,
+        help="Leg durations: the keys' times (given), equal (uniform), or in proportion to the distance between keys "
+             "(chord) or its square root (centripetal), over the same span.")] = "given",
+    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0, rich_help_panel=TIME,
+        help="Metres per radian that weigh turning against moving in distances (chord timing, constant speed). "
+             "\\[default: median key distance / median key turn]")] = None,
+    speed: Annotated[Speed, typer.Option("--speed", rich_help_panel=TIME,
+        help="constant: re-time the path so the camera moves at constant speed (turning and moving, through "
+             "--length-scale); natural: as the curve goes.")] = "natural",
+    ease: Annotated[Ease, typer.Option("--ease", rich_help_panel=TIME,
+        help="Start and stop gently over the whole path: smooth (C1) or smoother (C2).")] = "none",
+    method: Annotated[Method, typer.Option("-m", "--method", rich_help_panel=SHAPE,
+        help="lie: screw motions in SE(3) (the paper's); quaternion: slerp + lerp; linear: matrix lerp (not rigid).")] = "lie",
+    curve: Annotated[CurveName, typer.Option("-c", "--curve", rich_help_panel=SHAPE,
+        help="catmull-rom: C1 through every key, local; c2: C2, global; piecewise: the paper's key-to-key chaining (kinks).")] = "catmull-rom",
+    tension: Annotated[float, typer.Option("--tension", rich_help_panel=SHAPE, help="Kochanek-Bartels tension (catmull-rom).")] = 0.0,
+    continuity: Annotated[float, typer.Option("--continuity", rich_help_panel=SHAPE,
+        help="Kochanek-Bartels continuity (catmull-rom; not 0 makes corners on purpose).")] = 0.0,
+    bias: Annotated[float, typer.Option("--bias", rich_help_panel=SHAPE, help="Kochanek-Bartels bias (catmull-rom).")] = 0.0,
+    ends: Annotated[Ends, typer.Option("--ends", rich_help_panel=SHAPE,
+        help="c2's end conditions: natural (no acceleration) or chord (the first and last chord's rates).")] = "natural",
+    loop: Annotated[bool, typer.Option("--loop", rich_help_panel=SHAPE,
+        help="Close the path smoothly back to the first key; the last frame is the first key again.")] = False,
+    loop_seconds: Annotated[Optional[float], typer.Option("--loop-seconds", rich_help_panel=SHAPE,
+        help="Duration of the closing leg. \\[default: the mean of the other legs]")] = None,
+    open_seam: Annotated[bool, typer.Option("--open-seam", rich_help_panel=SHAPE,
+        help="With --loop, leave out the repeated last frame (for players that loop).")] = False,
+    orient: Annotated[Orient, typer.Option("--orient", rich_help_panel=SHAPE,
+        help="keys: the keys' orientations, interpolated; target: aim at the keys' look_at targets all along; "
+             "path: look along the motion.")] = "keys",
+    output: Annotated[Optional[str], typer.Option("-o", "--output", rich_help_panel=OUT,
+        help="Output file; '-' or none for standard output.")] = None,
+    format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
+        help="Output format. \\[default: from -o's extension; csv on standard output]")] = None,
+    out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
+        help="Camera axes of the output poses. \\[default: the keyframe file's]")] = None,
     repair: RepairOpt = False,
-    max_bytes: MaxBytesOpt = DEFAULT_MAX_BYTES,
+    max_bytes: MaxBytesOpt = None,
 ) -> None:
     """Interpolate a keyframe file into a dense camera path (CSV, JSON, TUM, NumPy, glTF)."""
+    from camlie.errors import InputError
     from camlie.export import format_for, write
     from camlie.load import load_keyframes
     from camlie.solver import interpolate
 
-    fmt = format_for(output, format and format.value)
+    if loop_seconds is not None and not loop:
+        raise InputError("--loop-seconds needs --loop")
+    if open_seam and not loop:
+        raise InputError("--open-seam needs --loop")
+    fmt = format_for(output, format)
     if out_axes is not None and fmt in ("gltf", "glb"):
         _say("warning", "--out-axes does not apply to glTF, whose cameras always use glTF's own axes (OpenGL)")
-    path = interpolate(
-        load_keyframes(keys, repair=repair, max_bytes=max_bytes), frames, fps=fps, duration=duration, method=method.value
-    )
-    with _progress(len(path), output) as advance:
-        write(path, output, format=fmt, axes=out_axes and out_axes.value, progress=advance)
+    keyframes = load_keyframes(keys, repair=repair, max_bytes=max_bytes)
+    try:
+        path = interpolate(
+            keyframes, frames, fps=fps, duration=duration, method=method, curve=curve, timing=timing,
+            length_scale=length_scale, speed=speed, ease=ease, loop=loop, loop_seconds=loop_seconds,
+            open_seam=open_seam, orient=orient, tension=tension, continuity=continuity, bias=bias, ends=ends)
+    except InputError as error:
+        raise error.with_source("<stdin>" if keys == "-" else keys) from None
+    with _progress(len(path), output, fmt) as advance:
+        write(path, output, format=fmt, axes=out_axes, progress=advance)
     if output not in (None, "-") and sys.stderr.isatty():
-        _say("note", f"wrote {len(path):,} frames ({method}, {fmt}) to {output}")
+        _say("note", f"wrote {len(path):,} frames ({method}, {curve}, {fmt}) to {output}")
 
 
 @contextmanager
-def _progress(total: int, output: str | None) -> Iterator[Callable[[int], None] | None]:
-    """A rich progress bar on stderr for large outputs, when stderr is a terminal."""
-    if total < PROGRESS_FRAMES or not sys.stderr.isatty():
+def _progress(total: int, output: str | None, fmt: str) -> Iterator[Callable[[int], None] | None]:
+    """A rich progress bar on stderr for outputs that take a second or more, when stderr is a terminal."""
+    if total < PROGRESS_FRAMES.get(fmt, 10**12) or not sys.stderr.isatty():
         yield None
         return
     from rich.progress import Progress
@@ -211,7 +234,7 @@ def _progress(total: int, output: str | None) -> Iterator[Callable[[int], None] 
 
 @app.command(epilog="Example:\n\n  camlie validate examples/orbit.yaml")
 @_reported
-def validate(keys: KeysArg, repair: RepairOpt = False, max_bytes: MaxBytesOpt = DEFAULT_MAX_BYTES) -> None:
+def validate(keys: KeysArg, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None) -> None:
     """Check a keyframe file and print its keys and segments; exit 0 if valid, 2 if not."""
     from camlie.load import load_keyframes
     from camlie.report import print_report

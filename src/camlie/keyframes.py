@@ -32,9 +32,12 @@ QUATERNION_NORM_WARN = 0.01
 class Keyframes:
     """Camera keys: ``poses`` ``(K, 4, 4)`` camera-to-world in camera ``axes``.
 
-    ``times`` ``(K,)`` seconds (strictly increasing) or ``None`` for "key k at k seconds";
-    ``fov`` ``(K,)`` vertical degrees or ``None``; ``up`` the world up vector; ``targets``
-    ``(K, 3)`` the look-at points of keys that had one (``NaN`` rows for the others), or ``None``.
+    ``times`` ``(K,)`` seconds (strictly increasing) or ``None``: without times, key ``k`` is at
+    ``k`` seconds (or the keys are spread over a duration); ``fov`` ``(K,)`` vertical degrees or
+    ``None``; ``up`` the world up vector; ``targets`` ``(K, 3)`` the look-at points of keys that had
+    one (``NaN`` rows for the others), or ``None``; ``holds`` ``(K,)`` seconds the camera rests at
+    each key, or ``None``; ``oriented`` ``(K,)`` false for keys given by a position alone (their
+    rotation is the identity, a placeholder that only ``orient="path"`` may ignore), or ``None``.
     """
 
     poses: np.ndarray
@@ -43,6 +46,8 @@ class Keyframes:
     axes: str = "opengl"
     up: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
     targets: np.ndarray | None = None
+    holds: np.ndarray | None = None
+    oriented: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         poses = np.array(self.poses, dtype=float)
@@ -52,20 +57,26 @@ class Keyframes:
             raise InputError(f"a camera path needs at least 2 keyframes, not {len(poses)}")
         if self.axes not in axes_mod.AXES:
             raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
+        n = len(poses)
         problems, poses = check_poses(poses, "pose")
         up = np.array(self.up, dtype=float)
         if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) < 1e-12:
             problems.append(Problem(f"must be a non-zero vector of 3 numbers, not {self.up!r}", field="up"))
-        times = _optional_array(self.times, len(poses), "time", problems)
-        fov = _optional_array(self.fov, len(poses), "fov", problems)
+        times = _optional_array(self.times, n, "time", problems)
+        fov = _optional_array(self.fov, n, "fov", problems)
+        holds = _optional_array(self.holds, n, "hold", problems)
         if times is not None:
             problems += check_times(times)
         if fov is not None:
-            bad = np.flatnonzero(~((fov > 0) & (fov < 180)))
-            problems += [Problem(f"{fov[k]} is not between 0 and 180 degrees", int(k), "fov") for k in bad]
+            problems += [Problem(f"{fov[k]:g} is not between 0 and 180 degrees", int(k), "fov") for k in np.flatnonzero(~((fov > 0) & (fov < 180)))]
+        if holds is not None:
+            problems += [Problem(f"{holds[k]:g} seconds is negative; a hold is how long the camera rests", int(k), "hold") for k in np.flatnonzero(holds < 0)]
+        targets = None if self.targets is None else np.array(self.targets, dtype=float).reshape(n, 3)
+        oriented = None if self.oriented is None else np.array(self.oriented, dtype=bool).reshape(n)
         if problems:
             raise InputError(problems)
-        for name, value in (("poses", poses), ("times", times), ("fov", fov), ("up", up)):
+        values = dict(poses=poses, times=times, fov=fov, up=up, targets=targets, holds=holds, oriented=oriented)
+        for name, value in values.items():
             if value is not None:
                 value.setflags(write=False)
             object.__setattr__(self, name, value)
@@ -87,20 +98,27 @@ class Keyframes:
         """The same cameras in other camera axes (see :mod:`camlie.axes`)."""
         return replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes)
 
-    def key_times(self) -> np.ndarray:
-        """The times of the keys: the given ones, else key ``k`` at ``k`` seconds."""
-        return np.arange(len(self), dtype=float) if self.times is None else np.asarray(self.times)
+    def select(self, keys: Any) -> "Keyframes":
+        """The keys at ``keys`` (a slice, or indices), with their times, fov, targets and holds."""
+        index = np.arange(len(self))[keys]
+        pick = lambda a: None if a is None else a[index]  # noqa: E731
+        return replace(self, poses=self.poses[index], times=pick(self.times), fov=pick(self.fov),
+                       targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented))
 
     @classmethod
-    def from_poses(cls, poses: Any, **kwargs: Any) -> "Keyframes":
-        """Keys from camera-to-world matrices ``(K, 4, 4)``; ``kwargs`` as for the class."""
-        return cls(poses=np.asarray(poses, dtype=float), **kwargs)
+    def from_poses(cls, poses: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
+        """Keys from camera-to-world matrices ``(K, 4, 4)``; ``kwargs`` as for the class.
+
+        ``repair=True`` projects rotation parts off orthonormal onto SO(3), with a warning."""
+        problems, poses = check_poses(np.asarray(poses, dtype=float), "pose", repair=repair)
+        if problems:
+            raise InputError(problems)
+        return cls(poses=poses, **kwargs)
 
     @classmethod
-    def from_extrinsics(cls, extrinsics: Any, **kwargs: Any) -> "Keyframes":
+    def from_extrinsics(cls, extrinsics: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
         """Keys from world-to-camera matrices ``(K, 4, 4)`` (the paper's extrinsics)."""
-        extrinsics = np.asarray(extrinsics, dtype=float)
-        problems, extrinsics = check_poses(extrinsics, "extrinsic")
+        problems, extrinsics = check_poses(np.asarray(extrinsics, dtype=float), "extrinsic", repair=repair)
         if problems:
             raise InputError(problems)
         return cls(poses=se3.inverse(extrinsics), **kwargs)
@@ -116,30 +134,34 @@ class Keyframes:
         look_at: Any = None,
         axes: str = "opengl",
         up: Any = (0.0, 1.0, 0.0),
+        repair: bool = False,
         **kwargs: Any,
     ) -> "Keyframes":
-        """Keys from camera centres ``(K, 3)`` and one orientation for all keys.
+        """Keys from camera centres ``(K, 3)`` and at most one orientation for all keys.
 
         ``quaternions`` ``(K, 4)`` scalar-last, ``rotations`` ``(K, 3, 3)`` or ``rotvecs`` ``(K, 3)``
-        (all camera-to-world), or ``look_at`` ``(K, 3)`` target points (or one point for every key).
+        (all camera-to-world), or ``look_at`` ``(K, 3)`` target points (or one point for every
+        key); with none, the keys have positions only (for ``orient="path"``). Checked like a file.
         """
         positions = np.asarray(positions, dtype=float)
-        given = {k: v for k, v in dict(quaternions=quaternions, rotations=rotations, rotvecs=rotvecs, look_at=look_at).items() if v is not None}
-        if len(given) != 1:
-            raise InputError("give exactly one of quaternions, rotations, rotvecs, look_at")
-        (kind, value), = given.items()
-        value = np.asarray(value, dtype=float)
-        targets = None
-        if kind == "quaternions":
-            rotations_ = so3.matrix_from_quat(value)
-        elif kind == "rotvecs":
-            rotations_ = so3.exp(value)
-        elif kind == "rotations":
-            rotations_ = value
-        else:
-            targets = np.broadcast_to(value, positions.shape).copy()
-            rotations_ = look_at_rotations(positions, targets, np.asarray(up, dtype=float), axes)
-        return cls(poses=se3.compose(rotations_, positions), axes=axes, up=np.asarray(up, dtype=float), targets=targets, **kwargs)
+        given = {k: v for k, v in dict(quaternion=quaternions, rotation=rotations, rotvec=rotvecs, look_at=look_at).items() if v is not None}
+        if len(given) > 1:
+            raise InputError("give at most one of quaternions, rotations, rotvecs, look_at")
+        if positions.ndim != 2 or positions.shape[1] != 3:
+            raise InputError(f"positions must have shape (K, 3), not {positions.shape}")
+        kind, value = next(iter(given.items()), ("position", None))
+        value = None if value is None else np.asarray(value, dtype=float)
+        if kind == "look_at":
+            value = np.broadcast_to(value, positions.shape).copy()
+        members = np.arange(len(positions))
+        world_up = np.asarray(up, dtype=float)
+        rotations_, problems = orientations(kind, value, positions, members, world_up, None, axes, repair)
+        if problems:
+            raise InputError(problems)
+        return cls(
+            poses=se3.compose(rotations_, positions), axes=axes, up=world_up,
+            targets=value if kind == "look_at" else None,
+            oriented=np.zeros(len(positions), dtype=bool) if kind == "position" else None, **kwargs)
 
     @classmethod
     def from_document(cls, document: Any, *, repair: bool = False) -> "Keyframes":
@@ -150,6 +172,51 @@ class Keyframes:
 
             document = validate_document(document)
         return _from_document(document, repair)
+
+
+def orientations(
+    kind: str, value: np.ndarray | None, positions: np.ndarray, keys: np.ndarray, world_up: np.ndarray,
+    own_up: np.ndarray | None, axes: str, repair: bool,
+) -> tuple[np.ndarray, list[Problem]]:
+    """Camera-to-world rotations of a group of keys given the same way, and their problems.
+
+    ``kind`` is ``quaternion`` (``value`` ``(m, 4)``), ``rotvec``, ``rotation`` (``(m, 3, 3)``),
+    ``look_at`` (targets ``(m, 3)``, with ``own_up`` per key or ``None`` rows for the world's) or
+    ``position`` (no orientation: identity placeholders). ``keys`` are the keys' indices.
+    """
+    m = len(keys)
+    problems: list[Problem] = []
+    if kind == "position":
+        return np.tile(np.eye(3), (m, 1, 1)), problems
+    if kind == "rotation":
+        return check_rotations(value.reshape(m, 3, 3), "rotation", keys, repair)[::-1]
+    if kind == "rotvec":
+        return so3.exp(value), problems
+    if kind == "quaternion":
+        norms = np.linalg.norm(value, axis=1)
+        for i in np.flatnonzero(norms < 1e-12):
+            problems.append(Problem("is zero; a rotation quaternion needs a non-zero norm (identity is {x: 0, y: 0, z: 0, w: 1})", int(keys[i]), "quaternion"))
+        for i in np.flatnonzero((norms >= 1e-12) & (np.abs(norms - 1.0) > QUATERNION_NORM_WARN)):
+            warnings.warn(f"keyframe {keys[i]}, field 'quaternion': norm is {norms[i]:.6g}, not 1; normalised", CamlieWarning, stacklevel=3)
+        return so3.matrix_from_quat(np.where(norms[:, None] < 1e-12, [0.0, 0.0, 0.0, 1.0], value)), problems
+    ups = np.tile(world_up, (m, 1)) if own_up is None else np.where(np.isnan(own_up), world_up, own_up)
+    has_own = np.zeros(m, dtype=bool) if own_up is None else ~np.isnan(own_up[:, 0])
+    forward = value - positions
+    dist = np.linalg.norm(forward, axis=1)
+    up_norm = np.linalg.norm(ups, axis=1)
+    ok = dist > 1e-12 * np.maximum(1.0, np.abs(positions).max(axis=1))
+    for i in np.flatnonzero(~ok):
+        problems.append(Problem(f"target {value[i].tolist()} is the camera position itself; aim at a point away from the camera", int(keys[i]), "look_at"))
+    for i in np.flatnonzero(has_own & (up_norm < 1e-12)):
+        problems.append(Problem("is the zero vector; an up vector needs a direction", int(keys[i]), "up"))
+    sine = np.linalg.norm(np.cross(forward, ups), axis=1) / np.maximum(dist * up_norm, 1e-300)
+    for i in np.flatnonzero(ok & (up_norm >= 1e-12) & (sine < 1e-9)):
+        field_, fix = ("up", "change this key's 'up'") if has_own[i] else ("look_at", "move the target, or give this key its own 'up'")
+        problems.append(Problem(f"the camera looks straight along the up vector, so 'up' cannot level it; {fix}", int(keys[i]), field_))
+    fine = ok & (up_norm >= 1e-12) & (sine >= 1e-9)
+    rotations = np.tile(np.eye(3), (m, 1, 1))
+    rotations[fine] = look_at_rotations(positions[fine], value[fine], ups[fine], axes)
+    return rotations, problems
 
 
 def check_poses(
@@ -269,8 +336,7 @@ def _from_document(doc: Any, repair: bool) -> Keyframes:
 
     groups: dict[str, list[int]] = {}
     for k, key in enumerate(keys):
-        kind = "extrinsic" if key.extrinsic is not None else "pose" if key.pose is not None else next(
-            name for name in ("quaternion", "euler", "rotvec", "rotation", "look_at") if getattr(key, name) is not None)
+        kind = next((name for name in _KINDS if getattr(key, name) is not None), "position")
         groups.setdefault(kind, []).append(k)
 
     poses = np.empty((n, 4, 4))
@@ -284,54 +350,37 @@ def _from_document(doc: Any, repair: bool) -> Keyframes:
             poses[idx] = se3.inverse(mats) if kind == "extrinsic" else mats
             continue
         positions = np.array([keys[k].position for k in members])
+        own_up = None
         if kind == "quaternion":
-            q = np.array([[keys[k].quaternion.x, keys[k].quaternion.y, keys[k].quaternion.z, keys[k].quaternion.w] for k in members])
-            norms = np.linalg.norm(q, axis=1)
-            for i in np.flatnonzero(norms < 1e-12):
-                problems.append(Problem("is zero; a rotation quaternion needs a non-zero norm (identity is {x: 0, y: 0, z: 0, w: 1})", members[i], "quaternion"))
-            for i in np.flatnonzero((norms >= 1e-12) & (np.abs(norms - 1.0) > QUATERNION_NORM_WARN)):
-                warnings.warn(f"keyframe {members[i]}, field 'quaternion': norm is {norms[i]:.6g}, not 1; normalised", CamlieWarning, stacklevel=2)
-            rotations = so3.matrix_from_quat(np.where(norms[:, None] < 1e-12, [0.0, 0.0, 0.0, 1.0], q))
+            value = np.array([[keys[k].quaternion.x, keys[k].quaternion.y, keys[k].quaternion.z, keys[k].quaternion.w] for k in members])
         elif kind == "euler":
-            rotations = np.empty((len(members), 3, 3))
+            kind, value = "rotation", np.empty((len(members), 3, 3))
             by_order: dict[tuple[str, bool], list[int]] = {}
             for i, k in enumerate(members):
                 by_order.setdefault((keys[k].euler.order, keys[k].euler.degrees), []).append(i)
             for (order, degrees), rows in by_order.items():
-                angles = np.array([keys[members[i]].euler.angles for i in rows])
-                rotations[rows] = so3.from_euler(order, angles, degrees)
-        elif kind == "rotvec":
-            rotations = so3.exp(np.array([keys[k].rotvec for k in members]))
-        elif kind == "rotation":
-            mats = np.array([keys[k].rotation for k in members]).reshape(-1, 3, 3)
-            found, rotations = check_rotations(mats, "rotation", idx, repair)
-            problems += found
+                value[rows] = so3.from_euler(order, np.array([keys[members[i]].euler.angles for i in rows]), degrees)
+        elif kind == "position":
+            value = None
         else:
-            aims = np.array([keys[k].look_at for k in members])
-            ups = np.array([world_up if keys[k].up is None else keys[k].up for k in members])
-            forward = aims - positions
-            dist = np.linalg.norm(forward, axis=1)
-            scale = np.maximum(1.0, np.abs(positions).max(axis=1))
-            ok = dist > 1e-12 * scale
-            for i in np.flatnonzero(~ok):
-                problems.append(Problem(f"target {aims[i].tolist()} is the camera position itself; aim at a point away from the camera", members[i], "look_at"))
-            sine = np.linalg.norm(np.cross(forward, ups), axis=1) / np.maximum(dist * np.linalg.norm(ups, axis=1), 1e-300)
-            for i in np.flatnonzero(ok & (sine < 1e-9)):
-                field_ = "up" if keys[members[i]].up is not None else "look_at"
-                problems.append(Problem(
-                    "the camera looks straight along the up vector, so 'up' cannot level it; "
-                    "move the target, or give this key its own 'up'", members[i], field_))
-            fine = ok & (sine >= 1e-9)
-            rotations = np.tile(np.eye(3), (len(members), 1, 1))
-            rotations[fine] = look_at_rotations(positions[fine], aims[fine], ups[fine], doc.axes)
-            targets[idx] = aims
+            value = np.array([getattr(keys[k], kind) for k in members])
+            if kind == "look_at":
+                own_up = np.array([(np.nan,) * 3 if keys[k].up is None else keys[k].up for k in members])
+                targets[idx] = value
+        rotations, found = orientations(kind, value, positions, idx, world_up, own_up, doc.axes, repair)
+        problems += found
         poses[idx] = se3.compose(rotations, positions)
 
     if problems:
         raise InputError(sorted(problems, key=lambda p: -1 if p.key is None else p.key))
-    times = None if keys[0].time is None else np.array([k.time for k in keys])
-    fov = None if keys[0].fov is None else np.array([k.fov for k in keys])
+    column = lambda name: None if getattr(keys[0], name) is None else np.array([getattr(k, name) for k in keys])  # noqa: E731
+    holds = np.array([k.hold or 0.0 for k in keys]) if any(k.hold for k in keys) else None
     return Keyframes(
-        poses=poses, times=times, fov=fov, axes=doc.axes, up=world_up,
-        targets=targets if "look_at" in groups else None,
+        poses=poses, times=column("time"), fov=column("fov"), axes=doc.axes, up=world_up,
+        targets=targets if "look_at" in groups else None, holds=holds,
+        oriented=np.array([k.position is None or any(getattr(k, o) is not None for o in _KINDS[2:]) for k in keys]) if "position" in groups else None,
     )
+
+
+_KINDS = ("extrinsic", "pose", "quaternion", "euler", "rotvec", "rotation", "look_at")
+"""How a key gives its pose, in the order they are looked for; a bare ``position`` has none."""

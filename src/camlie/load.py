@@ -24,11 +24,12 @@ ALIAS_ALLOWANCE = 100_000
 Source = str | Path | IO[str] | IO[bytes]
 
 
-def load_keyframes(source: Source, *, repair: bool = False, max_bytes: int = MAX_BYTES) -> Keyframes:
+def load_keyframes(source: Source, *, repair: bool = False, max_bytes: int | None = None) -> Keyframes:
     """Read and check a keyframe file: a path, ``"-"`` for standard input, or an open file.
 
     The format (YAML or JSON) comes from the file name's extension, else from the content.
-    ``repair=True`` projects near-rotations onto SO(3) with a warning instead of refusing them.
+    ``repair=True`` projects near-rotations onto SO(3) with a warning instead of refusing them;
+    ``max_bytes`` (default ``MAX_BYTES``) is the size limit.
     Raises :class:`camlie.errors.InputError` naming the file, keyframe and field of each problem.
     """
     name, text = read_text(source, max_bytes)
@@ -64,8 +65,10 @@ def validate_document(data: Any, name: str | None = None) -> Any:
         raise InputError("the document is nested too deeply to be a keyframe file", name) from None
 
 
-def read_text(source: Source, max_bytes: int = MAX_BYTES) -> tuple[str, str]:
-    """``(name, text)`` of a path, ``"-"`` (standard input) or an open file, refusing more than ``max_bytes``."""
+def read_text(source: Source, max_bytes: int | None = None) -> tuple[str, str]:
+    """``(name, text)`` of a path, ``"-"`` (standard input) or an open file, refusing more than
+    ``max_bytes`` (default ``MAX_BYTES``)."""
+    max_bytes = MAX_BYTES if max_bytes is None else max_bytes
     if isinstance(source, (str, Path)) and str(source) == "-":
         name, stream = "<stdin>", sys.stdin.buffer
         data = stream.read(max_bytes + 1)

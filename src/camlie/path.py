@@ -18,6 +18,8 @@ class CameraPath:
     ``times`` ``(N,)`` seconds; ``poses`` ``(N, 4, 4)`` camera-to-world in camera ``axes``;
     ``fov`` ``(N,)`` vertical degrees or ``None``. A non-rigid method (``linear``) also keeps its raw
     world-to-camera matrices in ``raw_extrinsics``, and its ``poses`` are their exact inverses.
+    ``key_times`` are the moments the camera passes each key (with ``--speed constant`` or an ease,
+    generally between frames), or ``None`` when not known (a path read from a file).
     """
 
     times: np.ndarray
@@ -27,6 +29,7 @@ class CameraPath:
     method: str = "lie"
     curve: str = "piecewise"
     raw_extrinsics: np.ndarray | None = None
+    key_times: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.times)

@@ -21,9 +21,10 @@ from typing import Any
 _TOP = {"$schema", "axes", "up", "keyframes"}
 _VECTORS = ("position", "rotvec", "look_at", "up")
 _MATRICES = {"extrinsic": 4, "pose": 4, "rotation": 3}
-_KEY_FIELDS = {"time", "fov", "quaternion", "euler", *_VECTORS, *_MATRICES}
+_KEY_FIELDS = {"time", "fov", "hold", "quaternion", "euler", *_VECTORS, *_MATRICES}
 _ORDER = re.compile(r"^([xyz]{1,3}|[XYZ]{1,3})$")
 _ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
+"""As ``camlie.schema.ORIENTATIONS``, repeated so that this module never imports pydantic."""
 
 
 class _Defer(Exception):
@@ -69,12 +70,12 @@ def _key(key: Any) -> SimpleNamespace:
             out[name] = _euler(value)
         else:
             out[name] = _number(value)
-    if out["fov"] is not None and not 0.0 < out["fov"] < 180.0:
+    if (out["fov"] is not None and not 0.0 < out["fov"] < 180.0) or (out["hold"] is not None and out["hold"] < 0.0):
         raise _Defer
     orientations = sum(out[name] is not None for name in _ORIENTATIONS)
     matrices = (out["extrinsic"] is not None) + (out["pose"] is not None)
     plain_pose = matrices == 1 and orientations == 0 and out["position"] is None
-    plain_position = matrices == 0 and orientations == 1 and out["position"] is not None
+    plain_position = matrices == 0 and orientations <= 1 and out["position"] is not None
     if not (plain_pose or plain_position) or (out["up"] is not None and out["look_at"] is None):
         raise _Defer
     return SimpleNamespace(**out)

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie import se3, so3
 from camlie.keyframes import Keyframes
 from camlie.methods.turns import relative_rotvecs, turn_note
+from camlie.timing import key_times
 
 
 def segment_table(keys: Keyframes) -> list[dict[str, object]]:
     """One row per segment: its keys, duration, turning angle (degrees), centre distance, notes."""
-    times = keys.key_times()
+    times = key_times(keys.times, len(keys))
     poses = keys.poses
     phi = relative_rotvecs(poses[:, :3, :3], keys.up)
     theta = np.linalg.norm(phi, axis=-1)
@@ -30,13 +30,17 @@ def print_report(keys: Keyframes, name: str) -> None:
     from rich.table import Table
 
     console = Console(highlight=False)
-    times = keys.key_times()
+    times = key_times(keys.times, len(keys))
     view = -keys.to_axes("opengl").poses[:, :3, 2]
+    oriented = np.ones(len(keys), dtype=bool) if keys.oriented is None else keys.oriented
     table = Table(title=f"{name}: {len(keys)} keyframes, camera axes {keys.axes}", title_justify="left")
-    for column in ["key", "time" if keys.times is not None else "time (k s)", "position", "looking towards"] + (["fov"] if keys.fov is not None else []):
-        table.add_column(column, justify="right" if column in ("key", "fov") else "left")
+    columns = ["key", "time" if keys.times is not None else "time (k s)"] + (["hold"] if keys.holds is not None else [])
+    columns += ["position", "looking towards"] + (["fov"] if keys.fov is not None else [])
+    for column in columns:
+        table.add_column(column, justify="left" if column in ("position", "looking towards") else "right")
     for k in range(len(keys)):
-        row = [str(k), f"{times[k]:g}", _vector(keys.positions[k]), _vector(view[k])]
+        row = [str(k), f"{times[k]:g}"] + ([f"{keys.holds[k]:g}"] if keys.holds is not None else [])
+        row += [_vector(keys.positions[k]), _vector(view[k]) if oriented[k] else "(none: --orient path)"]
         if keys.fov is not None:
             row.append(f"{keys.fov[k]:g}")
         table.add_row(*row)
@@ -51,4 +55,4 @@ def print_report(keys: Keyframes, name: str) -> None:
 
 
 def _vector(v: np.ndarray) -> str:
-    return "[" + ", ".join(f"{x:.4g}" for x in v) + "]"
+    return "[" + ", ".join(f"{x + 0.0:.4g}" for x in v) + "]"

@@ -113,7 +113,8 @@ class Euler(BaseModel):
 
 
 class Keyframe(BaseModel):
-    """One camera key: ``extrinsic``, ``pose``, or ``position`` with exactly one orientation."""
+    """One camera key: ``extrinsic``, ``pose``, or ``position`` with at most one orientation (a
+    position alone suits ``--orient path``, which aims the camera along its motion)."""
 
     model_config = _STRICT
     time: Number | None = Field(None, description="Seconds; every key has one, strictly increasing, or none has.")
@@ -127,6 +128,7 @@ class Keyframe(BaseModel):
     look_at: Vector3 | None = Field(None, description="World point the camera aims at.")
     up: Vector3 | None = Field(None, description="World up for this key's look_at (default: the file's up).")
     fov: Number | None = Field(None, gt=0, lt=180, description="Vertical field of view, degrees.")
+    hold: Number | None = Field(None, ge=0, description="Seconds the camera rests at this key.")
 
     @model_validator(mode="after")
     def _one_orientation(self) -> "Keyframe":
@@ -140,8 +142,6 @@ class Keyframe(BaseModel):
                 raise ValueError(f"has '{matrices[0]}' and also {_names(extra)}; a 4x4 matrix already holds the whole pose")
         elif self.position is None:
             raise ValueError("has no pose: give 'extrinsic', 'pose', or 'position' with one of " + _names(ORIENTATIONS, "or"))
-        elif not given:
-            raise ValueError("has a 'position' but no orientation: add one of " + _names(ORIENTATIONS, "or"))
         elif len(given) > 1:
             raise ValueError(f"has two orientations, {_names(given)}; keep exactly one")
         if self.up is not None and self.look_at is None:

@@ -11,6 +11,8 @@ coordinates put rotation first). With ``Phi = hat(phi)`` and the coefficients of
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from camlie import so3
@@ -77,6 +79,61 @@ def left_jacobian_inverse(phi: np.ndarray) -> np.ndarray:
     d = so3.coefficient_d(np.linalg.norm(phi, axis=-1))
     big_phi = so3.hat(phi)
     return np.eye(3) - 0.5 * big_phi + d[..., None, None] * (big_phi @ big_phi)
+
+
+_Q_B_SERIES = tuple((-1) ** n / math.factorial(2 * n) for n in range(2, 16))
+"""``(t^2 + 2 cos t - 2)/(2 t^4) = sum_{n>=2} (-1)^n t^(2n-4) / (2n)!``."""
+_Q_C_SERIES = tuple((-1) ** n * (n - 1) / math.factorial(2 * n + 1) for n in range(2, 16))
+"""``(2t - 3 sin t + t cos t)/(2 t^5) = sum_{n>=2} (-1)^n (n-1) t^(2n-4) / (2n+1)!``."""
+Q_SERIES_BELOW = 1.5
+"""Below this angle Q's coefficients come from their series: their closed forms cancel as 1/t^4, 1/t^5."""
+
+
+def q_block(xi: np.ndarray) -> np.ndarray:
+    """The coupling block ``Q(rho, phi)`` of the SE(3) left Jacobian (Barfoot's form)::
+
+        Q = rho^/2 + a (P r + r P + P r P) + b (P P r + r P P - 3 P r P) + c (P r P P + P P r P)
+
+    with ``P = hat(phi)``, ``r = hat(rho)``, ``a = C(t)``, ``b = (t^2 + 2 cos t - 2)/(2 t^4)`` and
+    ``c = (2t - 3 sin t + t cos t)/(2 t^5)``, each summed as a series below ``Q_SERIES_BELOW``.
+    """
+    xi = np.asarray(xi, dtype=float)
+    theta = np.linalg.norm(xi[..., 3:], axis=-1)
+    _, _, a = so3.coefficients(theta)
+    small = theta < Q_SERIES_BELOW
+    t = np.where(small, 1.0, theta)
+    t2 = theta * theta
+    b = np.where(small, so3._series(_Q_B_SERIES, t2), (t * t + 2 * np.cos(t) - 2) / (2 * t**4))
+    c = np.where(small, so3._series(_Q_C_SERIES, t2), (2 * t - 3 * np.sin(t) + t * np.cos(t)) / (2 * t**5))
+    p, r = so3.hat(xi[..., 3:]), so3.hat(xi[..., :3])
+    pr, rp, pp = p @ r, r @ p, p @ p
+    prp = pr @ p
+    w = lambda k: k[..., None, None]  # noqa: E731
+    return 0.5 * r + w(a) * (pr + rp + prp) + w(b) * (p @ pr + rp @ p - 3 * prp) + w(c) * (prp @ p + p @ prp)
+
+
+def right_jacobian(xi: np.ndarray) -> np.ndarray:
+    """``J_r(xi)``, 6x6: ``exp(xi + d) ~ exp(xi) exp(J_r(xi) d)``; it maps the rate of the twist
+    ``p(t)`` to the body velocity of ``exp(p(t))``. ``J_r(xi) = J_l(-xi)`` with
+    ``J_l = [[V(phi), Q(rho, phi)], [0, V(phi)]]`` in the (rho, phi) order."""
+    minus = -np.asarray(xi, dtype=float)
+    v = left_jacobian(minus[..., 3:])
+    out = np.zeros(minus.shape[:-1] + (6, 6))
+    out[..., :3, :3] = v
+    out[..., 3:, 3:] = v
+    out[..., :3, 3:] = q_block(minus)
+    return out
+
+
+def right_jacobian_inverse(xi: np.ndarray) -> np.ndarray:
+    """``J_r(xi)^-1 = [[V^-1, -V^-1 Q V^-1], [0, V^-1]]`` at ``-xi``."""
+    minus = -np.asarray(xi, dtype=float)
+    v_inv = left_jacobian_inverse(minus[..., 3:])
+    out = np.zeros(minus.shape[:-1] + (6, 6))
+    out[..., :3, :3] = v_inv
+    out[..., 3:, 3:] = v_inv
+    out[..., :3, 3:] = -v_inv @ q_block(minus) @ v_inv
+    return out
 
 
 def geodesic(

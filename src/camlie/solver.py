@@ -1,15 +1,32 @@
-"""The core: keyframes in, a dense camera path out."""
+"""The core: keyframes in, a dense camera path out.
+
+The steps, each in its own module: the keys' :class:`~camlie.timing.Schedule` (times, holds,
+``--timing``, the loop's closing leg); the frame times; the clock bent by ``--ease``; the motion
+time, standing still during holds; with ``--speed constant``, the knot times that cover equal
+lengths of the curve; the curve (:mod:`camlie.curves`) through the method's points
+(:mod:`camlie.methods`); and the orientation mode (:mod:`camlie.orient`).
+"""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from camlie.curves import get_curve
-from camlie.errors import InputError
+from camlie import axes as axes_mod
+from camlie import se3, so3
+from camlie import timing as clock
+from camlie.curves import CURVE_NAMES, Shape, get_curve
+from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
-from camlie.methods import get_method
+from camlie.methods import Method, get_method
+from camlie.orient import ORIENTS, aim
 from camlie.path import CameraPath
-from camlie import axes as axes_mod, timing
+
+SPEEDS = ("natural", "constant")
+ENDS = ("natural", "chord")
+ARC_SAMPLES = 4096
+"""Curve samples (at least; 16 per segment) behind ``--speed constant``'s length-to-time map."""
 
 
 def interpolate(
@@ -17,35 +34,175 @@ def interpolate(
     frames: int | None = None,
     *,
     fps: float | None = None,
+    times: np.ndarray | None = None,
     duration: float | None = None,
     method: str = "lie",
-    curve: str = "piecewise",
+    curve: str = "catmull-rom",
+    timing: str = "given",
+    length_scale: float | None = None,
+    speed: str = "natural",
+    ease: str = "none",
+    loop: bool = False,
+    loop_seconds: float | None = None,
+    open_seam: bool = False,
+    orient: str = "keys",
+    tension: float = 0.0,
+    continuity: float = 0.0,
+    bias: float = 0.0,
+    ends: str = "natural",
     axes: str | None = None,
 ) -> CameraPath:
     """Interpolate ``keys`` into a dense path.
 
-    ``frames`` evenly spaced frames from the first key to the last (both exactly), or ``fps``
-    frames per second (default 30); ``duration`` spreads keys without times evenly over that many
-    seconds. ``method`` is ``lie`` (screw motions in SE(3), the default), ``quaternion`` (slerp and
-    lerp) or ``linear`` (matrix lerp, not rigid). The path's poses use the keys' camera axes unless
-    ``axes`` says otherwise. Frames at a key's time reproduce that key exactly.
+    Frames: ``frames`` evenly spaced from the path's start to its end (both exactly), or ``fps``
+    per second (default 30), or the clock ``times`` given. ``duration`` spreads keys without times
+    evenly over that many seconds.
+
+    Shape: ``method`` ``lie`` (SE(3), the paper's), ``quaternion`` (slerp + lerp) or ``linear``
+    (matrix lerp, not rigid); ``curve`` ``catmull-rom`` (C1, the default), ``c2`` (C2) or
+    ``piecewise`` (the paper's C0 chaining), with Kochanek-Bartels ``tension``, ``continuity``,
+    ``bias`` and ``c2``'s ``ends`` (``natural`` or ``chord``). ``loop`` closes the path back to the
+    first key (a closing leg of ``loop_seconds``, else the mean leg); ``open_seam`` leaves out the
+    repeated last frame.
+
+    Timing: ``timing`` ``given``, ``uniform``, ``chord`` or ``centripetal`` (legs in
+    proportion to 1, ``d`` or ``sqrt d`` with ``d^2 = L^2 |phi|^2 + |t|^2``, ``L = length_scale``
+    metres per radian, default from the keys); ``speed="constant"`` re-times the path by its length
+    in that metric; ``ease`` ``smooth`` or ``smoother`` starts and stops gently. Keys may ``hold``.
+
+    ``orient``: ``keys`` (the keys' orientations, interpolated), ``target`` (aim at the keys'
+    ``look_at`` targets, interpolated) or ``path`` (look along the motion). The poses use the keys'
+    camera axes unless ``axes`` says otherwise; frames where the curve is at a key reproduce it.
     """
-    if axes is not None and axes not in axes_mod.AXES:
-        raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(axes_mod.AXES)}")
+    _check_choice("axes", axes, axes_mod.AXES, allow_none=True)
+    _check_choice("speed", speed, SPEEDS)
+    _check_choice("ends", ends, ENDS)
+    _check_choice("orient", orient, ORIENTS)
+    _check_choice("curve", curve, CURVE_NAMES)
     solver = get_method(method)
     evaluate = get_curve(curve)
-    key_times = timing.key_times(keys.times, len(keys), duration)
-    times = timing.sample_times(key_times, frames, fps)
-    gl_poses = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")
-    points = solver.encode(gl_poses)
-    out = evaluate(solver, points, key_times, times, keys.up)
+    _check_orientations(keys, orient)
 
-    at = np.minimum(np.searchsorted(key_times, times), len(key_times) - 1)
-    on_key = key_times[at] == times
+    count = len(keys)
+    points = solver.encode(axes_mod.convert_poses(keys.poses, keys.axes, "opengl"))
+    holds = np.zeros(count) if keys.holds is None else np.asarray(keys.holds, dtype=float)
+    still = holds > 0
+    if loop:
+        points = np.concatenate([points, points[:1]])
+        still = np.append(still, still[0])
+    if length_scale is None:
+        length_scale = default_length_scale(solver, points)
+    elif not (np.isfinite(length_scale) and length_scale > 0):
+        raise InputError(f"--length-scale must be a positive number of metres per radian, not {length_scale:g}")
+    distances = step_lengths(solver, points[:-1], points[1:], length_scale) if timing in ("chord", "centripetal") else None
+    plan = clock.schedule(keys.times, holds, count, duration=duration, timing=timing, distances=distances,
+                           loop_seconds=loop_seconds, closed=loop)
+    if times is None:
+        times = clock.sample_times(np.array([plan.start, plan.end]), frames, fps)
+        if loop and open_seam:
+            times = times[:-1]
+    else:
+        times = np.asarray(times, dtype=float)
+    motion = plan.motion_time(clock.ease(times, plan.start, plan.end, ease))
+    shape = Shape(tension, continuity, bias, ends, closed=loop, still=still)
+    if speed == "constant":
+        if still.any():
+            k = int(np.flatnonzero(still)[0])
+            raise InputError(f"--speed constant keeps the camera moving, so it cannot rest at keyframe {k}'s 'hold'; drop one of the two")
+        samples = max(ARC_SAMPLES, 16 * (len(points) - 1))
+        motion = clock.arc_length_knots(
+            motion, plan.knots,
+            lambda taus: step_lengths(solver, *_pairs(evaluate(solver, points, plan.knots, taus, keys.up, shape)), length_scale),
+            samples)
+
+    out = evaluate(solver, points, plan.knots, motion, keys.up, shape)
+    at = np.minimum(np.searchsorted(plan.knots, motion), len(plan.knots) - 1)
+    on_key = plan.knots[at] == motion
     out[on_key] = points[at[on_key]]
     poses, raw = solver.decode(out)
-    poses[on_key] = gl_poses[at[on_key]]
+    poses[on_key] = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")[at[on_key] % count]
 
-    fov = None if keys.fov is None else np.interp(times, key_times, keys.fov)
-    path = CameraPath(times=times, poses=poses, fov=fov, axes="opengl", method=method, curve=curve, raw_extrinsics=raw)
+    if orient != "keys":
+        poses[:, :3, :3] = _orientations(orient, solver, evaluate, keys, points, plan, motion, poses, shape, times)
+        raw = None
+    fov = None if keys.fov is None else np.interp(motion, plan.knots, np.append(keys.fov, keys.fov[0]) if loop else keys.fov)
+    passed = plan.arrivals if (speed == "natural" and ease == "none") else np.interp(plan.knots, motion, times)
+    path = CameraPath(times=times, poses=poses, fov=fov, axes="opengl", method=method, curve=curve,
+                      raw_extrinsics=raw, key_times=passed)
     return path.to_axes(axes or keys.axes)
+
+
+def step_lengths(method: Method, a: np.ndarray, b: np.ndarray, length_scale: float) -> np.ndarray:
+    """Lengths ``sqrt(L^2 |phi|^2 + |t|^2)`` of the steps from points ``a`` to ``b``: the screw
+    ``(rho, phi)`` for ``lie``; the centre's displacement and the rotation angle for the others
+    (``linear`` on the nearest rigid poses)."""
+    if not method.rigid:
+        a, b = (_nearest_rigid(method, x) for x in (a, b))
+        method = get_method("quaternion")
+    v = method.log(a, b)
+    return np.sqrt(length_scale**2 * np.einsum("ij,ij->i", v[:, 3:], v[:, 3:]) + np.einsum("ij,ij->i", v[:, :3], v[:, :3]))
+
+
+def default_length_scale(method: Method, points: np.ndarray) -> float:
+    """Metres per radian from the keys: the median distance between neighbouring keys over their
+    median turning angle; 1 when no key turns or none moves."""
+    poses = _nearest_rigid(method, points) if not method.rigid else points
+    v = get_method("quaternion").log(poses[:-1], poses[1:])
+    distance = np.median(np.linalg.norm(v[:, :3], axis=-1))
+    angle = np.median(np.linalg.norm(v[:, 3:], axis=-1))
+    return float(distance / angle) if distance > 0 and angle > 0 else 1.0
+
+
+def _nearest_rigid(method: Method, points: np.ndarray) -> np.ndarray:
+    poses = np.linalg.inv(points)
+    return se3.compose(so3.project(poses[:, :3, :3]), poses[:, :3, 3])
+
+
+def _pairs(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return points[:-1], points[1:]
+
+
+def _orientations(orient: str, solver: Method, evaluate, keys: Keyframes, points: np.ndarray, plan: clock.Schedule,
+                  motion: np.ndarray, poses: np.ndarray, shape: Shape, times: np.ndarray) -> np.ndarray:
+    """The rotations of ``target`` (aim at the interpolated targets) or ``path`` (look ahead)."""
+    centres = poses[:, :3, 3]
+    if orient == "target":
+        targets = keys.targets if not shape.closed else np.vstack([keys.targets, keys.targets[:1]])
+        flat = get_method("quaternion")
+        target_points = se3.compose(np.eye(3), targets)
+        aims = evaluate(flat, target_points, plan.knots, motion, keys.up, shape)[:, :3, 3]
+        return aim(centres, aims, keys.up, times, "the direction to the target")
+    step = 1e-6 * (plan.knots[-1] - plan.knots[0])
+    ahead = np.clip(motion + step, plan.knots[0], plan.knots[-1])
+    behind = np.clip(motion - step, plan.knots[0], plan.knots[-1])
+    centre = lambda tau: _centres(solver, evaluate(solver, points, plan.knots, tau, keys.up, shape))  # noqa: E731
+    velocity = centre(ahead) - centre(behind)
+    return aim(centres, centres + velocity, keys.up, times, "the velocity (the camera stops there)")
+
+
+def _centres(method: Method, points: np.ndarray) -> np.ndarray:
+    return (_nearest_rigid(method, points) if not method.rigid else points)[:, :3, 3]
+
+
+def _check_orientations(keys: Keyframes, orient: str) -> None:
+    if orient == "keys" and keys.oriented is not None and not keys.oriented.all():
+        missing = np.flatnonzero(~keys.oriented)
+        raise InputError(
+            f"keyframe{'s' if len(missing) > 1 else ''} {', '.join(map(str, missing[:8]))} "
+            f"{'have' if len(missing) > 1 else 'has'} a position but no orientation: add one of 'quaternion', "
+            "'euler', 'rotvec', 'rotation' or 'look_at', or let the camera look along its motion with --orient path")
+    if orient == "target":
+        missing = np.arange(len(keys)) if keys.targets is None else np.flatnonzero(np.isnan(keys.targets[:, 0]))
+        if len(missing):
+            raise InputError(
+                f"--orient target aims at the keys' 'look_at' targets, but keyframe{'s' if len(missing) > 1 else ''} "
+                f"{', '.join(map(str, missing[:20]))} {'have' if len(missing) > 1 else 'has'} none; give every key a look_at")
+    if orient == "path" and (keys.oriented is None or keys.oriented.any()):
+        warnings.warn("--orient path ignores the keys' orientations: the camera looks along its motion",
+                      CamlieWarning, stacklevel=3)
+
+
+def _check_choice(name: str, value: object, choices: tuple[str, ...], allow_none: bool = False) -> None:
+    if (value is None and allow_none) or value in choices:
+        return
+    raise InputError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")

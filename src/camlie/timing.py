@@ -1,21 +1,32 @@
-"""Time: when the keys happen and when the frames are sampled.
+"""Time: when the camera reaches each key, and when the frames are sampled.
 
 Key times come from the file (any start, negative included); without them key ``k`` is at ``k``
-seconds, or the keys are spread evenly over a ``duration``. Frames are either ``frames`` in
-total, evenly spaced from the first key's time to the last's (both hit exactly), or ``fps`` frames
-per second from the first key's time, with the last key's time added as a final, shorter step when
-it is not on that grid.
+seconds, or the keys are spread evenly over a ``duration``. A key may ``hold``: the camera rests
+there that long, and the leg to the next key starts after it. ``--timing`` redistributes the legs'
+durations over the same total (uniform, or by the distance between the keys, ``d`` or ``sqrt(d)``).
+The curve is a function of *motion time*, the knots; a :class:`Schedule` maps the path's clock to
+it, standing still during holds.
+
+Frames are either ``frames`` in total, evenly spaced from the path's start to its end (both hit
+exactly), or ``fps`` frames per second from the start, with the end added as a final, shorter step
+when it is not on that grid. Easing (``smooth``: 3u^2 - 2u^3, C1; ``smoother``: 6u^5 - 15u^4 +
+10u^3, C2) bends the whole clock, so the camera starts and stops gently, not at every key.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
 from camlie.errors import InputError
 
 DEFAULT_FPS = 30.0
-MAX_FRAMES = 100_000_000
-"""More frames than this are refused (about 13 GB of poses) rather than exhausting memory."""
+MAX_FRAMES = 20_000_000
+"""More frames than this are refused (the poses alone take 2.6 GB, and the work about three times
+that) rather than exhausting memory."""
+TIMINGS = ("given", "uniform", "chord", "centripetal")
+EASES = ("none", "smooth", "smoother")
 
 
 def key_times(times: np.ndarray | None, count: int, duration: float | None = None) -> np.ndarray:
@@ -61,3 +72,124 @@ def locate(keys: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     segment = np.clip(np.searchsorted(keys, times, side="right") - 1, 0, len(keys) - 2)
     s = (times - keys[segment]) / (keys[segment + 1] - keys[segment])
     return segment, np.clip(s, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """When the camera is at each key: it arrives at ``arrivals[k]``, rests ``holds[k]`` seconds,
+    and the curve's parameter there is ``knots[k]`` (motion time, holds left out)."""
+
+    arrivals: np.ndarray
+    holds: np.ndarray
+    knots: np.ndarray
+
+    @property
+    def start(self) -> float:
+        return float(self.arrivals[0])
+
+    @property
+    def end(self) -> float:
+        return float(self.arrivals[-1] + self.holds[-1])
+
+    def motion_time(self, times: np.ndarray) -> np.ndarray:
+        """The curve's parameter at clock ``times``: it advances with the clock during legs and
+        stands at the key's knot during a hold."""
+        resting = self.holds > 0
+        breaks = np.concatenate([self.arrivals, (self.arrivals + self.holds)[resting]])
+        knots = np.concatenate([self.knots, self.knots[resting]])
+        order = np.argsort(breaks, kind="stable")
+        return np.interp(times, breaks[order], knots[order])
+
+
+def schedule(
+    times: np.ndarray | None,
+    holds: np.ndarray | None,
+    count: int,
+    *,
+    duration: float | None = None,
+    timing: str = "given",
+    distances: np.ndarray | None = None,
+    loop_seconds: float | None = None,
+    closed: bool = False,
+) -> Schedule:
+    """The schedule of ``count`` keys (plus, when ``closed``, the first key again at the end).
+
+    Legs: from the key ``times`` (each leg starts when the hold before it ends), else 1 s each or an
+    even share of ``duration``; ``timing`` (see :data:`TIMINGS`) then redistributes them over the
+    same total in proportion to 1, ``distances`` or ``sqrt(distances)`` (one per leg, closing leg
+    included). A loop's closing leg lasts ``loop_seconds``, or the mean of the other legs.
+    """
+    if timing not in TIMINGS:
+        raise InputError(f"unknown timing {timing!r}; choose one of {', '.join(TIMINGS)}")
+    holds = np.zeros(count) if holds is None else np.asarray(holds, dtype=float)
+    start = 0.0 if times is None else float(times[0])
+    if times is not None:
+        if duration is not None:
+            raise InputError("--duration spreads the keys evenly, but the keys have their own times; drop one of the two")
+        legs = np.diff(times) - holds[:-1]
+        for k in np.flatnonzero(legs <= 0):
+            raise InputError(
+                f"keyframe {k} holds {holds[k]:g} s from time {times[k]:g}, which does not end before keyframe "
+                f"{k + 1}'s time {times[k + 1]:g}; shorten the hold or move the next key later")
+    elif duration is not None:
+        if not np.isfinite(duration) or duration <= 0:
+            raise InputError(f"--duration must be a positive number of seconds, not {duration:g}")
+        motion = duration - holds.sum()
+        if motion <= 0:
+            raise InputError(f"the holds take {holds.sum():g} s, leaving no time to move in --duration {duration:g}")
+        legs = np.full(count - 1, motion / (count - 1))
+    else:
+        legs = np.ones(count - 1)
+    if closed:
+        if loop_seconds is not None and not (np.isfinite(loop_seconds) and loop_seconds > 0):
+            raise InputError(f"--loop-seconds must be a positive number of seconds, not {loop_seconds:g}")
+        closing = np.mean(legs) if loop_seconds is None else loop_seconds
+    if timing != "given":
+        weights = np.ones(len(legs) + closed) if timing == "uniform" else np.asarray(distances, dtype=float) ** (1.0 if timing == "chord" else 0.5)
+        open_weights = weights[: len(legs)]
+        for k in np.flatnonzero(open_weights <= 0):
+            raise InputError(
+                f"keyframes {k} and {k + 1} are the same pose, so --timing {timing} gives the leg between them no "
+                "time; remove the repeated key (or give it a 'hold'), or use --timing given or uniform")
+        legs = legs.sum() * open_weights / open_weights.sum()
+        if closed and loop_seconds is None:
+            closing = legs.mean() if timing == "uniform" else legs.sum() * weights[-1] / open_weights.sum()
+    if closed:
+        legs = np.append(legs, closing)
+        holds = np.append(holds, 0.0)
+    knots = np.concatenate([[0.0], np.cumsum(legs)])
+    arrivals = start + np.concatenate([[0.0], np.cumsum(legs + holds[:-1])])
+    return Schedule(arrivals=arrivals, holds=holds, knots=knots)
+
+
+def ease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.ndarray:
+    """The clock bent by an ease over ``[start, end]``: ``smooth`` (3u^2 - 2u^3) or ``smoother``
+    (6u^5 - 15u^4 + 10u^3), which keep both ends and start and stop with zero speed."""
+    if kind not in EASES:
+        raise InputError(f"unknown ease {kind!r}; choose one of {', '.join(EASES)}")
+    if kind == "none":
+        return times
+    u = (times - start) / (end - start)
+    bent = u * u * (3 - 2 * u) if kind == "smooth" else u**3 * (u * (6 * u - 15) + 10)
+    return start + (end - start) * bent
+
+
+def arc_length_knots(motion: np.ndarray, knots: np.ndarray, step_lengths, samples: int) -> np.ndarray:
+    """Knot times at which the curve has covered the same share of its length as ``motion`` of
+    its time: constant speed. ``step_lengths(taus)`` gives the lengths between consecutive curve
+    points at ``taus``; the inverse of the cumulative length is a monotone cubic (PCHIP) through
+    ``samples`` points, so the speed is uniform to a few parts in 1e5 without sampling every frame."""
+    from scipy.interpolate import PchipInterpolator
+
+    taus = np.linspace(knots[0], knots[-1], samples)
+    taus = np.unique(np.concatenate([taus, knots]))
+    lengths = np.concatenate([[0.0], np.cumsum(step_lengths(taus))])
+    moving = np.concatenate([[True], np.diff(lengths) > 0])
+    if lengths[-1] <= 0:
+        raise InputError("--speed constant: the camera does not move, so it has no speed to keep constant")
+    inverse = PchipInterpolator(lengths[moving], taus[moving])
+    span = knots[-1] - knots[0]
+    out = inverse(lengths[-1] * (motion - knots[0]) / span)
+    out[motion >= knots[-1]] = knots[-1]
+    out[motion <= knots[0]] = knots[0]
+    return out

@@ -1,28 +1,60 @@
-"""Curves: how geodesics are strung through many keys.
+"""Curves: how a method's geodesics are strung through many keys.
 
-``piecewise`` joins each pair of neighbouring keys by its geodesic (C0: continuous, with kinks at
-the keys, the paper's Fig. 10). A curve takes a method, its points, the key times and the frame
-times, and returns the points at the frame times; adding a curve means adding one module here.
+- ``piecewise``: the geodesic between each pair of neighbouring keys (C0: kinks at the keys, the
+  paper's Fig. 10);
+- ``catmull-rom``: a cubic Bezier per segment evaluated by De Casteljau with geodesics, tangents
+  from the neighbouring keys and key times, Kochanek-Bartels tension/continuity/bias (C1, local);
+- ``c2``: cubics in the tangent space of each key with rates at the keys from one banded solve
+  (C2, global), the counterpart of scipy's ``RotationSpline`` for the method's space.
+
+A curve is ``evaluate(method, points, knots, times, up, shape) -> points``: the method's points at
+the keys, their knot times, the times to sample, the world up (for 180-degree ties) and the
+:class:`Shape`. Adding a curve means adding one module here and a line in ``CURVES``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
-from camlie.curves import piecewise
 from camlie.errors import InputError
 from camlie.methods import Method
 
-Curve = Callable[[Method, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
-CURVES: dict[str, Curve] = {"piecewise": piecewise.evaluate}
+@dataclass(frozen=True)
+class Shape:
+    """How a curve passes through its keys.
+
+    ``tension``, ``continuity``, ``bias``: Kochanek-Bartels parameters (``catmull-rom``);
+    ``ends``: ``natural`` (no acceleration at the ends) or ``chord`` (end rates of the first and
+    last chord), for ``c2``; ``closed``: the last point is the first again and the curve is
+    periodic there; ``still``: a boolean per key, true where the curve comes to rest (a hold).
+    """
+
+    tension: float = 0.0
+    continuity: float = 0.0
+    bias: float = 0.0
+    ends: str = "natural"
+    closed: bool = False
+    still: np.ndarray | None = None
+
+    def is_still(self, count: int) -> np.ndarray:
+        return np.zeros(count, dtype=bool) if self.still is None else np.asarray(self.still, dtype=bool)
+
+
+Curve = Callable[[Method, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Shape], np.ndarray]
+
+CURVE_NAMES = ("piecewise", "catmull-rom", "c2")
 
 
 def get_curve(name: str) -> Curve:
     """The curve called ``name``."""
+    from camlie.curves import c2, catmull_rom, piecewise
+
+    curves: dict[str, Curve] = {"piecewise": piecewise.evaluate, "catmull-rom": catmull_rom.evaluate, "c2": c2.evaluate}
     try:
-        return CURVES[name]
+        return curves[name]
     except KeyError:
-        raise InputError(f"unknown curve {name!r}; choose one of {', '.join(CURVES)}") from None
+        raise InputError(f"unknown curve {name!r}; choose one of {', '.join(CURVE_NAMES)}") from None

@@ -51,20 +51,29 @@ FORMATS: dict[str, tuple[str, bool]] = {
     "npy": ("camlie.export.npy", True),
     "gltf": ("camlie.export.gltf", False),
     "glb": ("camlie.export.glb", True),
+    "kitti": ("camlie.export.kitti", False),
+    "colmap": ("camlie.export.colmap", False),
+    "nerf": ("camlie.export.nerf", False),
+    "nerfstudio": ("camlie.export.nerfstudio", False),
 }
 """Format name -> (module, binary?)."""
 
-EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb"}
+EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb", ".kitti": "kitti"}
+NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
+"""File names that say their format, ahead of the extension (``images.txt`` is not TUM)."""
 
 
 def format_for(target: str | Path | None, format: str | None = None) -> str:
-    """The format to write: ``format`` if given, else from ``target``'s extension, else ``csv``."""
+    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`) or
+    extension, else ``csv``."""
     if format is not None:
         if format not in FORMATS:
             raise InputError(f"unknown format {format!r}; choose one of {', '.join(FORMATS)}")
         return format
     if target is None or str(target) == "-":
         return "csv"
+    if Path(target).name.lower() in NAMES:
+        return NAMES[Path(target).name.lower()]
     suffix = Path(target).suffix.lower()
     if suffix not in EXTENSIONS:
         raise InputError(

@@ -1,8 +1,10 @@
 """``glb``: the glTF 2.0 camera of :mod:`camlie.export.gltf` in the binary GLB container.
 
-The same document and buffer as ``gltf`` (see there for the content and its float32 precision),
-laid out as a 12-byte header (``glTF``, version 2, total length), a JSON chunk padded with spaces
-to a multiple of 4 bytes, and a BIN chunk padded with zeros.
+The same document and buffer as ``gltf`` (see there for the content, its float32 precision, the
+animated field of view and ``world_up``), laid out as a 12-byte header (``glTF``, version 2, total
+length), a JSON chunk padded with spaces to a multiple of 4 bytes, and a BIN chunk padded with
+zeros. With ``scene=``, the BIN chunk is the scene's first buffer with camlie's data appended (see
+:mod:`camlie.export.gltf_scene`).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import struct
 from typing import BinaryIO
 
 from camlie.errors import InputError
-from camlie.export.gltf import build, dumps
+from camlie.export.gltf import assemble, dumps
 from camlie.export import Options
 from camlie.path import CameraPath
 
@@ -22,18 +24,23 @@ BIN_CHUNK = 0x004E4942  # b"BIN\0"
 
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
-    document, binary = build(path)
+    document, embedded = assemble(path, options, "glb")
+    assert set(embedded) <= {0}, "a GLB holds one embedded buffer, buffer 0"
+    binary = embedded.get(0)
     text = dumps(document, separators=(",", ":"))
     text += b" " * (-len(text) % 4)
-    pad = b"\0" * (-len(binary) % 4)
-    total = 12 + 8 + len(text) + 8 + len(binary) + len(pad)
+    total = 12 + 8 + len(text)
+    if binary is not None:
+        pad = b"\0" * (-len(binary) % 4)
+        total += 8 + len(binary) + len(pad)
     if total > 0xFFFFFFFF:
         raise InputError(f"cannot write GLB: {len(path)} frames make a file over the format's 4 GiB limit; "
                          "use fewer frames, or write .gltf or npy")
     stream.write(struct.pack("<III", MAGIC, VERSION, total))
     stream.write(struct.pack("<II", len(text), JSON_CHUNK))
     stream.write(text)
-    stream.write(struct.pack("<II", len(binary) + len(pad), BIN_CHUNK))
-    stream.write(binary)
-    stream.write(pad)
+    if binary is not None:
+        stream.write(struct.pack("<II", len(binary) + len(pad), BIN_CHUNK))
+        stream.write(binary)
+        stream.write(pad)
     options.advance(len(path))

@@ -1,6 +1,6 @@
-"""``gltf``: a glTF 2.0 scene with one animated perspective camera, buffer embedded as base64.
+"""``gltf``: a glTF 2.0 scene with one animated perspective camera, buffers embedded as base64.
 
-One scene, one node ``camera`` holding camera 0, and one animation ``camera path`` with two LINEAR
+One scene, one node ``camera`` holding camera 0, and one animation ``camera path`` with LINEAR
 channels on that node, ``translation`` (camera centres) and ``rotation`` (camera-to-world
 quaternions, ``x, y, z, w``), sharing one time accessor. :func:`build` makes the JSON document and
 its binary buffer; this module embeds the buffer as a ``data:`` URI, :mod:`camlie.export.glb` puts
@@ -8,18 +8,35 @@ the same two in a GLB container.
 
 - Camera axes are glTF's own (OpenGL: the camera looks down its -Z, +Y up), whatever the path's
   axes: the writer converts with ``path.to_axes("opengl")``.
+- World: glTF's world is +Y up. ``world_up="y"`` (the default) writes the path's world as it is;
+  ``world_up="z"`` says the path's world is +Z up (Blender, nerfstudio) and turns the whole world
+  by -90 degrees about +X (``x -> x, y -> -z, z -> y``: the rotation taking +Z to +Y) so that
+  the path stands upright in a Y-up glTF viewer. Every pose is left-multiplied by that rotation:
+  centres ``(x, y, z)`` become ``(x, z, -y)`` exactly, camera-to-world quaternions ``q`` become
+  ``r q`` with ``r = (-sqrt(1/2), 0, 0, sqrt(1/2))``. Only the world turns; the camera's own
+  axes (and so what it sees of the world) are unchanged. ``extras.camlie.world_up`` records it.
 - Times start at 0 (glTF requires ``t >= 0``): the file holds ``t - t[0]``, and the animation's
   ``extras.camlie.start_time`` keeps ``t[0]`` so the original times can be recovered.
-- Precision: glTF stores every value as float32 (about 7 significant digits). Positions, times and
-  quaternions are rounded once, from float64; quaternions are re-normalised in float64 first and
-  keep their frame-to-frame sign continuity. Times must stay strictly increasing after rounding,
-  so a path with more frames than float32 can tell apart over its duration (frames closer than
-  about ``duration * 1e-7`` seconds) is refused with :class:`~camlie.errors.InputError`.
-- The field of view is not animated (core glTF cannot animate camera properties; that needs the
-  ``KHR_animation_pointer`` extension): ``yfov`` is the first frame's ``fov``, or 50 degrees
-  without one, and a varying ``fov`` gives a :class:`~camlie.errors.CamlieWarning`.
-  ``znear`` is 0.01; there is no ``zfar`` (an infinite projection) and no ``aspectRatio`` (the
+- Precision: glTF stores every value as float32 (about 7 significant digits). Positions, times,
+  quaternions and fields of view are rounded once, from float64; quaternions are re-normalised in
+  float64 first and keep their frame-to-frame sign continuity. Times must stay strictly
+  increasing after rounding, so a path with more frames than float32 can tell apart over its
+  duration (frames closer than about ``duration * 1e-7`` seconds) is refused with
+  :class:`~camlie.errors.InputError`.
+- Field of view: camera 0's ``yfov`` (vertical, radians) is the first frame's ``fov``, or 50
+  degrees for a path without one. When the path's ``fov`` varies (its float32 radians are not all
+  equal), a third LINEAR channel animates ``yfov`` through the ratified ``KHR_animation_pointer``
+  extension: target ``{"path": "pointer", "extensions": {"KHR_animation_pointer": {"pointer":
+  "/cameras/0/perspective/yfov"}}}`` (no ``node``), a SCALAR float32 accessor of radians, the same
+  time accessor. The extension is listed in ``extensionsUsed`` only, not ``extensionsRequired``: a
+  viewer without it ignores that channel (as the extension's specification says) and still plays
+  the camera's motion at the first frame's field of view. A constant ``fov`` gives the static
+  ``yfov`` and no extension. Every ``fov`` must be in (0, 180) degrees, and below 180 after
+  rounding to float32 radians (glTF requires ``yfov < pi``).
+- ``znear`` is 0.01; there is no ``zfar`` (an infinite projection) and no ``aspectRatio`` (the
   viewport's is used).
+- ``scene=`` (see :class:`~camlie.export.Options`): the camera, its node and its animation are
+  added to an existing glTF 2.0 asset instead; see :mod:`camlie.export.gltf_scene`.
 """
 
 from __future__ import annotations
@@ -27,29 +44,32 @@ from __future__ import annotations
 import base64
 import json
 import math
-import warnings
 from typing import Any, BinaryIO
 
 import numpy as np
 
 from camlie import __version__
-from camlie.errors import CamlieWarning, InputError
+from camlie.errors import InputError
 from camlie.export import Options
 from camlie.path import CameraPath
 
 DEFAULT_FOV = 50.0
 """Vertical field of view (degrees) of the camera when the path has none."""
 ZNEAR = 0.01
+WORLD_UPS = ("y", "z")
+POINTER = "KHR_animation_pointer"
 
 FLOAT = 5126  # glTF componentType FLOAT
-_URI_PLACEHOLDER = "@@camlie-buffer-uri@@"
+_HALF = math.sqrt(0.5)
 
 
-def build(path: CameraPath) -> tuple[dict[str, Any], bytes]:
+def build(path: CameraPath, *, world_up: str = "y") -> tuple[dict[str, Any], bytes]:
     """The glTF JSON document (buffer 0 without a ``uri``) and the bytes of its binary buffer."""
     n = len(path)
     if n == 0:
         raise InputError("cannot write a glTF file of a path with no frames")
+    if world_up not in WORLD_UPS:
+        raise InputError(f"unknown world up axis {world_up!r}; choose one of {', '.join(WORLD_UPS)}")
     gl = path.to_axes("opengl")
 
     times = np.asarray(gl.times, dtype=np.float64)
@@ -58,6 +78,8 @@ def build(path: CameraPath) -> tuple[dict[str, Any], bytes]:
     for name, values in (("times", times), ("positions", positions), ("rotations", quats)):
         if not np.all(np.isfinite(values)):
             raise InputError(f"cannot write glTF: the path's {name} are not all finite numbers")
+    if world_up == "z":
+        positions, quats = z_up_to_y_up(positions, quats)
 
     with np.errstate(over="ignore"):
         t32 = (times - times[0]).astype("<f4")
@@ -66,21 +88,40 @@ def build(path: CameraPath) -> tuple[dict[str, Any], bytes]:
         raise InputError("cannot write glTF: a time or camera position is beyond float32's range (about 3.4e38)")
     _check_increasing(t32, times)
     q32 = (quats / np.sqrt(np.einsum("ij,ij->i", quats, quats))[:, None]).astype("<f4")
+    yfov32 = _yfov(path)
+    animated_fov = len(yfov32) > 1 and bool(np.any(yfov32 != yfov32[0]))
 
-    blobs = [t32.tobytes(), p32.tobytes(), q32.tobytes()]
+    columns = [(t32[:, None], "SCALAR"), (p32, "VEC3"), (q32, "VEC4")]
+    if animated_fov:
+        columns.append((yfov32[:, None], "SCALAR"))
+    blobs = [values.tobytes() for values, _ in columns]
     views, offset = [], 0
     for blob in blobs:  # every view is a multiple of 4 bytes long, so all stay 4-byte aligned
         views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(blob)})
         offset += len(blob)
     binary = b"".join(blobs)
+    accessors = [_accessor(i, n, kind, values) for i, (values, kind) in enumerate(columns)]
 
-    accessors = [
-        _accessor(0, n, "SCALAR", t32[:, None]),
-        _accessor(1, n, "VEC3", p32),
-        _accessor(2, n, "VEC4", q32),
+    samplers = [
+        {"input": 0, "output": 1, "interpolation": "LINEAR"},
+        {"input": 0, "output": 2, "interpolation": "LINEAR"},
     ]
-    document: dict[str, Any] = {
-        "asset": {"version": "2.0", "generator": f"camlie {__version__}"},
+    channels: list[dict[str, Any]] = [
+        {"sampler": 0, "target": {"node": 0, "path": "translation"}},
+        {"sampler": 1, "target": {"node": 0, "path": "rotation"}},
+    ]
+    if animated_fov:
+        samplers.append({"input": 0, "output": 3, "interpolation": "LINEAR"})
+        channels.append({"sampler": 2, "target": {"path": "pointer", "extensions": {POINTER: {"pointer": fov_pointer(0)}}}})
+    yfov = float(yfov32[0]) if animated_fov else math.radians(_first_fov(path))
+    extras: dict[str, Any] = {"start_time": float(times[0]), "method": path.method, "curve": path.curve}
+    if world_up != "y":
+        extras["world_up"] = world_up
+
+    document: dict[str, Any] = {"asset": {"version": "2.0", "generator": f"camlie {__version__}"}}
+    if animated_fov:
+        document["extensionsUsed"] = [POINTER]
+    document |= {
         "scene": 0,
         "scenes": [{"nodes": [0]}],
         "nodes": [{
@@ -92,19 +133,13 @@ def build(path: CameraPath) -> tuple[dict[str, Any], bytes]:
         "cameras": [{
             "name": "camera",
             "type": "perspective",
-            "perspective": {"yfov": math.radians(_first_fov(path)), "znear": ZNEAR},
+            "perspective": {"yfov": yfov, "znear": ZNEAR},
         }],
         "animations": [{
             "name": "camera path",
-            "samplers": [
-                {"input": 0, "output": 1, "interpolation": "LINEAR"},
-                {"input": 0, "output": 2, "interpolation": "LINEAR"},
-            ],
-            "channels": [
-                {"sampler": 0, "target": {"node": 0, "path": "translation"}},
-                {"sampler": 1, "target": {"node": 0, "path": "rotation"}},
-            ],
-            "extras": {"camlie": {"start_time": float(times[0]), "method": path.method, "curve": path.curve}},
+            "samplers": samplers,
+            "channels": channels,
+            "extras": {"camlie": extras},
         }],
         "accessors": accessors,
         "bufferViews": views,
@@ -113,20 +148,55 @@ def build(path: CameraPath) -> tuple[dict[str, Any], bytes]:
     return document, binary
 
 
+def fov_pointer(camera: int) -> str:
+    """The JSON pointer of camera ``camera``'s vertical field of view."""
+    return f"/cameras/{camera}/perspective/yfov"
+
+
+def z_up_to_y_up(positions: np.ndarray, quats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Camera centres ``(N, 3)`` and camera-to-world quaternions ``(N, 4)`` (``x, y, z, w``) of a
+    +Z-up world, in the +Y-up world turned by -90 degrees about +X (``x, y, z -> x, z, -y``)."""
+    p = np.stack([positions[:, 0], positions[:, 2], -positions[:, 1]], -1)
+    x, y, z, w = quats.T  # (-h, 0, 0, h) * q, h = sqrt(1/2)
+    q = _HALF * np.stack([x - w, y + z, z - y, w + x], -1)
+    return p, q
+
+
+def assemble(path: CameraPath, options: Options, container: str) -> tuple[dict[str, Any], dict[int, bytes]]:
+    """The document to write and the buffers to embed in it, ``{buffer index: bytes}``: camlie's
+    camera alone (buffer 0), or added to ``options.scene`` (see :mod:`camlie.export.gltf_scene`).
+    For ``container="glb"`` only buffer 0 is embedded (the BIN chunk, without a ``uri``); for
+    ``"gltf"`` each embedded buffer gets a base64 ``data:`` URI."""
+    document, binary = build(path, world_up=options.world_up)
+    if options.scene is None:
+        return document, {0: binary}
+    from camlie.export import gltf_scene
+
+    scene = gltf_scene.read(options.scene)
+    return gltf_scene.add_camera(scene, document, binary, container=container, target=options.target)
+
+
 def dumps(document: dict[str, Any], **kwargs: Any) -> bytes:
     """The document as UTF-8 JSON (no NaN or infinity)."""
     return json.dumps(document, allow_nan=False, **kwargs).encode("utf-8")
 
 
+DATA_URI = b"data:application/octet-stream;base64,"
+
+
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
-    document, binary = build(path)
-    document["buffers"][0]["uri"] = _URI_PLACEHOLDER
-    head, tail = dumps(document, indent=1).split(_URI_PLACEHOLDER.encode(), 1)
+    document, embedded = assemble(path, options, "gltf")
+    marks = {index: f"@@camlie-buffer-{index}-uri@@" for index in sorted(embedded)}  # in the JSON's order
+    for index, mark in marks.items():
+        document["buffers"][index]["uri"] = mark
+    text = dumps(document, indent=1)
     # The base64 text goes straight to the stream: no JSON-escaped copy of a large buffer.
-    stream.write(head)
-    stream.write(b"data:application/octet-stream;base64,")
-    stream.write(base64.b64encode(binary))
-    stream.write(tail)
+    for index, mark in marks.items():
+        head, text = text.split(mark.encode(), 1)
+        stream.write(head)
+        stream.write(DATA_URI)
+        stream.write(base64.b64encode(embedded[index]))
+    stream.write(text)
     stream.write(b"\n")
     options.advance(len(path))
 
@@ -163,16 +233,25 @@ def _check_increasing(t32: np.ndarray, times: np.ndarray) -> None:
         f"a longer duration, or write a full-precision format (csv, npy)")
 
 
-def _first_fov(path: CameraPath) -> float:
+def _yfov(path: CameraPath) -> np.ndarray:
+    """Every frame's vertical field of view in float32 radians (one value for a path without
+    ``fov``), checked to be a valid glTF ``yfov``: above 0 and below pi."""
     if path.fov is None or len(path.fov) == 0:
-        return DEFAULT_FOV
+        return np.array([math.radians(DEFAULT_FOV)], dtype="<f4")
     fov = np.asarray(path.fov, dtype=np.float64)
-    first = float(fov[0])
-    if not (np.isfinite(first) and 0.0 < first < 180.0):
-        raise InputError(f"cannot write glTF: the field of view must be between 0 and 180 degrees, not {first!r}")
-    if fov.max() - fov.min() > 1e-9 * max(abs(first), 1.0):
-        warnings.warn(
-            f"the field of view changes along the path ({fov.min():g} to {fov.max():g} degrees), but "
-            f"a glTF camera cannot animate it; the file keeps the first frame's {first:g} degrees",
-            CamlieWarning, stacklevel=5)
-    return first
+    bad = np.flatnonzero(~(np.isfinite(fov) & (fov > 0.0) & (fov < 180.0)))
+    if len(bad):
+        i = int(bad[0])
+        raise InputError(f"cannot write glTF: the field of view must be between 0 and 180 degrees, "
+                         f"not {float(fov[i])!r} (frame {i})")
+    radians = np.radians(fov).astype("<f4")
+    bad = np.flatnonzero(~((radians > 0) & (radians.astype(np.float64) < math.pi)))
+    if len(bad):
+        i = int(bad[0])
+        raise InputError(f"cannot write glTF: the field of view {float(fov[i])!r} degrees (frame {i}) is too "
+                         f"close to {'0' if fov[i] < 90 else '180'} degrees to store as a float32 yfov")
+    return radians
+
+
+def _first_fov(path: CameraPath) -> float:
+    return DEFAULT_FOV if path.fov is None or len(path.fov) == 0 else float(path.fov[0])

@@ -8,14 +8,17 @@ import numpy as np
 
 
 class Method(ABC):
-    """A space of camera poses with its geodesics.
+    """A space of camera poses with its geodesics, as the curves need it.
 
     Poses come in as camera-to-world matrices in OpenGL axes and are encoded as the method's
-    points (a pose matrix, or for ``linear`` the world-to-camera matrix it lerps). A segment from
-    point ``a`` to point ``b`` has a tangent ``v`` with ``geodesic(a, v, 1) == b``.
+    points (a pose matrix, or for ``linear`` the world-to-camera matrix it lerps). Tangents are
+    vectors of ``dim`` numbers at a point: ``exp(a, log(a, b)) == b``, and the geodesic from ``a``
+    along ``v`` is ``exp(a, s v)``. ``right_jacobian(v)`` maps the rate of a moving tangent
+    ``p(t)`` to the velocity of ``exp(a, p(t))`` (the identity in a flat space).
     """
 
     name: str
+    dim: int
     rigid: bool = True
     """Whether every output is a rigid transform."""
 
@@ -27,6 +30,26 @@ class Method(ABC):
         """Camera-to-world poses of points, and the raw world-to-camera matrices when the method
         has them (``linear``), else ``None``."""
         return points, None
+
+    @abstractmethod
+    def log(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Tangent at ``a`` whose geodesic reaches ``b`` at ``s = 1`` (stacks of points)."""
+
+    @abstractmethod
+    def exp(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The point reached from ``a`` along tangent ``v``."""
+
+    def right_jacobian(self, v: np.ndarray) -> np.ndarray:
+        """``J_r(v)``, shape ``(..., dim, dim)``."""
+        return np.broadcast_to(np.eye(self.dim), np.shape(v)[:-1] + (self.dim, self.dim))
+
+    def right_jacobian_inverse(self, v: np.ndarray) -> np.ndarray:
+        """``J_r(v)^-1``."""
+        return self.right_jacobian(v)
+
+    def between(self, a: np.ndarray, b: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The points ``u`` of the way along the geodesics from ``a`` to ``b`` (per sample)."""
+        return self.exp(a, np.asarray(u, dtype=float)[..., None] * self.log(a, b))
 
     @abstractmethod
     def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:

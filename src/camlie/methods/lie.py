@@ -19,6 +19,19 @@ from camlie.methods.turns import relative_rotvecs
 
 class Lie(Method):
     name = "lie"
+    dim = 6
+
+    def log(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return se3.log(se3.inverse(a) @ b)
+
+    def exp(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return a @ se3.exp(v)
+
+    def right_jacobian(self, v: np.ndarray) -> np.ndarray:
+        return se3.right_jacobian(v)
+
+    def right_jacobian_inverse(self, v: np.ndarray) -> np.ndarray:
+        return se3.right_jacobian_inverse(v)
 
     def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
         """Twists ``xi_k = log(P_k^-1 P_{k+1})``, with the 180-degree rule on the rotation."""

@@ -18,7 +18,14 @@ from camlie.methods.base import Method
 
 class Linear(Method):
     name = "linear"
+    dim = 16
     rigid = False
+
+    def log(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return (b - a).reshape(np.shape(a)[:-2] + (16,))
+
+    def exp(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return a + v.reshape(v.shape[:-1] + (4, 4))
 
     def encode(self, poses: np.ndarray) -> np.ndarray:
         return se3.inverse(poses)
@@ -41,7 +48,7 @@ class Linear(Method):
         return np.linalg.inv(points), points
 
     def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
-        return (points[1:] - points[:-1]).reshape(-1, 16)
+        return self.log(points[:-1], points[1:])
 
     def geodesic(self, start: np.ndarray, tangent: np.ndarray, s: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
         s = np.asarray(s, dtype=float)

@@ -8,13 +8,37 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie import se3
+from camlie import se3, so3
 from camlie.methods.base import Method
 from camlie.methods.turns import relative_rotvecs
 
 
 class Quaternion(Method):
+    """Tangents are ``(dC, phi)``: the centre's displacement in the world and the body rotation
+    vector, so the two channels move independently."""
+
     name = "quaternion"
+    dim = 6
+
+    def log(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        phi = so3.log(np.swapaxes(a[..., :3, :3], -1, -2) @ b[..., :3, :3])
+        return np.concatenate([b[..., :3, 3] - a[..., :3, 3], phi], -1)
+
+    def exp(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return se3.compose(a[..., :3, :3] @ so3.exp(v[..., 3:]), a[..., :3, 3] + v[..., :3])
+
+    def right_jacobian(self, v: np.ndarray) -> np.ndarray:
+        return self._blocks(se3.left_jacobian(-v[..., 3:]))
+
+    def right_jacobian_inverse(self, v: np.ndarray) -> np.ndarray:
+        return self._blocks(se3.left_jacobian_inverse(-v[..., 3:]))
+
+    @staticmethod
+    def _blocks(rotation_block: np.ndarray) -> np.ndarray:
+        out = np.zeros(rotation_block.shape[:-2] + (6, 6))
+        out[..., :3, :3] = np.eye(3)
+        out[..., 3:, 3:] = rotation_block
+        return out
 
     def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
         """``(C_{k+1} - C_k, phi_k)``: the centre's chord and the body rotation vector."""

@@ -1,0 +1,131 @@
+"""``c2``: C2 and interpolating, global; the counterpart of scipy's ``RotationSpline`` for the
+method's whole space (SE(3) for ``lie``).
+
+Segment ``i`` is ``P(t) = exp(P_i, p_i(t - t_i))`` with ``p_i`` a cubic in the tangent space at
+``P_i``: ``p(0) = 0``, ``p(h) = xi_i = log(P_i, P_{i+1})``, ``p'(0) = w_i`` and
+``p'(h) = J_r(xi_i)^-1 w_{i+1}``, where ``w_k`` is the velocity at key ``k`` (the body twist for
+``lie``; ``J_r`` is the method's right Jacobian). Continuity of acceleration at interior keys,
+``J_r(xi) p''(h) + delta = p''(0)`` of the next segment, gives the block-tridiagonal system::
+
+    2 J_r(xi_{k-1}) w_{k-1} / h_{k-1} + 4 (1/h_{k-1} + 1/h_k) w_k + 2 J_r(xi_k)^-1 w_{k+1} / h_k
+        = 6 xi_{k-1} / h_{k-1}^2 + 6 xi_k / h_k^2 - delta_{k-1}
+
+with ``delta = (d/dt J_r(p)) p'`` at the end of segment ``k - 1`` (a central difference along
+``p'``). ``delta`` depends on the rates, so the system is solved again with the new rates until
+they change by less than ``TOLERANCE`` (relative), at most ``MAX_ITERATIONS`` times, with a warning,
+not silence, when they do not settle. Ends: ``natural`` (no acceleration) or ``chord`` (the
+rates of the first and last chord, as scipy does); a loop makes the system cyclic; a held key has
+rate 0. The solve is banded, so its cost is linear in the number of keys.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from camlie.curves import Shape
+from camlie.curves.banded import solve_block_tridiagonal
+from camlie.errors import CamlieWarning
+from camlie.methods import Method
+from camlie.timing import locate
+
+TOLERANCE = 1e-12
+"""The rates are settled when no component changes by more than this times (1 + its size)."""
+MAX_ITERATIONS = 100
+_STEP = 1e-5
+"""Step of the central difference for ``delta`` (its error is about _STEP^2)."""
+
+
+def rates(method: Method, chords: np.ndarray, h: np.ndarray, shape: Shape) -> np.ndarray:
+    """The velocities ``w_k`` at every key ``(K, dim)`` (for a loop, the last is the first's)."""
+    segments, dim = chords.shape
+    keys = segments if shape.closed else segments + 1
+    still = shape.is_still(segments + 1)[:keys]
+    jac = method.right_jacobian(chords)
+    jac_inv = method.right_jacobian_inverse(chords)
+    eye = np.eye(dim)
+    lower = np.zeros((keys, dim, dim))
+    diag = np.zeros((keys, dim, dim))
+    upper = np.zeros((keys, dim, dim))
+    base = np.zeros((keys, dim))
+    k = np.arange(keys)
+    before = (k - 1) % segments  # the segment arriving at key k
+    after = k % segments  # the segment leaving key k
+    interior = np.ones(keys, dtype=bool) if shape.closed else (k > 0) & (k < keys - 1)
+    hb, ha = h[before], h[after]
+    lower[interior] = 2 * jac[before[interior]] / hb[interior, None, None]
+    upper[interior] = 2 * jac_inv[after[interior]] / ha[interior, None, None]
+    diag[interior] = 4 * (1 / hb[interior] + 1 / ha[interior])[:, None, None] * eye
+    base[interior] = 6 * chords[before[interior]] / hb[interior, None] ** 2 + 6 * chords[after[interior]] / ha[interior, None] ** 2
+    fixed = still.copy()
+    fixed_value = np.zeros((keys, dim))
+    if not shape.closed:
+        first, last = 0, keys - 1
+        if shape.ends == "chord":
+            fixed[[first, last]] = True
+            fixed_value[first] = np.where(still[first], 0.0, chords[0] / h[0])
+            fixed_value[last] = np.where(still[last], 0.0, chords[-1] / h[-1])
+        else:
+            diag[first], upper[first] = 4 / h[0] * eye, 2 * jac_inv[0] / h[0]
+            base[first] = 6 * chords[0] / h[0] ** 2
+            lower[last], diag[last] = 2 * jac[-1] / h[-1], 4 / h[-1] * eye
+            base[last] = 6 * chords[-1] / h[-1] ** 2
+    lower[fixed], upper[fixed], diag[fixed] = 0.0, 0.0, eye
+    base[fixed] = fixed_value[fixed]
+    # rows that feel delta: every key with a segment arriving at it, not fixed
+    feels = ~fixed & (interior | (k == keys - 1))
+    w = _initial_rates(chords, h, keys, shape.closed)
+    w[fixed] = fixed_value[fixed]
+    change = np.inf
+    for _ in range(MAX_ITERATIONS):
+        rhs = base.copy()
+        rate_end = np.einsum("kij,kj->ki", jac_inv[before[feels]], w[feels])  # p'(h) arriving at key k
+        rhs[feels] -= _delta(method, chords[before[feels]], rate_end)
+        new = solve_block_tridiagonal(lower, diag, upper, rhs, cyclic=shape.closed)
+        change = float(np.max(np.abs(new - w) / (1 + np.abs(new))))
+        w = new
+        if change <= TOLERANCE:
+            break
+    else:
+        warnings.warn(
+            f"curve 'c2': the key rates did not settle in {MAX_ITERATIONS} iterations (last relative change "
+            f"{change:.2g}, tolerance {TOLERANCE:g}); the path is C1 but may miss C2 by about that much. "
+            "Keys that turn fast (near half a turn per segment) cause this; add keys in between",
+            CamlieWarning, stacklevel=4)
+    return np.vstack([w, w[:1]]) if shape.closed else w
+
+
+def _initial_rates(chords: np.ndarray, h: np.ndarray, keys: int, closed: bool) -> np.ndarray:
+    v = chords / h[:, None]
+    if closed:
+        return 0.5 * (v + np.roll(v, 1, axis=0))
+    w = np.empty((keys, chords.shape[1]))
+    w[0], w[-1] = v[0], v[-1]
+    w[1:-1] = 0.5 * (v[:-1] + v[1:])
+    return w
+
+
+def _delta(method: Method, p: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """``(d/dt J_r(p)) p'`` for ``p' = rate``, by a central difference along ``rate``."""
+    size = np.linalg.norm(rate, axis=-1, keepdims=True)
+    direction = rate / np.where(size > 0, size, 1.0)
+    plus = method.right_jacobian(p + _STEP * direction)
+    minus = method.right_jacobian(p - _STEP * direction)
+    return np.einsum("kij,kj->ki", (plus - minus) / (2 * _STEP), rate) * size
+
+
+def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:
+    """``exp(P_i, p_i(tau))`` with the Hermite cubic ``p_i`` of every sample's segment."""
+    chords = method.tangents(points, up)
+    h = np.diff(knots)
+    w = rates(method, chords, h, shape)
+    start = w[:-1]
+    end = np.einsum("kij,kj->ki", method.right_jacobian_inverse(chords), w[1:])
+    hh = h[:, None]
+    quadratic = (3 * chords - hh * (2 * start + end)) / hh**2
+    cubic = (hh * (start + end) - 2 * chords) / hh**3
+    segment, s = locate(knots, times)
+    tau = (s * h[segment])[:, None]
+    p = tau * (start[segment] + tau * (quadratic[segment] + tau * cubic[segment]))
+    return method.exp(points[:-1][segment], p)

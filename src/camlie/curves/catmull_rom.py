@@ -1,0 +1,90 @@
+"""``catmull-rom``: C1 and interpolating, local; a cubic Bezier per segment on the method's space.
+
+Segment ``i`` from key ``P_i`` to ``P_{i+1}`` (``h_i`` seconds) has control points
+``P_i, exp(P_i, h_i w_i / 3), exp(P_{i+1}, -h_i w'_{i+1} / 3), P_{i+1}`` and is evaluated by De
+Casteljau with geodesics ``between(A, B, u)``: every level of the construction stays on the group,
+so the curve keeps the method's invariances (world change, camera-frame change and inversion for
+``lie``, reversal for all). ``w`` (leaving a key) and ``w'`` (arriving) are the Kochanek-Bartels
+tangents from the velocities ``v = log(P_k, P_{k+1}) / h_k`` of the neighbouring chords::
+
+    w  = (a h_k v_{k-1} + b h_{k-1} v_k) / (h_{k-1} + h_k)
+    w' = (c h_k v_{k-1} + d h_{k-1} v_k) / (h_{k-1} + h_k)
+
+with ``a = (1-T)(1+C)(1+B)``, ``b = (1-T)(1-C)(1-B)``, ``c = (1-T)(1-C)(1+B)``,
+``d = (1-T)(1+C)(1-B)`` (tension, continuity, bias; all 0 is Catmull-Rom, and ``C != 0`` breaks C1
+on purpose). An open end is natural: its inner control point is the geodesic midpoint of the key
+and the next control point. With two keys the control points sit at thirds of the geodesic, so the
+curve is that geodesic. A held key has zero tangents: the camera arrives, rests and leaves smoothly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from camlie.curves import Shape
+from camlie.errors import InputError
+from camlie.methods import Method
+from camlie.timing import locate
+
+
+def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
+    """The inner control points ``(c1, c2)`` of every segment, each ``(S, ...)``."""
+    chords = method.tangents(points, up)
+    h = np.diff(knots)
+    segments = len(h)
+    if segments == 1 and not shape.closed and not shape.is_still(2).any():
+        return method.exp(points[:1], chords / 3), method.exp(points[:1], 2 * chords / 3)
+    v = chords / h[:, None]
+    tension, cont, bias = shape.tension, shape.continuity, shape.bias
+    a = (1 - tension) * (1 + cont) * (1 + bias)
+    b = (1 - tension) * (1 - cont) * (1 - bias)
+    c = (1 - tension) * (1 - cont) * (1 + bias)
+    d = (1 - tension) * (1 + cont) * (1 - bias)
+    # leaving[k]: tangent at the start of segment k; arriving[k]: at the end of segment k
+    into = np.arange(segments) - 1  # the chord arriving at the start key of each segment
+    if not shape.closed:
+        into[0] = 0
+    h_in, h_out, v_in, v_out = h[into], h, v[into], v
+    leaving = (a * h_out[:, None] * v_in + b * h_in[:, None] * v_out) / (h_in + h_out)[:, None]
+    arriving_next = (c * h_out[:, None] * v_in + d * h_in[:, None] * v_out) / (h_in + h_out)[:, None]
+    arriving = np.roll(arriving_next, -1, axis=0)  # the tangent arriving at key k + 1
+    still = shape.is_still(len(points))
+    leaving[still[:-1]] = 0.0
+    arriving[still[1:]] = 0.0
+    c1 = method.exp(points[:-1], h[:, None] * leaving / 3)
+    c2 = method.exp(points[1:], -h[:, None] * arriving / 3)
+    if not shape.closed:
+        if not still[0]:
+            c1[0] = method.between(points[0], c2[0], np.array(0.5))
+        if not still[-1]:
+            c2[-1] = method.between(c1[-1], points[-1], np.array(0.5))
+    return c1, c2
+
+
+def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:
+    """De Casteljau on each segment: three geodesics along fixed control legs, then two levels of
+    geodesics between the moving points."""
+    c1, c2 = control_points(method, points, knots, up, shape)
+    starts = (points[:-1], c1, c2)
+    legs = [method.log(x, y) for x, y in zip(starts, (c1, c2, points[1:]))]
+    _check_legs(method, legs)
+    segment, s = locate(knots, times)
+    level = [method.geodesic(x, leg, s, segment) for x, leg in zip(starts, legs)]
+    while len(level) > 1:
+        level = [method.between(x, y, s) for x, y in zip(level[:-1], level[1:])]
+    return level[0]
+
+
+def _check_legs(method: Method, legs: list[np.ndarray]) -> None:
+    """A control leg turning half a turn or more has no shortest geodesic: the keys are too far
+    apart for their tangents."""
+    if not method.rigid:
+        return
+    turns = np.stack([np.linalg.norm(leg[:, 3:], axis=-1) for leg in legs], -1)
+    bad = np.flatnonzero(turns.max(axis=-1) > np.pi - 1e-6)
+    if len(bad):
+        k = int(bad[0])
+        raise InputError(
+            f"between keyframes {k} and {k + 1} the spline would turn 180 degrees or more in one step "
+            "(the keys are far apart for the speed the neighbouring keys give); add a key in between, "
+            "or use --curve piecewise")

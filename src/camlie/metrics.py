@@ -1,0 +1,677 @@
+"""Numbers instead of pictures: how rigid, how long, how even and how smooth a camera path is.
+
+Two kinds of measurement (``math.md`` section 5), both plain vectorised numpy in float64:
+
+- :func:`path_metrics` reads a dense path (frame times and camera-to-world poses, from camlie or
+  from another tool): rigidity, length, speed uniformity, angular and linear acceleration and jerk.
+- :func:`key_jumps` and :func:`classify_jumps` probe a curve that can be evaluated at any time
+  (``evaluate(times) -> poses``) at its interior keys: the one-sided velocity and acceleration on
+  each side of a key, their jumps, and whether a jump is real or a finite-difference residue that
+  vanishes when the probe step is refined (the curve's continuity class: C0, C1 or C2).
+
+Conventions: poses ``M_j = [[R_j, C_j], [0, 1]]`` (camera-to-world, any camera axes: every number
+here is unchanged by a fixed change of camera axes, which is a right-multiplication by a rotation);
+steps ``xi_j = log(M_j^-1 M_{j+1}) = (rho_j, phi_j)`` (translation first, body frame); the screw
+length of a twist is ``sqrt(L^2 |phi|^2 + |rho|^2)`` with ``L`` the length scale in metres (scene
+units) per radian.
+
+Every result is JSON-ready (plain ``float``/``int``/``bool``/``str``/``None``, no numpy scalars, no
+NaN: an undefined number, such as a coefficient of variation with a zero mean, is ``None``);
+:func:`as_json` converts anything else, and :func:`table_rows` lays results side by side as text.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from camlie import se3, so3
+from camlie.errors import InputError
+
+EPS = float(np.finfo(float).eps)
+
+RIGID_TOL = 1e-12
+"""Rotation blocks off orthonormal by more than this (``|R^T R - I|_F``) are projected onto SO(3)
+(:func:`camlie.so3.project`) before any log is taken; rigidity is always reported from the raw
+matrices."""
+
+TURN_TOL = 1e-6
+"""Steps between poses turning less than this (radians, about 0.2 arc-seconds; well above the
+rotation noise of poses written to 8 decimals) do not count as turning in
+:func:`default_length_scale`."""
+
+MOVE_TOL = 1e-9
+"""Steps moving the centre less than this fraction of the scene's size (the larger of the centres'
+bounding-box diagonal and their largest coordinate) do not count as moving in
+:func:`default_length_scale`: a billionth of the coordinates is far above float rounding (1e-16), and
+far below a camera move."""
+
+STILL_ULPS = 1e3
+"""A channel whose mean step is below ``STILL_ULPS * eps`` (rotation, radians) or
+``STILL_ULPS * eps * (1 + max |C|)`` (translation) is still: rounding, not motion. Its coefficient of
+variation and the jumps normalised by its mean speed are ``None``."""
+
+H_FRACTION = 0.01
+"""Default probe step at a key: this fraction of the shorter of its two neighbouring segments."""
+
+REFINE = 10
+""":func:`classify_jumps` probes each key at ``h`` and at ``h / REFINE``."""
+
+JUMP_RATIO = 0.5
+"""A jump that keeps more than this fraction of its size when ``h`` is divided by ``REFINE`` is real."""
+
+IRREGULAR_RATIO = 3.0
+"""A jump that grows more than this when ``h`` is divided by ``REFINE`` fits neither a jump nor a
+smooth key: the curve is not smooth on the key's sides within ``3h`` (say a re-timing table with
+nodes there), or rounding beats the floor. Such a key is ``"irregular"``."""
+
+NOISE_ULPS = 100.0
+"""Rounding floor of the stencils, in units of ``eps`` per unit stencil weight (see :func:`classify_jumps`);
+the rounding measured on camlie's curves is about 3 of these units."""
+
+_OFFSETS = np.arange(-3, 4, dtype=float)
+"""Stencil offsets ``-3h .. 3h`` (in units of ``h``) at which a key is probed; index 3 is the key."""
+_WEIGHT_V = 29.0 / 6.0
+"""``(18 + 9 + 2) / 6``: sum of the absolute velocity-stencil weights (times ``1/h``)."""
+_WEIGHT_A = 10.0
+"""``5 + 4 + 1``: sum of the absolute acceleration-stencil weights (times ``1/h^2``)."""
+
+Evaluator = Callable[[np.ndarray], np.ndarray]
+"""``evaluate(times (M,)) -> poses (M, 4, 4)``: a curve evaluated at arbitrary, increasing times."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Poses and steps
+
+
+def _as_poses(poses: Any, name: str = "poses") -> np.ndarray:
+    poses = np.asarray(poses, dtype=float)
+    if poses.ndim != 3 or poses.shape[1:] != (4, 4):
+        raise InputError(f"{name} must have shape (N, 4, 4), not {poses.shape}")
+    if not np.all(np.isfinite(poses)):
+        frame = int(np.flatnonzero(~np.all(np.isfinite(poses), axis=(1, 2)))[0])
+        raise InputError(f"{name}: frame {frame} has a non-finite entry")
+    return poses
+
+
+def rigid_poses(poses: np.ndarray) -> np.ndarray:
+    """The poses with every rotation block that is off orthonormal by more than ``RIGID_TOL``
+    replaced by its nearest rotation (polar factor, det +1), centres kept and the bottom row made
+    exact; rigid input comes back unchanged (up to the bottom row)."""
+    poses = np.asarray(poses, dtype=float)
+    rotation = poses[..., :3, :3]
+    return _projected(poses, (so3.orthonormality_error(rotation) > RIGID_TOL) | (np.linalg.det(rotation) <= 0.0))
+
+
+def _projected(poses: np.ndarray, bad: np.ndarray) -> np.ndarray:
+    rotation = poses[..., :3, :3]
+    if np.any(bad):
+        rotation = rotation.copy()
+        rotation[bad] = so3.project(rotation[bad])
+    return se3.compose(rotation, poses[..., :3, 3])
+
+
+def relative_twists(poses: np.ndarray) -> np.ndarray:
+    """``xi_j = log(M_j^-1 M_{j+1})``, shape ``(N - 1, 6)``, of rigid poses ``(N, 4, 4)``.
+
+    Computed as ``log`` of ``[[R_j^T R_{j+1}, R_j^T (C_{j+1} - C_j)], [0, 1]]``, so large world
+    coordinates cancel before the log.
+    """
+    rotation, centre = poses[:, :3, :3], poses[:, :3, 3]
+    rt = np.swapaxes(rotation[:-1], -1, -2)
+    step_rotation = rt @ rotation[1:]
+    step_translation = np.einsum("nij,nj->ni", rt, centre[1:] - centre[:-1])
+    return se3.twist(so3.log(step_rotation), step_translation)
+
+
+def default_length_scale(poses: np.ndarray) -> float:
+    """Metres (scene units) per radian from consecutive poses (key poses ``(K, 4, 4)``, or a path).
+
+    ``L = median |C_{k+1} - C_k| / median theta_k``, each median over the steps that do that motion:
+    the distances over the steps that move (more than ``MOVE_TOL`` of the scene's size), the
+    angles ``theta_k = |log(R_k^T R_{k+1})|`` over the steps that turn (more than ``TURN_TOL`` rad).
+    Counting only those keeps a mix of pure pans and pure dollies from giving 0 or infinity.
+    Falls back to 1.0 when no step turns or none moves: then one of the two terms of the screw
+    length ``sqrt(L^2 |phi|^2 + |rho|^2)`` is zero on every step, and ``L`` only scales all lengths
+    alike (chord timing and relative speeds do not change). Non-rigid rotation blocks are projected
+    onto SO(3) first.
+    """
+    poses = rigid_poses(_as_poses(poses))
+    if len(poses) < 2:
+        return 1.0
+    centre = poses[:, :3, 3]
+    rt = np.swapaxes(poses[:-1, :3, :3], -1, -2)
+    theta = np.linalg.norm(so3.log(rt @ poses[1:, :3, :3]), axis=-1)
+    return _length_scale(theta, np.linalg.norm(np.diff(centre, axis=0), axis=-1), centre)
+
+
+def _length_scale(theta: np.ndarray, distance: np.ndarray, centre: np.ndarray) -> float:
+    """:func:`default_length_scale` from the steps' angles and distances and the centres."""
+    size = max(float(np.linalg.norm(np.ptp(centre, axis=0))), float(np.max(np.abs(centre))))
+    turning = theta[theta > TURN_TOL]
+    moving = distance[distance > MOVE_TOL * size]
+    if len(turning) == 0 or len(moving) == 0:
+        return 1.0
+    return float(np.median(moving) / np.median(turning))
+
+
+def rigidity(poses: np.ndarray) -> dict[str, Any]:
+    """Rigidity of raw matrices: ``max |R^T R - I|_F``, ``max |det R - 1|``, and whether every bottom
+    row is exactly ``0 0 0 1`` (with its largest deviation)."""
+    poses = _as_poses(poses)
+    rotation = poses[:, :3, :3]
+    return _rigidity(poses, so3.orthonormality_error(rotation), np.linalg.det(rotation))
+
+
+def _rigidity(poses: np.ndarray, orthonormality: np.ndarray, det: np.ndarray) -> dict[str, Any]:
+    bottom = np.abs(poses[:, 3, :] - np.array([0.0, 0.0, 0.0, 1.0]))
+    return {
+        "orthonormality_error": float(np.max(orthonormality)),
+        "determinant_error": float(np.max(np.abs(det - 1.0))),
+        "bottom_row_exact": bool(np.all(bottom == 0.0)),
+        "bottom_row_error": float(np.max(bottom)),
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# Dense paths
+
+
+def _derivative(values: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Divided differences ``(values[i+1] - values[i]) / (at[i+1] - at[i])`` at the midpoints."""
+    return np.diff(values, axis=0) / np.diff(at)[:, None], 0.5 * (at[1:] + at[:-1])
+
+
+def _rms_max_integral(values: np.ndarray, weights: np.ndarray) -> tuple[float, float, float]:
+    squared = np.einsum("ij,ij->i", values, values)
+    integral = float(np.sum(squared * weights))
+    return math.sqrt(integral / float(np.sum(weights))), math.sqrt(float(np.max(squared))), integral
+
+
+def _cv(speed: np.ndarray, dt: np.ndarray, still: bool) -> float | None:
+    """Time-weighted ``std / mean`` of per-step speeds; ``None`` for a still channel."""
+    if still:
+        return None
+    mean = float(np.sum(speed * dt) / np.sum(dt))
+    variance = float(np.sum((speed - mean) ** 2 * dt) / np.sum(dt))
+    return math.sqrt(variance) / mean
+
+
+def _step_measures(poses: np.ndarray, length_scale: float) -> dict[str, np.ndarray | bool]:
+    """Per-step rotation angle, centre distance and screw length of rigid poses, and stillness."""
+    xi = relative_twists(poses)
+    centre = poses[:, :3, 3]
+    rotation = np.linalg.norm(xi[:, 3:], axis=-1)
+    translation = np.linalg.norm(np.diff(centre, axis=0), axis=-1)
+    rho2 = np.einsum("ij,ij->i", xi[:, :3], xi[:, :3])
+    screw = np.sqrt(length_scale**2 * rotation**2 + rho2)
+    still_rotation = float(np.mean(rotation)) <= STILL_ULPS * EPS
+    still_translation = float(np.mean(translation)) <= STILL_ULPS * EPS * (1.0 + float(np.max(np.abs(centre))))
+    return {
+        "xi": xi, "rotation": rotation, "translation": translation, "screw": screw, "rho2": rho2,
+        "still_rotation": still_rotation, "still_translation": still_translation,
+        "still_screw": still_rotation and still_translation,
+    }
+
+
+def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | None = None, *,
+                 raw: np.ndarray | None = None) -> dict[str, Any]:
+    """Rigidity, length, speed uniformity and smoothness of a dense path (``math.md`` section 5).
+
+    ``times`` ``(N,)`` strictly increasing seconds, ``poses`` ``(N, 4, 4)`` camera-to-world,
+    ``N >= 4``. ``length_scale`` ``L`` (m/rad) defaults to :func:`default_length_scale` of the
+    path's own poses. ``raw``: matrices whose rigidity is reported instead of ``poses`` (say a
+    ``linear`` path's ``raw_extrinsics``); non-rigid rotation blocks are projected onto SO(3) for the
+    logs (:func:`rigid_poses`), and their rigidity errors come from the raw matrices.
+
+    With steps ``xi_j = (rho_j, phi_j) = log(M_j^-1 M_{j+1})``, ``dt_j = t_{j+1} - t_j`` and
+    centres ``C_j``:
+
+    - rigidity: see :func:`rigidity`;
+    - lengths: ``sum |phi_j|`` (rad), ``sum |C_{j+1} - C_j|``, ``sum sqrt(L^2 |phi_j|^2 + |rho_j|^2)``;
+      mean speeds are these over the duration;
+    - speed uniformity: coefficient of variation ``std/mean`` of the per-step speed
+      (screw length, ``|phi_j|`` and ``|dC_j|`` over ``dt_j``; population std); for uniform times
+      it is the CV of the step lengths themselves;
+    - body angular velocity ``omega_j = phi_j / dt_j`` and centre velocity ``u_j = dC_j / dt_j``,
+      both placed at the step midpoints ``m_j``; angular acceleration ``d omega/dt``, linear
+      acceleration ``du/dt = d^2C/dt^2``, and their derivatives, angular jerk ``d^2 omega/dt^2`` and
+      linear jerk ``d^3C/dt^3``, are successive divided differences, each placed at the midpoints
+      of the previous level's times. For uniform times these are the usual ``diff^k / dt^k``
+      (second order at the midpoints); for non-uniform times the same divided differences
+      (exact for polynomial centres of degree 2 and turning angles quadratic in time, first order
+      in the spacing's variation otherwise).
+      Differencing body-frame ``omega`` is legitimate: ``d nu_s/dt = Ad_M d nu_b/dt``;
+    - for each: RMS ``sqrt(sum |q|^2 w / sum w)`` and max ``|q|``, with ``w`` the time spanned by the
+      divided difference (``dt`` for uniform times: the plain RMS); for jerk also the integral
+      ``sum |q|^2 w`` (approximately ``int |jerk|^2 dt``).
+
+    Undefined numbers (the CV of a still channel) are ``None``. Units: seconds, radians and the
+    path's length unit. Keys of the returned flat dict: ``frames``, ``duration``, ``uniform``,
+    ``length_scale``; ``orthonormality_error``, ``determinant_error``, ``bottom_row_exact``,
+    ``bottom_row_error``; ``{rotation,translation,screw}_length``; ``step_angle_max`` (the largest
+    turn between frames: beyond about pi/2 the sampling is too coarse for these numbers);
+    ``{angular,linear,screw}_speed_mean``, ``{angular,linear}_speed_max``;
+    ``cv_{screw,rotation,translation}``; ``{angular,linear}_{acceleration,jerk}_{rms,max}`` and
+    ``{angular,linear}_jerk_integral``. To compare curves, pass the keys' length scale
+    (``default_length_scale(keys.poses)``) rather than letting each path pick its own.
+    """
+    times = np.asarray(times, dtype=float)
+    poses = _as_poses(poses)
+    if times.ndim != 1 or len(times) != len(poses):
+        raise InputError(f"times must have one entry per pose ({len(poses)}), not shape {times.shape}")
+    if len(poses) < 4:
+        raise InputError(f"path metrics need at least 4 frames (jerk is a third difference), not {len(poses)}")
+    dt = np.diff(times)
+    if not np.all(np.isfinite(times)) or np.any(dt <= 0):
+        frame = int(np.flatnonzero(~(dt > 0))[0]) + 1 if np.any(~(dt > 0)) else 0
+        raise InputError(f"frame times must be finite and strictly increasing (frame {frame})")
+    orthonormality, det = so3.orthonormality_error(poses[:, :3, :3]), np.linalg.det(poses[:, :3, :3])
+    rigid = _projected(poses, (orthonormality > RIGID_TOL) | (det <= 0.0))
+    steps = _step_measures(rigid, 1.0 if length_scale is None else float(length_scale))
+    if length_scale is None:
+        scale = _length_scale(steps["rotation"], steps["translation"], rigid[:, :3, 3])
+        steps["screw"] = np.sqrt(scale**2 * steps["rotation"] ** 2 + steps["rho2"])
+    else:
+        scale = float(length_scale)
+    if not (np.isfinite(scale) and scale > 0):
+        raise InputError(f"the length scale must be a positive number of units per radian, not {length_scale}")
+    duration = float(times[-1] - times[0])
+    mid = 0.5 * (times[1:] + times[:-1])
+
+    omega = steps["xi"][:, 3:] / dt[:, None]
+    velocity = np.diff(rigid[:, :3, 3], axis=0) / dt[:, None]
+    out: dict[str, Any] = {"frames": len(times), "duration": duration,
+                           "uniform": bool(np.ptp(dt) <= 1e-9 * float(np.mean(dt))), "length_scale": scale}
+    out.update(_rigidity(poses, orthonormality, det) if raw is None else rigidity(raw))
+    out.update({
+        "rotation_length": float(np.sum(steps["rotation"])),
+        "translation_length": float(np.sum(steps["translation"])),
+        "screw_length": float(np.sum(steps["screw"])),
+        "step_angle_max": float(np.max(steps["rotation"])),
+    })
+    out.update({
+        "angular_speed_mean": out["rotation_length"] / duration,
+        "linear_speed_mean": out["translation_length"] / duration,
+        "screw_speed_mean": out["screw_length"] / duration,
+        "angular_speed_max": float(np.max(steps["rotation"] / dt)),
+        "linear_speed_max": float(np.max(steps["translation"] / dt)),
+    })
+    for channel in ("screw", "rotation", "translation"):
+        out[f"cv_{channel}"] = _cv(steps[channel] / dt, dt, steps[f"still_{channel}"])
+    for name, first in (("angular", omega), ("linear", velocity)):
+        acceleration, at = _derivative(first, mid)
+        jerk, _ = _derivative(acceleration, at)
+        rms, peak, _ = _rms_max_integral(acceleration, np.diff(mid))
+        out[f"{name}_acceleration_rms"], out[f"{name}_acceleration_max"] = rms, peak
+        rms, peak, integral = _rms_max_integral(jerk, np.diff(at))
+        out[f"{name}_jerk_rms"], out[f"{name}_jerk_max"], out[f"{name}_jerk_integral"] = rms, peak, integral
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Jumps at keys
+
+
+def one_sided_derivatives(x: np.ndarray, h: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(v_minus, v_plus, a_minus, a_plus)`` from samples ``x[..., i, :] = x(o_i h)``, offsets
+    ``o = -3 .. 3`` (axis ``-2`` of length 7, ``x(0) = 0``); ``h`` broadcasts against ``x[..., 0, 0]``.
+
+    ``v+ = (18 x(h) - 9 x(2h) + 2 x(3h)) / (6h)``, ``v- = (-18 x(-h) + 9 x(-2h) - 2 x(-3h)) / (6h)``,
+    ``a+- = (-5 x(+-h) + 4 x(+-2h) - x(+-3h)) / h^2``: the one-sided four-point stencils with
+    ``x(0) = 0`` (``math.md`` section 5, checked here). Taylor-expanding ``x(s) = sum x_n s^n / n!``
+    on one side, the weights cancel every term below the fourth, so they are exact for cubics and
+
+    - ``v+- = x'(0+-) +- x''''(0+-) h^3 / 4 + O(h^4)``: third order;
+    - ``a+- = x''(0+-) - (11/12) x''''(0+-) h^2 -+ x^(5)(0+-) h^3 + O(h^4)``: second order.
+
+    Rounding in ``x`` (``delta``) adds up to ``(29/6) delta / h`` to ``v`` and ``10 delta / h^2`` to ``a``.
+    """
+    x = np.asarray(x, dtype=float)
+    h = np.asarray(h, dtype=float)[..., None]
+    xm3, xm2, xm1, xp1, xp2, xp3 = (x[..., i, :] for i in (0, 1, 2, 4, 5, 6))
+    v_minus = (-18.0 * xm1 + 9.0 * xm2 - 2.0 * xm3) / (6.0 * h)
+    v_plus = (18.0 * xp1 - 9.0 * xp2 + 2.0 * xp3) / (6.0 * h)
+    a_minus = (-5.0 * xm1 + 4.0 * xm2 - xm3) / (h * h)
+    a_plus = (-5.0 * xp1 + 4.0 * xp2 - xp3) / (h * h)
+    return v_minus, v_plus, a_minus, a_plus
+
+
+def _mean_speeds(mean_speed: Any) -> dict[str, float]:
+    if isinstance(mean_speed, Mapping):
+        try:
+            values = [mean_speed[f"{n}_speed_mean"] for n in ("angular", "linear", "screw")]
+        except KeyError as missing:
+            raise ValueError(f"mean_speed as a mapping needs the path_metrics key {missing}") from None
+    else:
+        values = list(mean_speed)
+        if len(values) != 3:
+            raise ValueError("mean_speed must be (angular rad/s, linear units/s, screw units/s) or a path_metrics dict")
+    return dict(zip(("angular", "linear", "screw"), (float(v) for v in values)))
+
+
+def _key_steps(key_times: np.ndarray, h: Any, closed: bool = False) -> np.ndarray:
+    """Per probed key (the interior keys, then the seam of a closed curve) the probe step: ``h``
+    (scalar or one per probed key) or the default ``H_FRACTION`` of the shorter neighbouring
+    segment; checked to keep ``3h`` inside both."""
+    if key_times.ndim != 1 or len(key_times) < 2 or not np.all(np.isfinite(key_times)):
+        raise InputError(f"key times must be at least 2 finite numbers, not {key_times!r}")
+    gaps = np.diff(key_times)
+    if np.any(gaps <= 0):
+        raise InputError(f"key times must be strictly increasing (key {int(np.flatnonzero(gaps <= 0)[0]) + 1})")
+    shorter = np.minimum(gaps[:-1], gaps[1:])
+    if closed:
+        shorter = np.append(shorter, min(gaps[0], gaps[-1]))
+    steps = H_FRACTION * shorter if h is None else np.broadcast_to(np.asarray(h, dtype=float), shorter.shape).copy()
+    bad = np.flatnonzero(~((steps > 0) & (3.0 * steps < shorter)))
+    if len(bad):
+        k = int(bad[0]) + 1 if bad[0] < len(key_times) - 2 else 0
+        raise InputError(f"probe step h = {steps[bad[0]]:g} at key {k}: 3h must be positive and shorter than "
+                         f"both neighbouring segments ({shorter[bad[0]]:g} s)")
+    return steps
+
+
+def _probe(evaluate: Evaluator, key_times: Any, steps: Sequence[np.ndarray], length_scale: float | None,
+           mean_speed: Any, dense: int | None, closed: bool = False) -> dict[str, Any]:
+    """One call to ``evaluate`` for the stencils of every level and key, the keys, and (when the
+    mean speeds are not given) a dense sampling; returns the raw jumps per level and the scales."""
+    key_times = np.asarray(key_times, dtype=float)
+    probed = np.append(key_times[1:-1], key_times[:1]) if closed else key_times[1:-1]
+    stencil = [probed[:, None] + h[:, None] * _OFFSETS for h in steps]  # (keys, 7) per level
+    if closed:  # the seam: the end of the last leg before it, the start of the first after it
+        for t in stencil:
+            t[-1, :3] += key_times[-1] - key_times[0]
+    parts = [t.ravel() for t in stencil] + [key_times]
+    if mean_speed is None:
+        parts.append(np.linspace(key_times[0], key_times[-1], dense or max(1001, 10 * (len(key_times) - 1) + 1)))
+    everything = np.concatenate(parts)
+    unique, inverse = np.unique(everything, return_inverse=True)
+    poses = _as_poses(evaluate(unique), "evaluate(times)")
+    if len(poses) != len(unique):
+        raise ValueError(f"evaluate returned {len(poses)} poses for {len(unique)} times")
+    poses = rigid_poses(poses)[inverse.ravel()]
+    bounds = np.cumsum([0] + [len(p) for p in parts])
+    level_poses = [poses[bounds[i]:bounds[i + 1]].reshape(-1, 7, 4, 4) for i in range(len(steps))]
+    key_poses = poses[bounds[len(steps)]:bounds[len(steps) + 1]]
+
+    if length_scale is None and isinstance(mean_speed, Mapping) and "length_scale" in mean_speed:
+        length_scale = mean_speed["length_scale"]
+    scale = default_length_scale(key_poses) if length_scale is None else float(length_scale)
+    if mean_speed is None:
+        dense_poses = poses[bounds[-2]:bounds[-1]]
+        measures = _step_measures(dense_poses, scale)
+        duration = float(key_times[-1] - key_times[0])
+        speeds = {n: float(np.sum(measures[n])) / duration for n in ("rotation", "translation", "screw")}
+        speeds = {"angular": speeds["rotation"], "linear": speeds["translation"], "screw": speeds["screw"]}
+        still = {"angular": measures["still_rotation"], "linear": measures["still_translation"],
+                 "screw": measures["still_screw"]}
+    else:
+        speeds = _mean_speeds(mean_speed)
+        still = {n: not (v > 0) for n, v in speeds.items()}
+
+    levels = []
+    position_scale = 1.0 + float(np.max(np.abs(poses[:, :3, 3])))
+    for h, p in zip(steps, level_poses):
+        at_key = p[:, 3]  # offset 0
+        x = se3.log(se3.inverse(at_key)[:, None] @ p)  # (K-2, 7, 6)
+        x[:, 3] = 0.0  # exactly the key
+        v_minus, v_plus, a_minus, a_plus = one_sided_derivatives(x, h)
+        dv, da = v_plus - v_minus, a_plus - a_minus
+        levels.append({
+            "h": h,
+            "velocity_rotation": np.linalg.norm(dv[:, 3:], axis=-1),
+            "velocity_translation": np.linalg.norm(dv[:, :3], axis=-1),
+            "velocity_screw": np.sqrt(scale**2 * np.sum(dv[:, 3:] ** 2, -1) + np.sum(dv[:, :3] ** 2, -1)),
+            "acceleration_rotation": np.linalg.norm(da[:, 3:], axis=-1),
+            "acceleration_translation": np.linalg.norm(da[:, :3], axis=-1),
+            "acceleration_screw": np.sqrt(scale**2 * np.sum(da[:, 3:] ** 2, -1) + np.sum(da[:, :3] ** 2, -1)),
+            # rounding floors of the raw jumps (both sides add): NOISE_ULPS eps per unit weight
+            "floor_velocity_rotation": 2 * NOISE_ULPS * EPS * _WEIGHT_V / h,
+            "floor_velocity_translation": 2 * NOISE_ULPS * EPS * _WEIGHT_V * position_scale / h,
+            "floor_acceleration_rotation": 2 * NOISE_ULPS * EPS * _WEIGHT_A / h**2,
+            "floor_acceleration_translation": 2 * NOISE_ULPS * EPS * _WEIGHT_A * position_scale / h**2,
+        })
+    return {"key_times": key_times, "levels": levels, "length_scale": scale, "mean_speed": speeds, "still": still,
+            "closed": closed}
+
+
+_CHANNELS = (("rotation", "angular"), ("translation", "linear"), ("screw", "screw"))
+
+
+def _normalised(value: float, speed: float, still: bool) -> float | None:
+    return None if still or not speed > 0 else value / speed
+
+
+def _rows(probe: dict[str, Any], level: dict[str, Any]) -> list[dict[str, Any]]:
+    key_times, speeds, still = probe["key_times"], probe["mean_speed"], probe["still"]
+    rows = []
+    for i in range(len(level["h"])):
+        seam = i == len(key_times) - 2
+        k = 0 if seam else i + 1
+        row: dict[str, Any] = {"key": k, "time": float(key_times[k]), "seam": seam, "h": float(level["h"][i])}
+        for kind in ("velocity", "acceleration"):
+            for channel, speed in _CHANNELS:
+                value = float(level[f"{kind}_{channel}"][i])
+                row[f"{kind}_jump_{channel}"] = _normalised(value, speeds[speed], still[speed])
+                row[f"{kind}_jump_{channel}_raw"] = value
+        rows.append(row)
+    return rows
+
+
+def key_jumps(evaluate: Evaluator, key_times: np.ndarray, h: float | np.ndarray | None = None,
+              length_scale: float | None = None, mean_speed: Any = None, *, closed: bool = False,
+              dense: int | None = None) -> list[dict[str, Any]]:
+    """Velocity and acceleration jumps of a curve at each interior key, one dict per key.
+
+    ``evaluate(times) -> poses (M, 4, 4)`` evaluates the curve at any times in
+    ``[key_times[0], key_times[-1]]`` (it is called once, with sorted unique times). At key ``k``,
+    ``x(s) = log(M(t_k)^-1 M(t_k + s))`` (body-frame chart; ``x'(0) = nu``, the body twist, and
+    ``x''(0) = d nu/dt`` exactly, on each side), sampled at ``s = -3h .. 3h``; the one-sided
+    velocities and accelerations come from :func:`one_sided_derivatives` (errors ``O(h^3)`` and
+    ``O(h^2)``). Reported: ``|v+ - v-|`` and ``|a+ - a-|`` split into rotation (``phi`` part, rad/s,
+    rad/s^2) and translation (``rho`` part: the jump of the centre's velocity, and at a C1 key of its
+    acceleration), and the screw norm ``sqrt(L^2 |.phi|^2 + |.rho|^2)``. ``..._raw`` are these in
+    units; the plain names are normalised by the path's mean speed in that channel (rotation by the
+    mean angular speed, translation by the mean linear speed, screw by the mean screw speed), so a
+    velocity jump is a fraction of the mean speed and an acceleration jump is in 1/s; ``None`` for a
+    channel that does not move. At a key where the velocity jumps, the acceleration jump is that of
+    the body-frame twist rate and includes ``omega x v`` terms (a slerp + lerp kink shows one); it is
+    the curve's acceleration jump proper where the velocity is continuous.
+
+    ``closed``: the curve is a loop whose last key is the first again (``M(key_times[-1]) =
+    M(key_times[0])``); its seam is probed too, as one more row after the interior keys (``key``
+    0, ``seam`` true), with the left stencil at the end of the last leg and the right one at the
+    start of the first.
+
+    Each row: ``key`` (index in ``key_times``), ``time``, ``seam``, ``h``, and
+    ``{velocity,acceleration}_jump_{rotation,translation,screw}`` with their ``..._raw`` values.
+
+    ``h``: probe step in seconds (scalar or one per interior key); default ``H_FRACTION`` of the
+    shorter neighbouring segment. ``3h`` must be shorter than both. ``length_scale``: default
+    :func:`default_length_scale` of the keys (the curve at ``key_times``). ``mean_speed``:
+    ``(angular, linear, screw)`` or a :func:`path_metrics` dict of the same curve (whose
+    ``length_scale`` is then the default, so that the screw speeds agree); default measured
+    on ``dense`` uniform samples (``max(1001, 10 (K - 1) + 1)``) in the same ``evaluate`` call.
+    """
+    key_times = np.asarray(key_times, dtype=float)
+    steps = _key_steps(key_times, h, closed)
+    probe = _probe(evaluate, key_times, [steps], length_scale, mean_speed, dense, closed)
+    return _rows(probe, probe["levels"][0])
+
+
+def classify_jumps(evaluate: Evaluator, key_times: np.ndarray, h: float | np.ndarray | None = None,
+                   length_scale: float | None = None, mean_speed: Any = None, *, closed: bool = False,
+                   refine: float = REFINE, threshold: float = JUMP_RATIO, tolerance: float = 0.0,
+                   dense: int | None = None) -> dict[str, Any]:
+    """Continuity of a curve at its interior keys, by refining the probe step (one ``evaluate`` call).
+
+    The jumps of :func:`key_jumps` are measured at ``h`` and ``h / refine``. Each key's row reports
+    the refined values (its ``h`` is ``h / refine``; ``h_coarse`` is the first step),
+    ``velocity_ratio`` and ``acceleration_ratio`` (refined over coarse, the larger of the rotation and
+    translation channels above the rounding floor; ``None`` when both are at rounding level), and a
+    class per derivative, ``velocity_class`` and ``acceleration_class``: ``"jump"``, ``"smooth"``
+    or ``"irregular"``. The curve's ``continuity`` is ``"C0"`` if any key's velocity jumps, else
+    ``"C1"`` if any acceleration jumps, else ``"C2"`` (also for a curve with no interior key);
+    ``irregular`` lists the keys where a derivative is irregular, which the class does not count
+    (it is the class at the keys that were measured cleanly). ``closed`` probes
+    the seam of a loop as well (see :func:`key_jumps`).
+
+    Thresholds, per channel (rotation, translation), from the stencils' error expansions:
+
+    - a real jump ``J`` is measured as ``J + O(h^p)``, so the ratio tends to 1;
+    - a smooth key leaves only the truncation error: for the velocity the ``h^3`` terms
+      (ratio ``refine^-3 = 1e-3``), for the acceleration the ``h^2`` term ``(11/12) [x''''] h^2``,
+      which a C2 key with a third-derivative jump keeps (ratio ``1e-2``), and ``h^3`` at a smoother
+      key (``1e-3``). Any estimator converging at least like ``h`` would give ``<= 0.1``;
+    - so a ratio above ``threshold`` (0.5) is a jump, anything below is smooth. 0.5 sits between 1
+      and 0.1; a real jump is read as smooth only if the coarse truncation error exceeds the jump
+      itself, which the default ``h`` (1% of the neighbouring segments) keeps far off;
+    - a ratio above ``IRREGULAR_RATIO`` (3) fits neither: a real jump ``|J + E/refine^p|`` can
+      exceed ``3 |J + E|`` only if the coarse error ``E`` nearly cancels ``J``. It means that the
+      curve is not smooth on the sides of the key within ``3h`` (many small kinks, as in a curve
+      re-timed through a C1 table), so the one-sided Taylor model behind the stencils fails;
+    - rounding: an error ``delta`` in the logs grows like ``delta/h`` (velocity) and ``delta/h^2``
+      (acceleration) as ``h`` shrinks, so a jump made of rounding would grow on refinement and look
+      real. A refined jump below the floor ``2 NOISE_ULPS eps W S / h^d`` (``W`` the stencil's
+      absolute weight sum, 29/6 or 10; ``S`` 1 rad for rotation and ``1 + max |C|`` for
+      translation; ``d`` 1 or 2) is therefore smooth whatever its ratio. With ``NOISE_ULPS = 100``
+      and ``h = 1e-3`` s after refinement the floors are about ``2e-10 S`` per s (velocity) and
+      ``4e-7 S`` per s^2 (acceleration): tens of times the rounding measured on camlie's curves,
+      and far below any jump that shows in a picture;
+    - ``tolerance`` (default 0): a refined jump whose normalised size (a fraction of the channel's
+      mean speed, or that per second for the acceleration) is at most this is smooth too, for
+      curves known to carry tiny kinks (say ``1e-4`` for a path re-timed through a C1 table).
+
+    Returns ``{"continuity", "irregular", "refine", "threshold", "length_scale", "mean_speed":
+    {"angular", "linear", "screw"}, "keys": [row per probed key]}``, JSON-ready.
+    """
+    key_times = np.asarray(key_times, dtype=float)
+    steps = _key_steps(key_times, h, closed)
+    probe = _probe(evaluate, key_times, [steps, steps / refine], length_scale, mean_speed, dense, closed)
+    coarse, fine = probe["levels"]
+    rows = _rows(probe, fine)
+    for row, h_coarse in zip(rows, steps.tolist()):
+        row["h_coarse"] = h_coarse
+    jumps, irregular = {}, np.zeros(len(steps), dtype=bool)
+    for kind in ("velocity", "acceleration"):
+        jump, odd = np.zeros(len(steps), dtype=bool), np.zeros(len(steps), dtype=bool)
+        ratios = np.full(len(steps), np.nan)
+        for channel in ("rotation", "translation"):
+            c, f = coarse[f"{kind}_{channel}"], fine[f"{kind}_{channel}"]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(c > 0, f / np.where(c > 0, c, 1.0), np.where(f > 0, np.inf, 0.0))
+            speed = probe["mean_speed"]["angular" if channel == "rotation" else "linear"]
+            above = (f > fine[f"floor_{kind}_{channel}"]) & (f > tolerance * speed)
+            jump |= above & (ratio > threshold) & (ratio <= IRREGULAR_RATIO)
+            odd |= above & (ratio > IRREGULAR_RATIO)
+            ratios = np.fmax(ratios, np.where(above, ratio, np.nan))
+        odd &= ~jump
+        jumps[kind] = jump
+        irregular |= odd
+        for row, j, o, ratio in zip(rows, jump, odd, ratios):
+            row[f"{kind}_class"] = "jump" if j else "irregular" if o else "smooth"
+            row[f"{kind}_ratio"] = float(ratio) if np.isfinite(ratio) else None
+    continuity = "C0" if jumps["velocity"].any() else "C1" if jumps["acceleration"].any() else "C2"
+    return {"continuity": continuity, "irregular": [rows[i]["key"] for i in np.flatnonzero(irregular)],
+            "refine": float(refine), "threshold": float(threshold),
+            "length_scale": probe["length_scale"], "mean_speed": probe["mean_speed"], "keys": rows}
+
+
+def jump_summary(classification: Mapping[str, Any]) -> dict[str, Any]:
+    """Flat, table-ready summary of :func:`classify_jumps`: the continuity class and, over the keys,
+    the largest normalised jump per derivative and channel (``None`` without interior keys or for a
+    still channel)."""
+    out: dict[str, Any] = {"continuity": classification["continuity"],
+                           "irregular_keys": len(classification["irregular"])}
+    rows = classification["keys"]
+    for kind in ("velocity", "acceleration"):
+        for channel, _ in _CHANNELS:
+            values = [r[f"{kind}_jump_{channel}"] for r in rows if r[f"{kind}_jump_{channel}"] is not None]
+            out[f"{kind}_jump_{channel}_max"] = max(values) if values else None
+        out[f"{kind}_jump_keys"] = sum(r[f"{kind}_class"] == "jump" for r in rows)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Output
+
+
+def as_json(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars made plain lists and numbers, tuples made lists and
+    non-finite floats made ``None``, so that ``json.dumps(as_json(x), allow_nan=False)`` works."""
+    if isinstance(value, Mapping):
+        return {str(k): as_json(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return as_json(value.tolist())
+    if isinstance(value, (list, tuple)):
+        return [as_json(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        return value if math.isfinite(value) else None
+    return value
+
+
+PATH_FIELDS: tuple[tuple[str, str, str], ...] = (
+    ("orthonormality_error", "max |R^T R - I|", ""),
+    ("determinant_error", "max |det R - 1|", ""),
+    ("bottom_row_exact", "bottom row exact", ""),
+    ("rotation_length", "rotation length", "rad"),
+    ("translation_length", "translation length", "units"),
+    ("screw_length", "screw length", "units"),
+    ("cv_screw", "speed CV (screw)", ""),
+    ("cv_rotation", "speed CV (rotation)", ""),
+    ("cv_translation", "speed CV (translation)", ""),
+    ("angular_acceleration_rms", "angular acceleration RMS", "rad/s^2"),
+    ("angular_acceleration_max", "angular acceleration max", "rad/s^2"),
+    ("angular_jerk_rms", "angular jerk RMS", "rad/s^3"),
+    ("angular_jerk_max", "angular jerk max", "rad/s^3"),
+    ("linear_acceleration_rms", "linear acceleration RMS", "units/s^2"),
+    ("linear_acceleration_max", "linear acceleration max", "units/s^2"),
+    ("linear_jerk_rms", "linear jerk RMS", "units/s^3"),
+    ("linear_jerk_max", "linear jerk max", "units/s^3"),
+)
+"""``(key, label, unit)`` of the :func:`path_metrics` numbers shown in a comparison table."""
+
+JUMP_FIELDS: tuple[tuple[str, str, str], ...] = (
+    ("continuity", "continuity at keys", ""),
+    ("irregular_keys", "keys not resolved", ""),
+    ("velocity_jump_screw_max", "max velocity jump, screw", "x mean"),
+    ("acceleration_jump_screw_max", "max acceleration jump, screw", "1/s x mean"),
+    ("velocity_jump_rotation_max", "max velocity jump, rotation", "x mean"),
+    ("velocity_jump_translation_max", "max velocity jump, translation", "x mean"),
+    ("acceleration_jump_rotation_max", "max acceleration jump, rotation", "1/s x mean"),
+    ("acceleration_jump_translation_max", "max acceleration jump, translation", "1/s x mean"),
+)
+"""``(key, label, unit)`` of the :func:`jump_summary` numbers shown in a comparison table."""
+
+
+def format_value(value: Any, digits: int = 3) -> str:
+    """A table cell: ``-`` for ``None``, yes/no for booleans, ``digits`` significant digits for floats."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return f"{float(value):.{digits}g}"
+    return str(value)
+
+
+def table_rows(results: Mapping[str, Mapping[str, Any]],
+               fields: Sequence[tuple[str, str, str]] = PATH_FIELDS + JUMP_FIELDS) -> list[list[str]]:
+    """Text rows for a side-by-side table: a header ``["metric", *results]``, then one row per field
+    present in some result, ``[label (unit), cell per result]``. ``results`` maps a column name
+    (say ``"lie catmull-rom"``) to a flat dict such as ``path_metrics(...) | jump_summary(...)``."""
+    rows = [["metric", *results]]
+    for key, label, unit in fields:
+        if any(key in r for r in results.values()):
+            rows.append([f"{label} ({unit})" if unit else label, *(format_value(r.get(key)) for r in results.values())])
+    return rows

@@ -1,0 +1,206 @@
+"""Readers: camera poses from the files other tools write, one module per format.
+
+Each reader module has ``parse(text, name, *, repair=False, axes=None) -> Keyframes`` and puts the
+poses into a :class:`~camlie.keyframes.Keyframes` once, in the file's own camera axes (each
+module's docstring states its conventions: axes, order, times, field of view), checked as keyframe
+files are. :func:`load` reads a file, finds its format (:func:`detect`) unless told, and keeps a
+range of the poses and every K-th of them (a dense SLAM trajectory is far too many keys).
+
+========================  ====================================================  ==========
+name                      file                                                  axes
+========================  ====================================================  ==========
+``keys``                  camlie keyframe file (YAML or JSON)                   its own
+``tum``                   TUM RGB-D ``timestamp tx ty tz qx qy qz qw``          opencv [1]
+``kitti``                 KITTI odometry, 3x4 per line                          opencv
+``colmap``                COLMAP ``images.txt`` (+ ``cameras.txt`` beside it)   opencv
+``nerf``                  NeRF / instant-ngp / nerfstudio ``transforms.json``   opengl
+``nerfstudio``            nerfstudio ``camera_path.json``, its ``camera_path``  opengl
+``nerfstudio-keyframes``  nerfstudio ``camera_path.json``, its ``keyframes``    opengl
+``csv``                   camlie's CSV output                                   opengl [1]
+``json``                  camlie's JSON output                                  its own
+========================  ====================================================  ==========
+
+[1] The format does not say; ``axes=`` (``--in-axes``) overrides the default (and a camlie TUM
+file's header, which says).
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from camlie.errors import InputError
+from camlie.keyframes import Keyframes
+from camlie.load import Source, read_text
+
+READERS: dict[str, tuple[str, str]] = {
+    "keys": ("camlie.readers.keys", "parse"),
+    "tum": ("camlie.readers.tum", "parse"),
+    "kitti": ("camlie.readers.kitti", "parse"),
+    "colmap": ("camlie.readers.colmap", "parse"),
+    "nerf": ("camlie.readers.nerf", "parse"),
+    "nerfstudio": ("camlie.readers.nerfstudio", "parse"),
+    "nerfstudio-keyframes": ("camlie.readers.nerfstudio", "parse_keyframes"),
+    "csv": ("camlie.readers.csv", "parse"),
+    "json": ("camlie.readers.json", "parse"),
+}
+"""Format name (``--from``) -> (module, parse function)."""
+
+NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
+"""File names that say their format."""
+SUFFIXES = {".tum": "tum", ".kitti": "kitti", ".csv": "csv", ".yaml": "keys", ".yml": "keys"}
+"""File extensions that say their format (``.txt`` and ``.json`` do not: the content does)."""
+
+_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+_INTEGER = re.compile(r"^[-+]?\d+$")
+
+
+def detect(name: str, text: str) -> str:
+    """The reader for a file: from its name where that is unambiguous (:data:`NAMES`,
+    ``transforms_*.json``, :data:`SUFFIXES`), else from its content. Raises :class:`InputError`
+    when neither tells."""
+    path = Path(name)
+    lower = path.name.lower()
+    if lower in NAMES:
+        return NAMES[lower]
+    if lower.startswith("transforms_") and lower.endswith(".json"):
+        return "nerf"  # the NeRF synthetic scenes' transforms_train.json, _val, _test
+    if path.suffix.lower() in SUFFIXES:
+        return SUFFIXES[path.suffix.lower()]
+    try:
+        found = _from_content(text)
+    except InputError as error:
+        raise error.with_source(name) from None
+    if found is None:
+        raise InputError(
+            f"cannot tell the format from the name or the content; pass --from ({', '.join(READERS)})", name)
+    return found
+
+
+def _from_content(text: str) -> str | None:
+    stripped = text.lstrip()
+    if stripped[:1] in ("{", "["):
+        if re.search(r'"camera_path"\s*:', text):
+            return "nerfstudio"
+        if re.search(r'"transform_matrix"\s*:', text):
+            return "nerf"
+        if re.search(r'"camlie"\s*:', text) and re.search(r'"frames"\s*:', text):
+            return "json"
+        if re.search(r'"keyframes"\s*:', text):
+            return "keys"
+        return None
+    head = text[:4096]
+    if "Image list with two lines of data per image" in head or "IMAGE_ID, QW, QX, QY, QZ" in head:
+        return "colmap"
+    if "Camera list with one line of data per camera" in head:
+        raise InputError("is COLMAP's cameras.txt, which has no poses; read the images.txt beside it (its field of view comes from this file)")
+    first = next((line.strip() for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")), None)
+    if first is None:
+        return None
+    if "," in first:
+        header = {column.strip().lower() for column in first.split(",")}
+        if {"time", "x", "y", "z", "qx", "qy", "qz", "qw"} <= header:
+            return "csv"
+    parts = first.split()
+    if parts and all(_NUMBER.match(p) for p in parts):
+        return {8: "tum", 12: "kitti"}.get(len(parts))
+    if len(parts) >= 10 and _INTEGER.match(parts[0]) and _INTEGER.match(parts[8]) and all(_NUMBER.match(p) for p in parts[1:8]):
+        return "colmap"
+    if re.search(r"^keyframes\s*:", text, re.MULTILINE):
+        return "keys"
+    return None
+
+
+def parse(
+    text: str, name: str = "<keys>", format: str | None = None, *, repair: bool = False,
+    axes: str | None = None, cameras: str | None = None, cameras_name: str = "cameras.txt",
+) -> Keyframes:
+    """Keys from the text of a file in ``format`` (default: :func:`detect`). ``axes`` gives the
+    camera axes of a format that does not say (tum, csv); ``cameras`` is the text of a COLMAP
+    ``cameras.txt``, for the field of view."""
+    fmt = detect(name, text) if format is None else format
+    if fmt not in READERS:
+        raise InputError(f"unknown format {fmt!r} to read; choose one of {', '.join(READERS)}")
+    if axes is not None:
+        from camlie.axes import AXES
+
+        if axes not in AXES:
+            raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
+    module_name, function = READERS[fmt]
+    reader = getattr(importlib.import_module(module_name), function)
+    if fmt == "colmap":
+        return reader(text, name, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
+    return reader(text, name, repair=repair, axes=axes)
+
+
+def load(
+    source: Source,
+    format: str | None = None,
+    *,
+    repair: bool = False,
+    max_bytes: int | None = None,
+    every: int | None = None,
+    select: slice | str | None = None,
+    axes: str | None = None,
+) -> Keyframes:
+    """Read keys from ``source`` (a path, ``"-"`` for standard input, or an open file) in ``format``
+    (a name in :data:`READERS`; default: :func:`detect`), then keep ``select`` and every ``every``-th
+    of those (see :func:`subsample`).
+
+    A COLMAP ``images.txt`` read from a path takes the field of view from the ``cameras.txt``
+    beside it, if there is one. ``repair`` projects near-rotations onto SO(3) with a warning;
+    ``max_bytes`` limits the size of the file (default :data:`camlie.load.MAX_BYTES`); ``axes``
+    is as in :func:`parse`. Every problem is an :class:`InputError` naming the file, and the line
+    or key and the field.
+    """
+    name, text = read_text(source, max_bytes)
+    fmt = detect(name, text) if format is None else format
+    cameras, cameras_name = None, "cameras.txt"
+    if fmt == "colmap" and isinstance(source, (str, Path)) and str(source) != "-":
+        beside = Path(source).with_name("cameras.txt")
+        if beside.is_file() and beside.resolve() != Path(source).resolve():
+            cameras_name, cameras = read_text(beside, max_bytes)
+    keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
+    return subsample(keys, every=every, select=select)
+
+
+def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str | None = None) -> Keyframes:
+    """The keys in ``select`` (a slice, or ``"START:STOP"`` with keys numbered from 0, negative from
+    the end, either end optional), then every ``every``-th of those, always keeping the last one
+    selected so that the path ends where the trajectory does. Times, fov and the rest follow
+    their keys (:meth:`Keyframes.select`)."""
+    n = len(keys)
+    index = np.arange(n)
+    if select is not None:
+        index = index[_slice(select)]
+        if len(index) < 2:
+            raise InputError(f"--select {_shown(select)} keeps {len(index)} of the {n} poses (numbered from 0); a camera path needs at least 2")
+    if every is not None:
+        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+            raise InputError(f"--every must be a whole number of at least 1, not {every!r}")
+        picked = index[:: int(every)]
+        index = picked if picked[-1] == index[-1] else np.append(picked, index[-1])
+    return keys if len(index) == n else keys.select(index)
+
+
+def _slice(select: slice | str) -> slice:
+    if isinstance(select, slice):
+        if select.step is not None and select.step <= 0:
+            raise InputError(f"--select must keep the poses in order (a positive step), not {_shown(select)}")
+        return select
+    match = re.fullmatch(r"\s*([-+]?\d{1,18})?\s*:\s*([-+]?\d{1,18})?\s*", select) if isinstance(select, str) else None
+    if match is None:
+        raise InputError(f"--select takes START:STOP (keys numbered from 0; e.g. 100:500, :500, -200:), not {select!r}")
+    start, stop = (None if g is None else int(g) for g in match.groups())
+    return slice(start, stop)
+
+
+def _shown(select: Any) -> str:
+    if isinstance(select, slice):
+        text = f"{'' if select.start is None else select.start}:{'' if select.stop is None else select.stop}"
+        return text + (f":{select.step}" if select.step is not None else "")
+    return str(select)

@@ -1,0 +1,178 @@
+"""Shared by the readers: numeric lines with their line numbers, JSON values checked by type,
+quaternions checked once, and errors that name the line.
+
+A reader builds its :class:`~camlie.keyframes.Keyframes` inside :func:`keyed_by_lines`, which
+re-labels the problems the keyframe checks find (keyframe ``k``) with the line ``k`` came from, so
+an error names the file, the line and the field.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+
+from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
+
+
+def data_lines(text: str, comment: str = "#") -> Iterator[tuple[int, str]]:
+    """``(line number, stripped line)`` of the lines that are neither blank nor comments (1-based)."""
+    for number, line in enumerate(text.splitlines(), 1):
+        line = line.strip()
+        if line and not line.startswith(comment):
+            yield number, line
+
+
+def numeric_rows(
+    lines: list[tuple[int, str]], fields: list[str], what: str, separator: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The numbers of ``lines`` as an ``(N, len(fields))`` array, and the line numbers ``(N,)``.
+
+    Every line must hold exactly ``len(fields)`` numbers split by ``separator`` (whitespace by
+    default); ``what`` says what a line should look like, for the messages. Problems name the
+    key (the line's index among data lines), the field and the line.
+    """
+    width = len(fields)
+    flat: list[str] = []
+    problems: list[Problem] = []
+    for k, (number, line) in enumerate(lines):
+        parts = line.split(separator)
+        if len(parts) != width:
+            hint = " (commas? this format separates numbers by spaces)" if separator is None and "," in line else ""
+            problems.append(Problem(f"line {number}: has {len(parts)} values, not {width}{hint}; {what}", k))
+            continue
+        flat.extend(parts)
+    values: np.ndarray | None = None
+    if not problems:
+        try:
+            values = np.array(flat, dtype=float).reshape(len(lines), width)
+        except ValueError:
+            pass
+    if values is None:
+        values = np.zeros((len(lines), width))
+        for k, (number, line) in enumerate(lines):
+            parts = line.split(separator)
+            if len(parts) != width:
+                continue
+            for j, part in enumerate(parts):
+                try:
+                    values[k, j] = float(part)
+                except ValueError:
+                    problems.append(Problem(f"line {number}: {_short(part.strip())} is not a number; {what}", k, fields[j]))
+    if problems:
+        raise InputError(problems)
+    return values, np.array([number for number, _ in lines], dtype=int)
+
+
+def unit_quaternions(q: np.ndarray, field: str, where: Callable[[int], str], name: str) -> np.ndarray:
+    """Quaternions ``(N, 4)`` normalised; a zero one is an error, norms off 1 by more than
+    ``QUATERNION_NORM_WARN`` give one warning (naming file ``name`` and the first such key, located
+    by ``where``), as keyframe files do."""
+    norms = np.linalg.norm(q, axis=1)
+    zero = np.flatnonzero(~(np.isfinite(norms) & (norms >= 1e-12)))
+    if len(zero):
+        raise InputError([Problem(f"{where(int(k))}: the quaternion is zero (or not finite); a rotation needs a unit quaternion", int(k), field) for k in zero])
+    off = np.flatnonzero(np.abs(norms - 1.0) > QUATERNION_NORM_WARN)
+    if len(off):
+        k = int(off[0])
+        more = f" and {len(off) - 1} more" if len(off) > 1 else ""
+        warnings.warn(f"{name}: {where(k)}{more}: quaternion norm is {norms[k]:.6g}, not 1; normalised", CamlieWarning, stacklevel=3)
+    return q / norms[:, None]
+
+
+@contextmanager
+def keyed_by_lines(name: str, lines: np.ndarray | None = None) -> Iterator[None]:
+    """Re-raise an :class:`InputError` from inside with ``name`` as its source and, where
+    ``lines`` maps key ``k`` to a line number, "line N" added to the problems of key ``k``."""
+    try:
+        yield
+    except InputError as error:
+        problems = error.problems
+        if lines is not None:
+            problems = [
+                Problem(f"line {lines[p.key]}: {p.message}", p.key, p.field)
+                if p.key is not None and 0 <= p.key < len(lines) and not p.message.startswith("line ") else p
+                for p in problems
+            ]
+        raise InputError(problems, error.source or name) from None
+
+
+def check_axes(axes: str | None, format: str, own: str) -> None:
+    """Formats with a camera-axes convention of their own refuse another one."""
+    if axes is not None and axes != own:
+        raise InputError(
+            f"a {format} file is in {own} camera axes, not {axes}; --in-axes is only for formats "
+            "that do not say (tum, csv)")
+
+
+def rigid(matrices: np.ndarray, field: str, repair: bool) -> np.ndarray:
+    """``(K, 4, 4)`` matrices checked as rigid transforms (``repair`` projects near-rotations)."""
+    problems, fixed = check_poses(matrices, field, repair=repair)
+    if problems:
+        raise InputError(problems)
+    return fixed
+
+
+def parse_json(text: str, name: str) -> Any:
+    """The JSON document in ``text``, or an :class:`InputError` naming the line and column."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as error:
+        raise InputError(f"is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}", name) from None
+    except ValueError as error:  # an integer of more digits than Python converts
+        raise InputError(f"is not valid JSON for camlie: {error}", name) from None
+    except RecursionError:
+        raise InputError("is nested too deeply to be a camera file", name) from None
+
+
+def plain_array(values: list[Any], shape: tuple[int, ...]) -> np.ndarray | None:
+    """``values`` as one float array ``(len(values), *shape)`` when each is plainly numbers of that
+    shape (the common case, checked at numpy's speed), else ``None``: the caller's item-by-item
+    path then says what is wrong."""
+    try:
+        array = np.array(values)
+    except (ValueError, TypeError, OverflowError, RecursionError):  # ragged, or too deep
+        return None
+    if array.dtype.kind not in "fi" or array.shape != (len(values), *shape):
+        return None
+    return array.astype(float)
+
+
+def is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def number(value: Any, where: str, key: int | None, field: str, positive: bool = False) -> float:
+    """``value`` as a finite float (and > 0 if ``positive``), else an :class:`InputError`."""
+    if not is_number(value) or not math.isfinite(value) or (positive and not value > 0):
+        need = "a positive number" if positive else "a finite number"
+        raise InputError([Problem(f"{where}should be {need}, not {_short(value)}", key, field)])
+    return float(value)
+
+
+def matrix(value: Any, where: str, key: int | None, field: str) -> np.ndarray:
+    """A 4x4 matrix from JSON: 16 numbers (row-major), or 4 (or 3, the bottom row implied) rows of 4."""
+    if isinstance(value, list):
+        if len(value) == 16 and all(is_number(x) for x in value):
+            return np.array(value, dtype=float).reshape(4, 4)
+        if len(value) in (3, 4) and all(isinstance(row, list) and len(row) == 4 and all(is_number(x) for x in row) for row in value):
+            rows = np.array(value, dtype=float)
+            return rows if len(rows) == 4 else np.vstack([rows, [0.0, 0.0, 0.0, 1.0]])
+    raise InputError([Problem(f"{where}should be a 4x4 matrix (4 rows of 4 numbers, or 16 numbers), not {_short(value)}", key, field)])
+
+
+def mapping(value: Any, what: str, key: int | None = None, field: str | None = None) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise InputError([Problem(f"should be {what} (a JSON object), not {type(value).__name__} {_short(value)}", key, field)])
+    return value
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."

@@ -1,0 +1,153 @@
+"""``colmap``: a COLMAP text model's ``images.txt`` (and the ``cameras.txt`` beside it, for the fov).
+
+- Each image is two lines: ``IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME``, then its 2D points
+  (ignored, and possibly empty). ``#`` comment lines and blank lines between images are skipped,
+  as COLMAP's own reader does.
+- World-to-camera: ``q`` (scalar **first**) and ``t`` map world points into the camera, so the
+  camera centre is ``-R^T t``. OpenCV camera axes (x right, y down, z forward): **opencv**.
+- Order: keys are sorted by ``NAME``, in natural order (``frame_2`` before ``frame_10``), which is
+  the capture order of image sequences in practice; ``IMAGE_ID`` follows registration order in
+  many reconstructions and is not a time order. Names that tie keep their ``IMAGE_ID`` order.
+- No times: key ``k`` is at ``k`` seconds unless ``--duration`` spreads the keys.
+- Field of view: from ``cameras.txt`` when it is given (:func:`camlie.readers.load` reads the one
+  beside ``images.txt``): the vertical fov ``2 atan(HEIGHT / (2 fy))`` of each image's camera, for
+  the pinhole-projection models (``SIMPLE_PINHOLE``, ``PINHOLE``, ``SIMPLE_RADIAL``, ``RADIAL``,
+  ``OPENCV``, ``FULL_OPENCV``; distortion ignored). Fisheye models, unknown models or cameras
+  missing from the file give no fov, with a warning.
+- The world up is taken as ``-y`` (COLMAP's world starts as a camera frame, y down); it only breaks
+  the tie of an exact half turn between two keys.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+
+import numpy as np
+
+from camlie import so3
+from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.keyframes import Keyframes
+from camlie.readers._common import check_axes, keyed_by_lines, unit_quaternions
+
+AXES = "opencv"
+UP = (0.0, -1.0, 0.0)
+IMAGE_FIELDS = ["IMAGE_ID", "QW", "QX", "QY", "QZ", "TX", "TY", "TZ", "CAMERA_ID"]
+IMAGE_LINE = "an images.txt image line is 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME'"
+CAMERA_LINE = "a cameras.txt line is 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]'"
+FY_INDEX = {"SIMPLE_PINHOLE": 0, "PINHOLE": 1, "SIMPLE_RADIAL": 0, "RADIAL": 0, "OPENCV": 1, "FULL_OPENCV": 1}
+"""Pinhole-projection camera models -> index of ``fy`` (or of the single ``f``) in their params."""
+PARAM_COUNT = {"SIMPLE_PINHOLE": 3, "PINHOLE": 4, "SIMPLE_RADIAL": 4, "RADIAL": 5, "OPENCV": 8, "FULL_OPENCV": 12}
+
+
+def parse(
+    text: str, name: str = "<images.txt>", *, repair: bool = False, axes: str | None = None,
+    cameras: str | None = None, cameras_name: str = "cameras.txt",
+) -> Keyframes:
+    """Keys from the text of an ``images.txt``; ``cameras`` is the text of its ``cameras.txt``,
+    if any, for the field of view (see the module docstring for the conventions)."""
+    del repair  # quaternions are always rotations; nothing to repair
+    check_axes(axes, "colmap", AXES)
+    with keyed_by_lines(name):
+        images = _images(text)
+    if not images:
+        raise InputError(f"has no images; {IMAGE_LINE}, followed by a line of 2D points", name)
+    images.sort(key=lambda image: (_natural(image[3]), image[1][0]))
+    numbers = np.array([image[0] for image in images])
+    values = np.array([image[1] for image in images])
+    with keyed_by_lines(name, numbers):
+        q = unit_quaternions(values[:, [2, 3, 4, 1]], "QW QX QY QZ", lambda k: f"line {numbers[k]}", name)
+        extrinsics = np.tile(np.eye(4), (len(images), 1, 1))
+        extrinsics[:, :3, :3] = so3.matrix_from_quat(q)
+        extrinsics[:, :3, 3] = values[:, 5:8]
+        fov = None
+        if cameras is not None:
+            with keyed_by_lines(cameras_name):
+                fov = _fov(_cameras(cameras), [int(image[1][8]) for image in images], cameras_name)
+        return Keyframes.from_extrinsics(extrinsics, axes=AXES, fov=fov, up=np.array(UP))
+
+
+def _images(text: str) -> list[tuple[int, list[float], int, str]]:
+    """``(line number, the 9 numbers, CAMERA_ID, NAME)`` of each image line."""
+    images = []
+    problems: list[Problem] = []
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines):
+        line = lines[i].strip()
+        i += 1
+        if not line or line.startswith("#"):
+            continue
+        number = i
+        i += 1  # the next line holds the image's 2D points, whatever it is
+        parts = line.split(maxsplit=9)
+        if len(parts) < 10:
+            problems.append(Problem(f"line {number}: has {len(parts)} values, not 10; {IMAGE_LINE}"))
+            continue
+        values: list[float] = []
+        for field, part in zip(IMAGE_FIELDS, parts[:9]):
+            try:
+                value = float(int(part)) if field.endswith("_ID") else float(part)
+            except ValueError:
+                kind = "an integer" if field.endswith("_ID") else "a number"
+                problems.append(Problem(f"line {number}: {part[:40]!r} is not {kind}; {IMAGE_LINE}", field=field))
+                break
+            values.append(value)
+        else:
+            images.append((number, values, int(values[8]), parts[9].strip()))
+    if problems:
+        raise InputError(problems)
+    return images
+
+
+def _cameras(text: str) -> dict[int, tuple[str, int, list[float], int]]:
+    """``CAMERA_ID -> (MODEL, HEIGHT, PARAMS, line number)``."""
+    cameras = {}
+    problems: list[Problem] = []
+    for number, line in enumerate(text.splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        parts = line.split()
+        try:
+            if len(parts) < 4:
+                raise ValueError(f"has {len(parts)} values")
+            camera_id, model, _width, height = int(parts[0]), parts[1].upper(), int(parts[2]), int(parts[3])
+            params = [float(x) for x in parts[4:]]
+        except ValueError as error:
+            reason = str(error) if str(error).startswith("has ") else "has a value that is not a number"
+            problems.append(Problem(f"line {number}: {reason}; {CAMERA_LINE}"))
+            continue
+        cameras[camera_id] = (model, height, params, number)
+    if problems:
+        raise InputError(problems)
+    return cameras
+
+
+def _fov(cameras: dict[int, tuple[str, int, list[float], int]], ids: list[int], cameras_name: str) -> np.ndarray | None:
+    fov = []
+    for camera_id in ids:
+        if camera_id not in cameras:
+            warnings.warn(f"{cameras_name}: has no camera {camera_id}; the keys get no field of view", CamlieWarning, stacklevel=4)
+            return None
+        model, height, params, number = cameras[camera_id]
+        if model not in FY_INDEX:
+            warnings.warn(
+                f"{cameras_name}: line {number}: camera model {model} is not a pinhole projection; "
+                "the keys get no field of view", CamlieWarning, stacklevel=4)
+            return None
+        if len(params) != PARAM_COUNT[model]:
+            raise InputError([Problem(f"line {number}: a {model} camera has {PARAM_COUNT[model]} parameters, not {len(params)}; {CAMERA_LINE}")])
+        fy = params[FY_INDEX[model]]
+        if not (height > 0 and fy > 0 and math.isfinite(fy)):
+            raise InputError([Problem(f"line {number}: HEIGHT ({height}) and the focal length ({fy:g}) must be positive")])
+        fov.append(math.degrees(2.0 * math.atan(height / (2.0 * fy))))
+    return np.array(fov)
+
+
+def _natural(name: str) -> tuple[tuple[int, int, str], ...]:
+    """Sort key comparing digit runs as numbers (``frame_2`` < ``frame_10``): by their length
+    without leading zeros, then digit by digit."""
+    parts = re.split(r"([0-9]+)", name)  # odd items are the digit runs
+    return tuple((0, len(part.lstrip("0")), part.lstrip("0")) if i % 2 else (1, 0, part) for i, part in enumerate(parts) if part)

@@ -1,0 +1,46 @@
+"""``csv``: camlie's own CSV output, ``frame,time,x,y,z,qx,qy,qz,qw`` (plus ``fov``), as
+:mod:`camlie.export.csv` writes it.
+
+- Camera-to-world: the camera centre ``x, y, z`` and the camera-to-world quaternion, scalar last.
+- Times: the ``time`` column; fov: the ``fov`` column (vertical degrees) when there is one.
+- Camera axes: the CSV does not record them. It holds the path in the axes it was written in
+  (``--out-axes``, by default the keyframe file's); camlie's default is **opengl**, which is what is
+  assumed. ``axes=`` (``--in-axes``) says otherwise.
+- Columns are found by their header names, so extra columns are ignored.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from camlie.errors import InputError
+from camlie.keyframes import Keyframes
+from camlie.readers._common import data_lines, keyed_by_lines, numeric_rows, unit_quaternions
+
+REQUIRED = ["time", "x", "y", "z", "qx", "qy", "qz", "qw"]
+DEFAULT_AXES = "opengl"
+
+
+def parse(text: str, name: str = "<csv>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+    """Keys from the text of a camlie CSV path (see the module docstring for the conventions)."""
+    del repair  # quaternions are always rotations; nothing to repair
+    lines = list(data_lines(text))
+    if not lines:
+        raise InputError("is empty; a camlie CSV starts with the header 'frame,time,x,y,z,qx,qy,qz,qw'", name)
+    header = [column.strip().lower() for column in lines[0][1].split(",")]
+    missing = [column for column in REQUIRED if column not in header]
+    if missing:
+        raise InputError(
+            f"line {lines[0][0]}: the header {lines[0][1][:60]!r} lacks the column(s) {', '.join(missing)}; "
+            "a camlie CSV starts with 'frame,time,x,y,z,qx,qy,qz,qw'", name)
+    if len(lines) < 3:
+        raise InputError(f"has {len(lines) - 1} row(s); a camera path needs at least 2", name)
+    what = f"a row has {len(header)} comma-separated numbers, one per header column"
+    with keyed_by_lines(name):
+        values, numbers = numeric_rows(lines[1:], header, what, separator=",")
+    column = {c: values[:, header.index(c)] for c in REQUIRED + (["fov"] if "fov" in header else [])}
+    with keyed_by_lines(name, numbers):
+        q = unit_quaternions(np.stack([column[c] for c in ("qx", "qy", "qz", "qw")], -1), "qx qy qz qw", lambda k: f"line {numbers[k]}", name)
+        positions = np.stack([column[c] for c in "xyz"], -1)
+        return Keyframes.from_positions(
+            positions, quaternions=q, axes=axes or DEFAULT_AXES, times=column["time"], fov=column.get("fov"))

@@ -1,0 +1,40 @@
+"""``kitti``: KITTI odometry poses, 12 numbers per line, the row-major 3x4 ``[R | t]``.
+
+- Camera-to-world (camera ``i`` to camera 0's frame, the world of a KITTI sequence), in OpenCV
+  camera axes (x right, y down, z forward): **opencv**.
+- No times: key ``k`` is at ``k`` seconds unless ``--duration`` spreads the keys (KITTI keeps its
+  timestamps in a separate ``times.txt``).
+- The world up is ``-y`` (camera 0's y points down), which only breaks the tie of an exact half
+  turn between two keys.
+- Rotations are checked as in keyframe files: within 1e-6 of orthonormal (rounded text) they are
+  projected silently; further off they are an error naming the line, unless ``repair``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from camlie.errors import InputError
+from camlie.keyframes import Keyframes
+from camlie.readers._common import check_axes, data_lines, keyed_by_lines, numeric_rows, rigid
+
+FIELDS = [f"r{i}{j}" if j < 3 else f"t{i}" for i in range(3) for j in range(4)]
+LINE = "a KITTI line is the row-major 3x4 matrix [R | t] (12 numbers)"
+AXES = "opencv"
+UP = (0.0, -1.0, 0.0)
+
+
+def parse(text: str, name: str = "<kitti>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+    """Keys from the text of a KITTI poses file (see the module docstring for the conventions)."""
+    check_axes(axes, "kitti", AXES)
+    lines = list(data_lines(text))
+    if not lines:
+        raise InputError(f"has no poses; {LINE}", name)
+    with keyed_by_lines(name):
+        values, numbers = numeric_rows(lines, FIELDS, LINE)
+    poses = np.zeros((len(values), 4, 4))
+    poses[:, :3, :] = values.reshape(-1, 3, 4)
+    poses[:, 3, 3] = 1.0
+    with keyed_by_lines(name, numbers):
+        return Keyframes(poses=rigid(poses, "pose", repair), axes=AXES, up=np.array(UP))
+

@@ -1,0 +1,41 @@
+"""``tum``: the TUM RGB-D trajectory format, ``timestamp tx ty tz qx qy qz qw`` per line.
+
+- Camera-to-world: ``t`` is the camera centre in the world, ``q`` the camera-to-world rotation,
+  scalar last. Space separated; blank lines and ``#`` comments are skipped.
+- Times: the timestamps, in seconds, which must increase strictly.
+- Camera axes: the format has no camera-axes convention of its own. The TUM RGB-D benchmark's
+  poses are of the camera's optical frame (x right, y down, z forward), and so are the poses of
+  the SLAM systems that write TUM files (ORB-SLAM, DSO, ...): **opencv**. A file that camlie wrote
+  says its axes in its header (``# camlie lie path, camera axes opengl``); that is honoured, so a
+  camlie TUM file reads back as it was written. ``axes=`` (``--in-axes``) overrides both.
+- Quaternions are normalised; one whose norm is off 1 by more than 0.01 gives a warning, a zero
+  one is an error naming its line.
+"""
+
+from __future__ import annotations
+
+import re
+
+from camlie.errors import InputError
+from camlie.keyframes import Keyframes
+from camlie.readers._common import data_lines, keyed_by_lines, numeric_rows, unit_quaternions
+
+FIELDS = ["timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
+LINE = "a TUM line is 'timestamp tx ty tz qx qy qz qw' (8 numbers)"
+DEFAULT_AXES = "opencv"
+_DECLARED = re.compile(r"^#.*\bcamera axes (opengl|opencv)\b", re.MULTILINE)
+
+
+def parse(text: str, name: str = "<tum>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+    """Keys from the text of a TUM trajectory file (see the module docstring for the conventions)."""
+    del repair  # quaternions are always rotations; nothing to repair
+    lines = list(data_lines(text))
+    if not lines:
+        raise InputError(f"has no poses; {LINE}", name)
+    with keyed_by_lines(name):
+        values, numbers = numeric_rows(lines, FIELDS, LINE)
+    declared = _DECLARED.search(text[:4096])
+    camera_axes = axes or (declared.group(1) if declared else DEFAULT_AXES)
+    with keyed_by_lines(name, numbers):
+        q = unit_quaternions(values[:, 4:8], "qx qy qz qw", lambda k: f"line {numbers[k]}", name)
+        return Keyframes.from_positions(values[:, 1:4], quaternions=q, axes=camera_axes, times=values[:, 0])
