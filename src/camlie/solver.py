@@ -16,7 +16,7 @@ import numpy as np
 from camlie import axes as axes_mod
 from camlie import se3, so3
 from camlie import timing as clock
-from camlie.curves import CURVE_NAMES, Shape, get_curve
+from camlie.curves import CURVE_NAMES, Shape, get_curve, smoothness
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
 from camlie.methods import Method, get_method
@@ -91,7 +91,9 @@ def interpolate(
         points = np.concatenate([points, points[:1]])
         still = np.append(still, still[0])
     if length_scale is None:
-        length_scale = default_length_scale(solver, points)
+        from camlie.metrics import default_length_scale
+
+        length_scale = default_length_scale(keys.poses)
     elif not (np.isfinite(length_scale) and length_scale > 0):
         raise InputError(f"--length-scale must be a positive number of metres per radian, not {length_scale:g}")
     distances = step_lengths(solver, points[:-1], points[1:], length_scale) if timing in ("chord", "centripetal") else None
@@ -110,10 +112,13 @@ def interpolate(
             k = int(np.flatnonzero(still)[0])
             raise InputError(f"--speed constant keeps the camera moving, so it cannot rest at keyframe {k}'s 'hold'; drop one of the two")
         samples = max(ARC_SAMPLES, 16 * (len(points) - 1))
-        motion = clock.arc_length_knots(
+        motion, shares = clock.arc_length_knots(
             motion, plan.knots,
             lambda taus: step_lengths(solver, *_pairs(evaluate(solver, points, plan.knots, taus, keys.up, shape)), length_scale),
-            samples)
+            samples, smoothness=smoothness(curve, shape), closed=loop)
+        passed = plan.start + (plan.end - plan.start) * shares
+    else:
+        passed = plan.arrivals
 
     out = evaluate(solver, points, plan.knots, motion, keys.up, shape)
     at = np.minimum(np.searchsorted(plan.knots, motion), len(plan.knots) - 1)
@@ -126,9 +131,8 @@ def interpolate(
         poses[:, :3, :3] = _orientations(orient, solver, evaluate, keys, points, plan, motion, poses, shape, times)
         raw = None
     fov = None if keys.fov is None else np.interp(motion, plan.knots, np.append(keys.fov, keys.fov[0]) if loop else keys.fov)
-    passed = plan.arrivals if (speed == "natural" and ease == "none") else np.interp(plan.knots, motion, times)
     path = CameraPath(times=times, poses=poses, fov=fov, axes="opengl", method=method, curve=curve,
-                      raw_extrinsics=raw, key_times=passed)
+                      raw_extrinsics=raw, key_times=clock.unease(passed, plan.start, plan.end, ease))
     return path.to_axes(axes or keys.axes)
 
 
@@ -141,16 +145,6 @@ def step_lengths(method: Method, a: np.ndarray, b: np.ndarray, length_scale: flo
         method = get_method("quaternion")
     v = method.log(a, b)
     return np.sqrt(length_scale**2 * np.einsum("ij,ij->i", v[:, 3:], v[:, 3:]) + np.einsum("ij,ij->i", v[:, :3], v[:, :3]))
-
-
-def default_length_scale(method: Method, points: np.ndarray) -> float:
-    """Metres per radian from the keys: the median distance between neighbouring keys over their
-    median turning angle; 1 when no key turns or none moves."""
-    poses = _nearest_rigid(method, points) if not method.rigid else points
-    v = get_method("quaternion").log(poses[:-1], poses[1:])
-    distance = np.median(np.linalg.norm(v[:, :3], axis=-1))
-    angle = np.median(np.linalg.norm(v[:, 3:], axis=-1))
-    return float(distance / angle) if distance > 0 and angle > 0 else 1.0
 
 
 def _nearest_rigid(method: Method, points: np.ndarray) -> np.ndarray:

@@ -174,22 +174,67 @@ def ease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.
     return start + (end - start) * bent
 
 
-def arc_length_knots(motion: np.ndarray, knots: np.ndarray, step_lengths, samples: int) -> np.ndarray:
-    """Knot times at which the curve has covered the same share of its length as ``motion`` of
-    its time: constant speed. ``step_lengths(taus)`` gives the lengths between consecutive curve
-    points at ``taus``; the inverse of the cumulative length is a monotone cubic (PCHIP) through
-    ``samples`` points, so the speed is uniform to a few parts in 1e5 without sampling every frame."""
-    from scipy.interpolate import PchipInterpolator
+def unease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.ndarray:
+    """The clock times at which the eased clock (:func:`ease`) reads ``times``."""
+    if kind == "none":
+        return np.asarray(times, dtype=float)
+    grid = np.linspace(start, end, 1 << 14)
+    fine = np.interp(times, ease(grid, start, end, kind), grid)
+    bent = ease(fine, start, end, kind)  # one Newton step on the table's answer
+    u = (fine - start) / (end - start)
+    slope = 6 * u * (1 - u) if kind == "smooth" else 30 * u * u * (1 - u) ** 2
+    return np.where(slope > 1e-9, fine - (bent - times) / np.where(slope > 1e-9, slope, 1.0), fine)
 
-    taus = np.linspace(knots[0], knots[-1], samples)
-    taus = np.unique(np.concatenate([taus, knots]))
+
+def arc_length_knots(
+    motion: np.ndarray, knots: np.ndarray, step_lengths, samples: int, *, smoothness: int = 2, closed: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """Knot times at which the curve has covered the same share of its length as ``motion`` of
+    its time (constant speed), and the share of the length covered at each knot.
+
+    ``step_lengths(taus)`` gives the lengths between consecutive curve points at ``taus``, taken
+    evenly within each segment (about ``samples`` in all), so the knots are sample points. The
+    inverse of the cumulative length keeps the curve's own smoothness (``smoothness`` 0, 1 or 2
+    for a C0, C1 or C2 curve): a C2 cubic spline (periodic for a loop) through the samples for a C2
+    curve; else a cubic Hermite one whose slopes at the knots come from either side (the speed
+    may jump at a C0 curve's kink) or their mean (a C1 curve's speed does not). Either way the
+    speed is uniform to a few parts in 1e5.
+    """
+    from scipy.interpolate import CubicSpline, PPoly
+
+    segments = len(knots) - 1
+    per_segment = max(16, -(-samples // segments))
+    fractions = np.linspace(0.0, 1.0, per_segment + 1)
+    grid = knots[:-1, None] + np.diff(knots)[:, None] * fractions  # (segments, per_segment + 1)
+    taus = np.append(grid[:, :-1].ravel(), knots[-1])
     lengths = np.concatenate([[0.0], np.cumsum(step_lengths(taus))])
-    moving = np.concatenate([[True], np.diff(lengths) > 0])
-    if lengths[-1] <= 0:
-        raise InputError("--speed constant: the camera does not move, so it has no speed to keep constant")
-    inverse = PchipInterpolator(lengths[moving], taus[moving])
-    span = knots[-1] - knots[0]
-    out = inverse(lengths[-1] * (motion - knots[0]) / span)
+    total, span = lengths[-1], knots[-1] - knots[0]
+    if total <= 0 or np.any(np.diff(lengths) <= 0):
+        raise InputError("--speed constant needs a camera that keeps moving, and this path stops "
+                         "(repeated keys?); use --speed natural")
+    target = total * np.clip((motion - knots[0]) / span, 0.0, 1.0)
+    if smoothness >= 2:
+        drift = taus - knots[0] - span * lengths / total  # periodic for a loop: zero at both ends
+        out = knots[0] + span * target / total + CubicSpline(lengths, drift, bc_type="periodic" if closed else "not-a-knot")(target)
+    else:
+        s = np.append(lengths[:-1].reshape(segments, per_segment), lengths[per_segment::per_segment, None], axis=1)
+        step = np.diff(knots)[:, None] / per_segment
+        speed = np.empty_like(s)  # ds/dtau at every sample of every segment, from that segment alone
+        speed[:, 1:-1] = (s[:, 2:] - s[:, :-2]) / (2 * step)
+        speed[:, 0] = (-3 * s[:, 0] + 4 * s[:, 1] - s[:, 2]) / (2 * step[:, 0])
+        speed[:, -1] = (3 * s[:, -1] - 4 * s[:, -2] + s[:, -3]) / (2 * step[:, 0])
+        if smoothness == 1:
+            joined = 0.5 * (speed[:-1, -1] + speed[1:, 0])
+            speed[:-1, -1] = speed[1:, 0] = joined
+            if closed:
+                speed[-1, -1] = speed[0, 0] = 0.5 * (speed[-1, -1] + speed[0, 0])
+        y0, y1 = grid[:, :-1], grid[:, 1:]
+        x0, x1 = s[:, :-1], s[:, 1:]
+        m0, m1 = 1 / speed[:, :-1], 1 / speed[:, 1:]
+        h, dy = x1 - x0, y1 - y0
+        coefficients = np.stack([(m0 + m1 - 2 * dy / h) / h**2, (3 * dy / h - 2 * m0 - m1) / h, m0, y0]).reshape(4, -1)
+        out = PPoly(coefficients, lengths)(target)
+    out = np.clip(out, knots[0], knots[-1])
     out[motion >= knots[-1]] = knots[-1]
     out[motion <= knots[0]] = knots[0]
-    return out
+    return out, lengths[::per_segment] / total

@@ -49,6 +49,11 @@ Curve = Callable[[Method, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Shape]
 CURVE_NAMES = ("piecewise", "catmull-rom", "c2")
 
 
+def smoothness(curve: str, shape: Shape) -> int:
+    """How many derivatives the curve keeps continuous at its keys: 0 (kinks), 1 or 2."""
+    return {"piecewise": 0, "catmull-rom": 0 if shape.continuity else 1, "c2": 2}[curve]
+
+
 def get_curve(name: str) -> Curve:
     """The curve called ``name``."""
     from camlie.curves import c2, catmull_rom, piecewise
