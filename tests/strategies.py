@@ -287,3 +287,52 @@ def valid_documents(draw) -> dict:
     if draw(st.booleans()):
         document["up"] = draw(st.sampled_from([[0, 1, 0], [0.0, 0.0, 1.0], [0, 0, -1]]))
     return document
+
+
+# --- generic key sets for the curve, timing and orientation tests ------------------------------
+# Smooth curves need keys far from the degenerate cases: steps that really turn and move, and
+# times that are really non-uniform (each leg 15% to max_ratio times longer or shorter than the
+# one before), so that a Catmull-Rom key has a real acceleration jump and no control leg reaches
+# half a turn.
+
+
+@st.composite
+def generic_key_sets(draw, min_size: int = 3, max_size: int = 6, min_step_angle: float = 0.3, max_step_angle: float = 2.5,
+                     min_move: float = 0.5, max_move: float = 5.0, max_ratio: float = 2.0, start: float | None = None):
+    """``(poses (K, 4, 4), times (K,))``: neighbouring keys turn by ``min_step_angle ..
+    max_step_angle`` rad about a random axis and move ``min_move .. max_move``; consecutive legs
+    differ in duration by a factor ``1.15 .. max_ratio``."""
+    k = draw(st.integers(min_size, max_size))
+    first = pose_matrix(draw(rotations(PI)), draw(st.builds(lambda axis, n: axis * n, unit_vectors(), st.floats(0.0, 10.0))))
+    out = [first]
+    for _ in range(k - 1):
+        turn = rotation_from_rotvec(draw(unit_vectors()) * draw(st.floats(min_step_angle, max_step_angle)))
+        move = draw(unit_vectors()) * draw(st.floats(min_move, max_move))
+        nxt = out[-1] @ pose_matrix(turn, move)
+        nxt[3] = [0.0, 0.0, 0.0, 1.0]
+        out.append(nxt)
+    legs = [draw(st.floats(0.5, 2.0))]
+    for _ in range(k - 2):
+        ratio = draw(st.floats(1.15, max_ratio)) ** draw(st.sampled_from([-1.0, 1.0]))
+        legs.append(legs[-1] * ratio)
+    t0 = draw(st.floats(-5.0, 5.0)) if start is None else start
+    return np.stack(out), t0 + np.concatenate([[0.0], np.cumsum(legs)])
+
+
+@st.composite
+def loop_key_sets(draw, min_size: int = 4, max_size: int = 6, wobble: float = 0.4, move: float = 1.0, radius: float = 5.0):
+    """Poses ``(K, 4, 4)`` around an orbit: key ``k`` at ``2 pi k / K`` about the world's y axis on a
+    circle of ``radius``, aimed at its centre, then moved in its own frame by a random turn of up
+    to ``wobble`` rad and a random offset of up to ``move``. Every step, the closing one included,
+    stays well inside half a turn."""
+    k = draw(st.integers(min_size, max_size))
+    out = []
+    for i in range(k):
+        a = 2.0 * PI * i / k
+        orbit = pose_matrix(rotation_from_rotvec([0.0, a, 0.0]), [radius * np.sin(a), 0.0, radius * np.cos(a)])
+        wobbled = pose_matrix(rotation_from_rotvec(draw(unit_vectors()) * draw(st.floats(0.0, wobble))),
+                              draw(unit_vectors()) * draw(st.floats(0.0, move)))
+        pose = orbit @ wobbled
+        pose[3] = [0.0, 0.0, 0.0, 1.0]
+        out.append(pose)
+    return np.stack(out)

@@ -22,7 +22,7 @@ README = (ROOT / "README.md").read_text()
 
 def test_there_are_the_examples_the_readme_lists():
     names = {p.relative_to(ROOT / "examples").as_posix() for p in EXAMPLES}
-    assert {"orbit.yaml", "dolly_pan.yaml", "paper_extrinsics.yaml"} <= names
+    assert {"orbit.yaml", "dolly_pan.yaml", "paper_extrinsics.yaml", "flythrough.yaml"} <= names
     assert len([n for n in names if n.startswith("paper/fig2")]) == 9
     for name in names:
         assert Path(name).stem.split("_")[0] in README or Path(name).stem in README, name
@@ -54,10 +54,10 @@ def test_orbit_stays_on_its_circle_with_lie_not_with_quaternion():
     keys = load_keyframes(ROOT / "examples" / "orbit.yaml")
     radius = lambda p: np.hypot(p.positions[:, 0], p.positions[:, 2])  # noqa: E731
     for curve in ("piecewise", "catmull-rom", "c2"):  # the keys lie on one screw: every curve keeps it
-        np.testing.assert_allclose(radius(interpolate(keys, frames=401, method="lie", curve=curve)), 5.0, atol=1e-12)
-    chord = interpolate(keys, frames=401, method="quaternion", curve="piecewise")
+        np.testing.assert_allclose(radius(interpolate(keys, frames=401, method="lie", curve=curve, loop=True)), 5.0, atol=1e-12)
+    chord = interpolate(keys, frames=401, method="quaternion", curve="piecewise", loop=True)
     assert radius(chord)[50] == pytest.approx(5 / np.sqrt(2), abs=1e-12)  # mid-segment: the chord
-    spline = interpolate(keys, frames=401, method="quaternion")
+    spline = interpolate(keys, frames=401, method="quaternion", loop=True)
     assert 5 / np.sqrt(2) < radius(spline)[50] < 4.5  # a spline through the corners cuts them less
 
 
@@ -84,7 +84,7 @@ def test_readme_gives_exactly_two_setup_commands():
     setup = README.split("## Set up", 1)[1].split("\n## ", 1)[0]
     commands = re.findall(r"```sh\n(.*?)```", setup, flags=re.S)
     assert [c.strip() for c in commands] == [
-        "pip install . && camlie interp examples/orbit.yaml -n 400 -o orbit.glb",
+        "pip install . && camlie interp examples/orbit.yaml --loop -n 400 -o orbit.glb",
         'pip install ".[test]" && npm ci --prefix tests/js && python -m pytest',
     ]
     assert commands[1].strip() in (ROOT / ".ci" / "run").read_text()
@@ -110,6 +110,8 @@ def test_readme_quick_start_runs_and_prints_what_it_says(workdir):
     got = np.loadtxt(io.StringIO(outputs[3]), delimiter=",", skiprows=1)
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
     assert (workdir / "camlie-keyframes.schema.json").stat().st_size > 1000
+    assert (workdir / "flythrough.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (workdir / "camera_path.json").exists() and "C2" in outputs[4]
 
 
 def test_readme_python_runs(workdir, monkeypatch):

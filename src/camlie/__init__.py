@@ -2,7 +2,7 @@
 
 >>> import camlie
 >>> keys = camlie.load_keyframes("examples/orbit.yaml")          # doctest: +SKIP
->>> path = camlie.interpolate(keys, frames=400, method="lie")     # doctest: +SKIP
+>>> path = camlie.interpolate(keys, frames=400, loop=True)        # doctest: +SKIP
 >>> path.poses.shape                                               # doctest: +SKIP
 (400, 4, 4)
 >>> camlie.write(path, "orbit.glb")                               # doctest: +SKIP
@@ -19,6 +19,8 @@ from camlie._version import __version__
 
 _EXPORTS = {
     "load_keyframes": "camlie.load",
+    "read_keyframes": "camlie.readers",
+    "compare": "camlie.compare",
     "parse_keyframes": "camlie.load",
     "Keyframes": "camlie.keyframes",
     "interpolate": "camlie.solver",
@@ -36,7 +38,9 @@ if TYPE_CHECKING:
     from camlie.errors import CamlieWarning, InputError
     from camlie.export import FORMATS, write
     from camlie.keyframes import Keyframes
+    from camlie.compare import compare
     from camlie.load import load_keyframes, parse_keyframes
+    from camlie.readers import read_keyframes
     from camlie.methods import METHODS
     from camlie.path import CameraPath
     from camlie.solver import interpolate

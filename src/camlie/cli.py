@@ -28,7 +28,9 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 # here so that the CLI module imports nothing heavy before a command runs.
 Method = Literal["lie", "quaternion", "linear"]
 CurveName = Literal["catmull-rom", "c2", "piecewise"]
-Format = Literal["csv", "json", "tum", "npy", "gltf", "glb"]
+Format = Literal["csv", "json", "tum", "npy", "gltf", "glb", "kitti", "colmap", "nerf", "nerfstudio"]
+Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "csv", "json"]
+WorldUp = Literal["y", "z"]
 Axes = Literal["opengl", "opencv"]
 Timing = Literal["given", "uniform", "chord", "centripetal"]
 Speed = Literal["natural", "constant"]
@@ -36,7 +38,7 @@ Ease = Literal["none", "smooth", "smoother"]
 Orient = Literal["keys", "target", "path"]
 Ends = Literal["natural", "chord"]
 
-PROGRESS_FRAMES = {"csv": 200_000, "tum": 200_000, "json": 40_000}
+PROGRESS_FRAMES = {"csv": 200_000, "tum": 200_000, "kitti": 200_000, "colmap": 100_000, "json": 40_000, "nerf": 40_000, "nerfstudio": 40_000}
 """Outputs of at least this many frames (about a second of writing) show a progress bar, when
 standard error is a terminal; the binary formats write millions of frames in well under a second."""
 
@@ -125,12 +127,23 @@ def _main(
     _state["debug"] = _state["debug"] or debug
 
 
-KeysArg = Annotated[str, typer.Argument(help="Keyframe file (YAML or JSON), or '-' for standard input.", metavar="KEYS")]
+KeysArg = Annotated[str, typer.Argument(metavar="KEYS",
+    help="Keyframes: a camlie keyframe file (YAML or JSON), a trajectory (TUM, KITTI, COLMAP images.txt, NeRF "
+         "transforms.json, nerfstudio camera_path.json, camlie CSV/JSON), or '-' for standard input.")]
+IN = "Input"
+FromOpt = Annotated[Optional[Source], typer.Option("--from", rich_help_panel=IN,
+    help="Format of KEYS. \\[default: from the file name, else the content]")]
+EveryOpt = Annotated[Optional[int], typer.Option("--every", min=1, rich_help_panel=IN,
+    help="Use every K-th pose as a key (the last is always kept): a dense trajectory is far too many keys.")]
+SelectOpt = Annotated[Optional[str], typer.Option("--select", metavar="START:STOP", rich_help_panel=IN,
+    help="Use the poses START to STOP (numbered from 0, STOP excluded, negative from the end), before --every.")]
+InAxesOpt = Annotated[Optional[Axes], typer.Option("--in-axes", rich_help_panel=IN,
+    help="Camera axes of KEYS when its format does not say (TUM, camlie CSV). \\[default: opencv for TUM, opengl for CSV]")]
 RepairOpt = Annotated[
-    bool, typer.Option("--repair", help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
+    bool, typer.Option("--repair", rich_help_panel=IN, help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
 ]
 MaxBytesOpt = Annotated[
-    Optional[int], typer.Option("--max-bytes", min=1, help="Refuse keyframe files larger than this many bytes. \\[default: 64 MiB]")
+    Optional[int], typer.Option("--max-bytes", min=1, rich_help_panel=IN, help="Refuse keyframe files larger than this many bytes. \\[default: 64 MiB]")
 ]
 SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
 
@@ -147,6 +160,10 @@ SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
 @_reported
 def interp(
     keys: KeysArg,
+    from_: FromOpt = None,
+    every: EveryOpt = None,
+    select: SelectOpt = None,
+    in_axes: InAxesOpt = None,
     frames: Annotated[Optional[int], typer.Option("-n", "--frames", min=2, rich_help_panel=TIME,
         help="Frames in total, from the path's start to its end (both exactly).")] = None,
     fps: Annotated[Optional[float], typer.Option("--fps", rich_help_panel=TIME,
@@ -188,14 +205,19 @@ def interp(
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
         help="Output format. \\[default: from -o's extension; csv on standard output]")] = None,
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
-        help="Camera axes of the output poses. \\[default: the keyframe file's]")] = None,
+        help="Camera axes of the output poses (csv, json, tum, npy). \\[default: the keyframe file's]")] = None,
+    size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
+        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). \\[default: 1920x1080]")] = None,
+    world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,
+        help="glTF: the world's up axis; z turns a Z-up world (Blender, nerfstudio) to glTF's Y-up.")] = "y",
+    scene: Annotated[Optional[str], typer.Option("--scene", metavar="SCENE.glb", rich_help_panel=OUT,
+        help="glTF: add the animated camera to this existing glTF/GLB scene.")] = None,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
 ) -> None:
-    """Interpolate a keyframe file into a dense camera path (CSV, JSON, TUM, NumPy, glTF)."""
+    """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.errors import InputError
     from camlie.export import format_for, write
-    from camlie.load import load_keyframes
     from camlie.solver import interpolate
 
     if loop_seconds is not None and not loop:
@@ -203,9 +225,12 @@ def interp(
     if open_seam and not loop:
         raise InputError("--open-seam needs --loop")
     fmt = format_for(output, format)
-    if out_axes is not None and fmt in ("gltf", "glb"):
-        _say("warning", "--out-axes does not apply to glTF, whose cameras always use glTF's own axes (OpenGL)")
-    keyframes = load_keyframes(keys, repair=repair, max_bytes=max_bytes)
+    if out_axes is not None and fmt in FIXED_AXES:
+        _say("warning", f"--out-axes does not apply to {fmt}, whose cameras always use {FIXED_AXES[fmt]} axes")
+    if (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb"):
+        raise InputError("--world-up and --scene are for glTF output (-f gltf or glb)")
+    dimensions = _size(size)
+    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
     try:
         path = interpolate(
             keyframes, frames, fps=fps, duration=duration, method=method, curve=curve, timing=timing,
@@ -214,9 +239,32 @@ def interp(
     except InputError as error:
         raise error.with_source("<stdin>" if keys == "-" else keys) from None
     with _progress(len(path), output, fmt) as advance:
-        write(path, output, format=fmt, axes=out_axes, progress=advance)
+        write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene)
     if output not in (None, "-") and sys.stderr.isatty():
         _say("note", f"wrote {len(path):,} frames ({method}, {curve}, {fmt}) to {output}")
+
+
+FIXED_AXES = {"gltf": "glTF's (OpenGL)", "glb": "glTF's (OpenGL)", "kitti": "OpenCV", "colmap": "OpenCV",
+              "nerf": "OpenGL", "nerfstudio": "OpenGL"}
+"""Formats whose camera axes are part of the format."""
+
+
+def _keys(keys: str, from_: str | None, every: int | None, select: str | None, in_axes: str | None,
+          repair: bool, max_bytes: int | None) -> Any:
+    from camlie.readers import load
+
+    return load(keys, from_, repair=repair, max_bytes=max_bytes, every=every, select=select, axes=in_axes)
+
+
+def _size(size: str | None) -> tuple[int, int] | None:
+    from camlie.errors import InputError
+
+    if size is None:
+        return None
+    parts = size.lower().split("x")
+    if len(parts) != 2 or not all(p.isdigit() and int(p) > 0 for p in parts):
+        raise InputError(f"--size must be WIDTHxHEIGHT in pixels, such as 1920x1080, not {size!r}")
+    return int(parts[0]), int(parts[1])
 
 
 @contextmanager
@@ -234,12 +282,131 @@ def _progress(total: int, output: str | None, fmt: str) -> Iterator[Callable[[in
 
 @app.command(epilog="Example:\n\n  camlie validate examples/orbit.yaml")
 @_reported
-def validate(keys: KeysArg, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None) -> None:
-    """Check a keyframe file and print its keys and segments; exit 0 if valid, 2 if not."""
-    from camlie.load import load_keyframes
+def validate(keys: KeysArg, from_: FromOpt = None, every: EveryOpt = None, select: SelectOpt = None,
+             in_axes: InAxesOpt = None, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None) -> None:
+    """Check keyframes and print their keys and segments; exit 0 if valid, 2 if not."""
     from camlie.report import print_report
 
-    print_report(load_keyframes(keys, repair=repair, max_bytes=max_bytes), keys)
+    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes), keys)
+
+
+@app.command(epilog="Examples:\n\n  camlie compare examples/flythrough.yaml\n\n  camlie compare examples/flythrough.yaml -n 2000 --json > compare.json")
+@_reported
+def compare(
+    keys: KeysArg,
+    frames: Annotated[int, typer.Option("-n", "--frames", min=8, help="Frames of every path.")] = 1000,
+    json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
+    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
+        help="Metres per radian in the screw metric. \\[default: from the keys]")] = None,
+    loop: Annotated[bool, typer.Option("--loop", help="Compare the closed loops.")] = False,
+    from_: FromOpt = None,
+    every: EveryOpt = None,
+    select: SelectOpt = None,
+    in_axes: InAxesOpt = None,
+    repair: RepairOpt = False,
+    max_bytes: MaxBytesOpt = None,
+) -> None:
+    """Measure every method and curve on the same keys, side by side: rigidity, length, speed
+    uniformity, acceleration, jerk and the jumps at the keys."""
+    from camlie.compare import compare as run
+
+    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, length_scale=length_scale, loop=loop)
+    _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
+
+
+@app.command(epilog="Examples:\n\n  camlie metrics path.csv\n\n  camlie metrics camera_path.json --json")
+@_reported
+def metrics(
+    path: Annotated[str, typer.Argument(metavar="PATH",
+        help="A dense camera path: camlie CSV/JSON/TUM output, a TUM file, a nerfstudio camera_path.json, ...")],
+    json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
+    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
+        help="Metres per radian in the screw metric. \\[default: from the path]")] = None,
+    fps: Annotated[Optional[float], typer.Option("--fps", help="Frame rate of a path whose file has no times (KITTI, COLMAP).")] = None,
+    from_: FromOpt = None,
+    in_axes: InAxesOpt = None,
+    max_bytes: MaxBytesOpt = None,
+) -> None:
+    """Measure an existing dense camera path: rigidity, length, speed uniformity, acceleration, jerk."""
+    import numpy as np
+
+    from camlie import metrics as measure
+    from camlie.errors import InputError
+
+    frames = _keys(path, from_, None, None, in_axes, False, max_bytes)
+    times = frames.times
+    if times is None:
+        if fps is None:
+            raise InputError(f"{path} has no frame times; give its frame rate with --fps")
+        times = np.arange(len(frames)) / fps
+    numbers = measure.path_metrics(times, frames.poses, length_scale)
+    _print_results({path: measure.as_json(numbers)}, json_, f"{path}: {len(frames)} frames")
+
+
+def _print_results(results: dict[str, dict[str, Any]], as_json: bool, title: str) -> None:
+    """Results side by side: JSON, or rich tables with a row per metric and a column per result,
+    one table per method (the part of a result's name before a space)."""
+    if as_json:
+        import json
+
+        typer.echo(json.dumps(results, indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    from camlie.metrics import table_rows
+
+    console = Console(highlight=False)
+    console.print(title)
+    groups: dict[str, dict[str, dict[str, Any]]] = {}
+    for name, numbers in results.items():
+        head, _, tail = name.partition(" ")
+        groups.setdefault(head if tail else "", {})[tail or name] = numbers
+    for group, members in groups.items():
+        rows = table_rows(members)
+        table = Table(title=group or None, title_justify="left")
+        for i, name in enumerate(rows[0]):
+            table.add_column(name, justify="left" if i == 0 else "right")
+        for row in rows[1:]:
+            table.add_row(*row)
+        console.print(table)
+
+
+@app.command(epilog=(
+    "Examples:\n\n  camlie plot examples/orbit.yaml -o orbit.png\n\n"
+    "  camlie plot examples/orbit.yaml -o fig1.png -m linear,quaternion,lie -c piecewise\n\n"
+    "  camlie plot examples/flythrough.yaml -o views.pdf --views 3d,top,side"))
+@_reported
+def plot(
+    keys: KeysArg,
+    output: Annotated[str, typer.Option("-o", "--output", help="Picture to write: .png, .svg or .pdf.")],
+    method: Annotated[str, typer.Option("-m", "--method", help="Methods, comma-separated: each gets a panel.")] = "lie",
+    curve: Annotated[str, typer.Option("-c", "--curve", help="Curves, comma-separated: each gets a panel.")] = "catmull-rom",
+    views: Annotated[str, typer.Option("--views", help="Rows of panels: 3d, top, side, comma-separated.")] = "3d",
+    frames: Annotated[int, typer.Option("-n", "--frames", min=2, help="Frames of every path.")] = 241,
+    frustum_every: Annotated[Optional[int], typer.Option("--frustum-every", min=0,
+        help="Draw a camera every K frames (0: none). \\[default: about 12 per path]")] = None,
+    title: Annotated[Optional[str], typer.Option("--title", help="Title of the picture.")] = None,
+    loop: Annotated[bool, typer.Option("--loop", help="Close the paths back to the first key.")] = False,
+    from_: FromOpt = None,
+    every: EveryOpt = None,
+    select: SelectOpt = None,
+    in_axes: InAxesOpt = None,
+    repair: RepairOpt = False,
+    max_bytes: MaxBytesOpt = None,
+) -> None:
+    """Draw camera paths in 3D (centres, a camera frustum every few frames, the keys), side by side
+    for several methods or curves; with matplotlib (pip install 'camlie[plot]')."""
+    from camlie.plot import format_for, plot_paths
+    from camlie.solver import interpolate
+
+    format_for(output)
+    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
+        paths = [interpolate(keyframes, frames, method=m.strip(), curve=c.strip(), loop=loop)
+                 for m in method.split(",") for c in curve.split(",")]
+    plot_paths(paths, output, keys=keyframes, views=views, frustum_every=frustum_every, title=title)
 
 
 @app.command(epilog="Example:\n\n  camlie schema > camlie-keyframes.schema.json")

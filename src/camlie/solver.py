@@ -88,6 +88,9 @@ def interpolate(
     holds = np.zeros(count) if keys.holds is None else np.asarray(keys.holds, dtype=float)
     still = holds > 0
     if loop:
+        if np.allclose(keys.poses[-1], keys.poses[0], rtol=0, atol=1e-12):
+            warnings.warn(f"keyframe {count - 1} is keyframe 0 again, and --loop adds a closing leg after it; "
+                          "drop the last key to close the loop once", CamlieWarning, stacklevel=2)
         points = np.concatenate([points, points[:1]])
         still = np.append(still, still[0])
     if length_scale is None:

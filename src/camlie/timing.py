@@ -159,6 +159,8 @@ def schedule(
         holds = np.append(holds, 0.0)
     knots = np.concatenate([[0.0], np.cumsum(legs)])
     arrivals = start + np.concatenate([[0.0], np.cumsum(legs + holds[:-1])])
+    if times is not None and timing == "given":
+        arrivals[:count] = times  # exactly as given, not as summed
     return Schedule(arrivals=arrivals, holds=holds, knots=knots)
 
 

@@ -43,6 +43,11 @@ class Shape:
     def is_still(self, count: int) -> np.ndarray:
         return np.zeros(count, dtype=bool) if self.still is None else np.asarray(self.still, dtype=bool)
 
+    def single_geodesic(self, count: int) -> bool:
+        """Whether a smooth curve through ``count`` keys is just the geodesic between two (open,
+        neither resting): every curve then equals ``piecewise``."""
+        return count == 2 and not self.closed and not self.is_still(2).any()
+
 
 Curve = Callable[[Method, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Shape], np.ndarray]
 

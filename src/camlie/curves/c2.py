@@ -24,7 +24,7 @@ import warnings
 
 import numpy as np
 
-from camlie.curves import Shape
+from camlie.curves import Shape, piecewise
 from camlie.curves.banded import solve_block_tridiagonal
 from camlie.errors import CamlieWarning
 from camlie.methods import Method
@@ -116,7 +116,10 @@ def _delta(method: Method, p: np.ndarray, rate: np.ndarray) -> np.ndarray:
 
 
 def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:
-    """``exp(P_i, p_i(tau))`` with the Hermite cubic ``p_i`` of every sample's segment."""
+    """``exp(P_i, p_i(tau))`` with the Hermite cubic ``p_i`` of every sample's segment. Two keys
+    (open, not resting) make the geodesic itself: both ends' rates are the chord's."""
+    if shape.single_geodesic(len(points)):
+        return piecewise.evaluate(method, points, knots, times, up, shape)
     chords = method.tangents(points, up)
     h = np.diff(knots)
     w = rates(method, chords, h, shape)

@@ -21,10 +21,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie.curves import Shape
+from camlie.curves import Shape, piecewise
 from camlie.errors import InputError
 from camlie.methods import Method
 from camlie.timing import locate
+
 
 
 def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
@@ -32,7 +33,7 @@ def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np
     chords = method.tangents(points, up)
     h = np.diff(knots)
     segments = len(h)
-    if segments == 1 and not shape.closed and not shape.is_still(2).any():
+    if shape.single_geodesic(len(points)):
         return method.exp(points[:1], chords / 3), method.exp(points[:1], 2 * chords / 3)
     v = chords / h[:, None]
     tension, cont, bias = shape.tension, shape.continuity, shape.bias
@@ -63,7 +64,9 @@ def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np
 
 def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:
     """De Casteljau on each segment: three geodesics along fixed control legs, then two levels of
-    geodesics between the moving points."""
+    geodesics between the moving points. Two keys (open, not resting) make the geodesic itself."""
+    if shape.single_geodesic(len(points)):
+        return piecewise.evaluate(method, points, knots, times, up, shape)
     c1, c2 = control_points(method, points, knots, up, shape)
     starts = (points[:-1], c1, c2)
     legs = [method.log(x, y) for x, y in zip(starts, (c1, c2, points[1:]))]

@@ -204,3 +204,7 @@ def _shown(select: Any) -> str:
         text = f"{'' if select.start is None else select.start}:{'' if select.stop is None else select.stop}"
         return text + (f":{select.step}" if select.step is not None else "")
     return str(select)
+
+
+read_keyframes = load
+"""``camlie.read_keyframes``: :func:`load` under the name the package exports."""
