@@ -300,14 +300,17 @@ def valid_documents(draw) -> dict:
 def generic_key_sets(draw, min_size: int = 3, max_size: int = 6, min_step_angle: float = 0.3, max_step_angle: float = 2.5,
                      min_move: float = 0.5, max_move: float = 5.0, max_ratio: float = 2.0, start: float | None = None):
     """``(poses (K, 4, 4), times (K,))``: neighbouring keys turn by ``min_step_angle ..
-    max_step_angle`` rad about a random axis and move ``min_move .. max_move``; consecutive legs
-    differ in duration by a factor ``1.15 .. max_ratio``."""
+    max_step_angle`` rad about a random axis and move ``min_move .. max_move``, no two steps
+    alike; consecutive legs differ in duration by a factor ``1.15 .. max_ratio``."""
     k = draw(st.integers(min_size, max_size))
     first = pose_matrix(draw(rotations(PI)), draw(st.builds(lambda axis, n: axis * n, unit_vectors(), st.floats(0.0, 10.0))))
     out = [first]
-    for _ in range(k - 1):
-        turn = rotation_from_rotvec(draw(unit_vectors()) * draw(st.floats(min_step_angle, max_step_angle)))
-        move = draw(unit_vectors()) * draw(st.floats(min_move, max_move))
+    for i in range(k - 1):
+        # each step's axis and offset are turned by a different amount, so no draw (not even
+        # the shrunk one, all steps alike) puts the keys on one screw
+        spin = rotation_from_rotvec(np.array([0.7, 1.1, -0.4]) * i)
+        turn = rotation_from_rotvec(spin @ draw(unit_vectors()) * draw(st.floats(min_step_angle, max_step_angle)))
+        move = spin.T @ draw(unit_vectors()) * draw(st.floats(min_move, max_move))
         nxt = out[-1] @ pose_matrix(turn, move)
         nxt[3] = [0.0, 0.0, 0.0, 1.0]
         out.append(nxt)

@@ -235,7 +235,8 @@ def test_subprocess_binary_to_stdout_pipe(sh, write_keys, tmp_path):
     assert array.shape == (3, 4, 4)
 
 
-def test_interp_does_not_import_scipy(sh, write_keys, tmp_path):
+def test_interp_imports_nothing_heavy(sh, write_keys, tmp_path):
+    """Start-up: no scipy, no plotting, and for a plainly valid file not even pydantic's models."""
     import subprocess
     import sys
 
@@ -243,7 +244,7 @@ def test_interp_does_not_import_scipy(sh, write_keys, tmp_path):
         "import sys; from camlie.cli import app\n"
         f"try:\n    app(['interp', {str(write_keys(TWO_KEYS))!r}, '-n', '400', '-o', {str(tmp_path / 'o.csv')!r}])\n"
         "except SystemExit: pass\n"
-        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('scipy', 'matplotlib', 'pandas')))"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('scipy', 'matplotlib', 'pandas', 'pydantic')))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

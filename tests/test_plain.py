@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -80,14 +78,3 @@ def test_every_example_takes_the_fast_path(example):
 ])
 def test_anything_unusual_is_left_to_the_models(document):
     assert plain.read(document) is None
-
-
-def test_interp_on_a_plain_file_does_not_build_the_models(tmp_path):
-    code = (
-        "import sys\nfrom camlie.cli import app\n"
-        f"try:\n    app(['interp', {str(ROOT / 'examples' / 'orbit.yaml')!r}, '-n', '400', '-o', {str(tmp_path / 'o.csv')!r}])\n"
-        "except SystemExit: pass\n"
-        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('pydantic', 'scipy')))"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]"

@@ -110,6 +110,8 @@ def parse_document(text: str, name: str) -> Any:
         raise InputError("is nested too deeply to be a keyframe file", name) from None
     except json.JSONDecodeError as error:
         raise InputError(f"is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}", name) from None
+    except ValueError as error:  # an integer of thousands of digits, past Python's conversion limit
+        raise InputError(f"holds a number camlie cannot read ({error})", name) from None
 
 
 def _load_yaml(text: str, name: str) -> Any:

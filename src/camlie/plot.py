@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 import numpy as np
 
 from camlie.errors import InputError
+from camlie.export.intrinsics import DEFAULT_FOV
 from camlie.keyframes import Keyframes
 from camlie.path import CameraPath
 
@@ -57,8 +58,6 @@ FRUSTA_PER_PATH = 12
 """About this many frusta per path when ``frustum_every`` is not given."""
 FRUSTUM_SIZE = 0.1
 """Default frustum depth, as a fraction of the scene's extent."""
-DEFAULT_FOV = 50.0
-"""Vertical field of view (degrees) of frusta of a path without ``fov``."""
 ASPECT = 4.0 / 3.0
 """Frustum width / height."""
 NONRIGID = ("pose", "extrinsic")

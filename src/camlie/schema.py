@@ -1,11 +1,11 @@
 """The keyframe file format (YAML or JSON), as pydantic models.
 
-The models are the format's one definition: ``camlie schema`` prints their JSON Schema, and every
-message about a malformed file comes from them. (:mod:`camlie.plain` reads plainly valid files
-without building them, for start-up time, and defers everything else to them.) They check structure: known fields, shapes, finite numbers, one orientation per key. The
-numeric checks that need the whole matrix (orthonormality, bottom row, a look-at target on the
-camera) run vectorised over all keys in :mod:`camlie.keyframes`. ``camlie schema`` prints
-``KeyframeFile.model_json_schema()``.
+The models are the format's one definition: ``camlie schema`` prints their JSON Schema
+(``KeyframeFile.model_json_schema()``), and every message about a malformed file comes from them.
+(:mod:`camlie.plain` reads plainly valid files without building them, for start-up time, and
+defers everything else to them.) They check structure: known fields, shapes, finite numbers, at
+most one orientation per key. The numeric checks that need the whole matrix (orthonormality,
+bottom row, a look-at target on the camera) run vectorised over all keys in :mod:`camlie.keyframes`.
 """
 
 from __future__ import annotations

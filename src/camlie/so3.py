@@ -196,8 +196,10 @@ def from_euler(order: str, angles: np.ndarray, degrees: bool = True) -> np.ndarr
     ``order`` has 1 to 3 axes, neighbours distinct; ``angles`` has one angle per axis (a scalar
     for one axis), with a leading batch shape.
     """
-    if not (order.islower() or order.isupper()) or not 1 <= len(order) <= 3 or set(order.lower()) - set("xyz"):
-        raise ValueError(f"order must be 1 to 3 of x, y, z, all lower or all upper case, not {order!r}")
+    lower = order.lower()
+    if (not (order.islower() or order.isupper()) or not 1 <= len(order) <= 3 or set(lower) - set("xyz")
+            or any(a == b for a, b in zip(lower, lower[1:]))):
+        raise ValueError(f"order must be 1 to 3 of x, y, z, all lower or all upper case, neighbours different, not {order!r}")
     angles = np.asarray(angles, dtype=float)
     if len(order) == 1 and (angles.ndim == 0 or angles.shape[-1] != 1):
         angles = angles[..., None]

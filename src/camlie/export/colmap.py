@@ -28,7 +28,7 @@ import numpy as np
 
 from camlie.errors import CamlieWarning, InputError
 from camlie.export import Options, atomic_output
-from camlie.export.nerf import focal_lengths, frame_names, render_size, vertical_fovs
+from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
 from camlie.path import CameraPath
 

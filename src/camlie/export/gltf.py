@@ -51,10 +51,9 @@ import numpy as np
 from camlie import __version__
 from camlie.errors import InputError
 from camlie.export import Options
+from camlie.export.intrinsics import DEFAULT_FOV
 from camlie.path import CameraPath
 
-DEFAULT_FOV = 50.0
-"""Vertical field of view (degrees) of the camera when the path has none."""
 ZNEAR = 0.01
 WORLD_UPS = ("y", "z")
 POINTER = "KHR_animation_pointer"

@@ -29,7 +29,7 @@ import numpy as np
 from camlie import se3
 from camlie.errors import CamlieWarning
 from camlie.export import Options
-from camlie.export.nerf import render_size, vertical_fovs
+from camlie.export.intrinsics import render_size, vertical_fovs
 from camlie.export.text import CHUNK
 from camlie.path import CameraPath
 

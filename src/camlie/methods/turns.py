@@ -56,7 +56,7 @@ def relative_rotvecs(rotations: np.ndarray, up: np.ndarray) -> np.ndarray:
             axis = -axis
         warnings.warn(
             f"{where} turns 180 degrees, which has two shortest turns; turning about world axis "
-            f"[{', '.join(f'{x:.4g}' for x in axis)}] (chosen by {rule}). A key added in between chooses the direction",
+            f"[{', '.join(f'{x + 0.0:.4g}' for x in axis)}] (chosen by {rule}). A key added in between chooses the direction",
             CamlieWarning, stacklevel=3)
     return phi
 

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from camlie.errors import InputError
+from camlie.export import NAMES  # the file names that say their format, for reading as for writing
 from camlie.keyframes import Keyframes
 from camlie.load import Source, read_text
 
@@ -50,8 +51,6 @@ READERS: dict[str, tuple[str, str]] = {
 }
 """Format name (``--from``) -> (module, parse function)."""
 
-NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
-"""File names that say their format."""
 SUFFIXES = {".tum": "tum", ".kitti": "kitti", ".csv": "csv", ".yaml": "keys", ".yml": "keys"}
 """File extensions that say their format (``.txt`` and ``.json`` do not: the content does)."""
 

@@ -1,0 +1,41 @@
+"""The pinhole camera behind the formats that carry intrinsics (COLMAP, NeRF, nerfstudio, glTF):
+its default field of view and render size, its focal lengths, and the names of its frames."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from camlie.errors import InputError
+from camlie.export import Options
+from camlie.path import CameraPath
+
+DEFAULT_FOV = 50.0
+"""Vertical field of view (degrees) of a path without one."""
+DEFAULT_SIZE = (1920, 1080)
+"""Render ``(width, height)`` in pixels without ``--size``."""
+
+
+def render_size(options: Options) -> tuple[int, int]:
+    """``(width, height)``: ``options.size``, else :data:`DEFAULT_SIZE`."""
+    if options.size is None:
+        return DEFAULT_SIZE
+    width, height = options.size
+    if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0 for v in (width, height)):
+        raise InputError(f"--size must be two positive whole numbers of pixels, WIDTHxHEIGHT, not {width}x{height}")
+    return int(width), int(height)
+
+
+def vertical_fovs(path: CameraPath) -> np.ndarray:
+    """The path's vertical fov per frame (degrees), or :data:`DEFAULT_FOV` on every frame."""
+    return np.full(len(path), DEFAULT_FOV) if path.fov is None else np.asarray(path.fov, dtype=float)
+
+
+def focal_lengths(fov: np.ndarray, height: int) -> np.ndarray:
+    """Focal lengths in pixels of a pinhole camera ``height`` pixels high with vertical ``fov`` (degrees)."""
+    return 0.5 * height / np.tan(np.radians(fov) / 2.0)
+
+
+def frame_names(count: int, template: str = "frame_{}.png") -> list[str]:
+    """``frame_00000.png`` ...: frames numbered from 0, 5 digits or as many as the count needs."""
+    width = max(5, len(str(count - 1)))
+    return [template.format(f"{i:0{width}d}") for i in range(count)]
