@@ -93,12 +93,12 @@ def interpolate(
                           "drop the last key to close the loop once", CamlieWarning, stacklevel=2)
         points = np.concatenate([points, points[:1]])
         still = np.append(still, still[0])
-    if length_scale is None:
+    if length_scale is not None and not (np.isfinite(length_scale) and length_scale > 0):
+        raise InputError(f"--length-scale must be a positive number of metres per radian, not {length_scale:g}")
+    if length_scale is None and (timing in ("chord", "centripetal") or speed == "constant"):
         from camlie.metrics import default_length_scale
 
         length_scale = default_length_scale(keys.poses)
-    elif not (np.isfinite(length_scale) and length_scale > 0):
-        raise InputError(f"--length-scale must be a positive number of metres per radian, not {length_scale:g}")
     distances = step_lengths(solver, points[:-1], points[1:], length_scale) if timing in ("chord", "centripetal") else None
     plan = clock.schedule(keys.times, holds, count, duration=duration, timing=timing, distances=distances,
                            loop_seconds=loop_seconds, closed=loop)

@@ -60,11 +60,9 @@ def smoothness(curve: str, shape: Shape) -> int:
 
 
 def get_curve(name: str) -> Curve:
-    """The curve called ``name``."""
-    from camlie.curves import c2, catmull_rom, piecewise
+    """The curve called ``name`` (its module is imported on first use)."""
+    import importlib
 
-    curves: dict[str, Curve] = {"piecewise": piecewise.evaluate, "catmull-rom": catmull_rom.evaluate, "c2": c2.evaluate}
-    try:
-        return curves[name]
-    except KeyError:
-        raise InputError(f"unknown curve {name!r}; choose one of {', '.join(CURVE_NAMES)}") from None
+    if name not in CURVE_NAMES:
+        raise InputError(f"unknown curve {name!r}; choose one of {', '.join(CURVE_NAMES)}")
+    return importlib.import_module(f"camlie.curves.{name.replace('-', '_')}").evaluate
