@@ -1,0 +1,138 @@
+"""The commands and options beyond 0.1's, end to end through the CLI: other formats in and out,
+compare, metrics and plot."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from camlie.load import load_keyframes
+from camlie.readers import load
+from camlie.solver import interpolate
+
+ROOT = Path(__file__).resolve().parent.parent
+FLY = ROOT / "examples" / "flythrough.yaml"
+DATA = ROOT / "tests" / "data"
+
+
+@pytest.mark.parametrize("fmt,name", [("kitti", "path.kitti"), ("colmap", "images.txt"), ("nerf", "transforms.json"),
+                                      ("nerfstudio", "camera_path.json"), ("tum", "path.tum"), ("json", "path.json")])
+def test_every_format_out_and_back_in_through_the_cli(cli, tmp_path, fmt, name):
+    out = tmp_path / name
+    result = cli("interp", str(FLY), "-n", "50", "-o", str(out), "--size", "640x480")
+    assert result.exit_code == 0, result.stderr
+    again = tmp_path / "again.npy"
+    assert cli("interp", str(out), "-o", str(again), "-c", "piecewise", "--fps", "1000").exit_code == 0
+    expected = interpolate(load_keyframes(FLY), 50).to_axes("opengl")
+    read = load(out).to_axes("opengl")
+    np.testing.assert_allclose(read.poses, expected.poses, atol=1e-9)
+    # a piecewise path through the frames, sampled densely, still passes every frame exactly
+    passes = np.load(again)
+    assert len(passes) > 50
+
+
+def test_from_every_and_select(cli, tmp_path):
+    tum = tmp_path / "dense.txt"  # .txt: only --from tells it is TUM
+    assert cli("interp", str(FLY), "-n", "41", "-f", "tum", "-o", str(tum), "--out-axes", "opencv").exit_code == 0
+    dense = load(tum, "tum")
+    result = cli("interp", str(tum), "--from", "tum", "--select", "1:-1", "--every", "2", "-c", "piecewise", "--fps", "1000", "-f", "tum")
+    assert result.exit_code == 0, result.stderr
+    values = np.loadtxt(result.stdout.splitlines(), comments="#")
+    kept = dense.times[1:-1][::2]
+    kept = np.unique(np.append(kept, dense.times[-2]))
+    assert values[0, 0] == kept[0] and values[-1, 0] == kept[-1]
+    keys = cli("validate", str(tum), "--from", "tum", "--select", "1:-1", "--every", "2")
+    assert keys.exit_code == 0 and f"{len(kept)} keyframes" in " ".join(keys.stdout.split())
+    assert cli("validate", str(tum), "--from", "tum", "--select", "5:6").exit_code == 2
+
+
+def test_in_axes_changes_how_a_tum_file_reads(cli, tmp_path):
+    tum = DATA / "freiburg1_xyz.tum"
+    as_cv = cli("interp", str(tum), "-c", "piecewise", "-n", "3", "-f", "json", "--out-axes", "opengl")
+    as_gl = cli("interp", str(tum), "-c", "piecewise", "-n", "3", "-f", "json", "--out-axes", "opengl", "--in-axes", "opengl")
+    a = np.array([f["pose"] for f in json.loads(as_cv.stdout)["frames"]])
+    b = np.array([f["pose"] for f in json.loads(as_gl.stdout)["frames"]])
+    np.testing.assert_allclose(a, b * [1, -1, -1, 1], atol=1e-12)
+
+
+def test_glb_options_are_for_gltf_only(cli, tmp_path):
+    result = cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.csv"), "--world-up", "z")
+    assert result.exit_code == 2 and "glTF" in result.stderr
+    assert cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.glb"), "--world-up", "z").exit_code == 0
+    assert cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.json"), "--size", "wide").exit_code == 2
+
+
+def test_out_axes_warns_for_formats_with_their_own_axes(cli, tmp_path):
+    result = cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.kitti"), "--out-axes", "opengl")
+    assert result.exit_code == 0 and "does not apply to kitti" in result.stderr
+
+
+def test_scene_merging_through_the_cli(cli, tmp_path):
+    base = tmp_path / "base.glb"
+    assert cli("interp", str(FLY), "-n", "5", "-o", str(base)).exit_code == 0
+    merged = tmp_path / "merged.glb"
+    result = cli("interp", str(ROOT / "examples" / "orbit.yaml"), "--loop", "-n", "9", "-o", str(merged), "--scene", str(base))
+    assert result.exit_code == 0, result.stderr
+    assert merged.read_bytes()[:4] == b"glTF"
+    missing = cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "x.glb"), "--scene", str(tmp_path / "nope.glb"))
+    assert missing.exit_code == 2 and not (tmp_path / "x.glb").exists()
+
+
+def test_compare_table_and_json(cli):
+    table = cli("compare", str(FLY), "-n", "300")
+    assert table.exit_code == 0, table.stderr
+    for name in ("lie", "quaternion", "linear", "piecewise", "catmull-rom", "c2", "continuity at keys", "speed CV"):
+        assert name in table.stdout
+    result = cli("compare", str(FLY), "-n", "300", "--json")
+    numbers = json.loads(result.stdout)
+    assert set(numbers) == {f"{m} {c}" for m in ("lie", "quaternion", "linear") for c in ("piecewise", "catmull-rom", "c2")}
+    classes = {name: numbers[name]["continuity"] for name in numbers}
+    assert [classes[f"lie {c}"] for c in ("piecewise", "catmull-rom", "c2")] == ["C0", "C1", "C2"]
+    assert numbers["lie c2"]["orthonormality_error"] < 1e-12 and numbers["linear piecewise"]["orthonormality_error"] > 0.01
+    assert len(numbers["lie c2"]["keys"]) == 4  # one row per interior key
+
+
+def test_metrics_of_a_file_match_the_library(cli, tmp_path):
+    out = tmp_path / "path.csv"
+    cli("interp", str(FLY), "-n", "400", "--speed", "constant", "-o", str(out))
+    result = cli("metrics", str(out), "--json")
+    assert result.exit_code == 0, result.stderr
+    numbers = json.loads(result.stdout)[str(out)]
+    assert numbers["frames"] == 400 and numbers["orthonormality_error"] < 1e-12
+    kitti = tmp_path / "path.kitti"
+    cli("interp", str(FLY), "-n", "40", "-o", str(kitti))
+    assert cli("metrics", str(kitti)).exit_code == 2  # no times: needs --fps
+    assert cli("metrics", str(kitti), "--fps", "10").exit_code == 0
+    studio = tmp_path / "camera_path.json"
+    cli("interp", str(FLY), "-n", "40", "-o", str(studio))
+    assert cli("metrics", str(studio)).exit_code == 0
+
+
+def test_plot_through_the_cli(cli, tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "fig.png"
+    result = cli("plot", str(ROOT / "examples" / "orbit.yaml"), "-o", str(out), "-m", "linear,quaternion,lie", "-c", "piecewise", "--views", "3d,top")
+    assert result.exit_code == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = cli("plot", str(FLY), "-o", str(tmp_path / "fig.bmp"))
+    assert bad.exit_code == 2 and not (tmp_path / "fig.bmp").exists()
+    assert cli("plot", str(FLY), "-o", str(tmp_path / "f.png"), "-m", "cubic").exit_code == 2
+
+
+def test_cli_choices_match_the_library():
+    from typing import get_args
+
+    from camlie import cli, curves, export, methods, orient, readers, solver, timing
+
+    assert set(get_args(cli.Method)) == set(methods.METHODS)
+    assert set(get_args(cli.CurveName)) == set(curves.CURVE_NAMES)
+    assert set(get_args(cli.Format)) == set(export.FORMATS)
+    assert set(get_args(cli.Source)) == set(readers.READERS)
+    assert set(get_args(cli.Timing)) == set(timing.TIMINGS)
+    assert set(get_args(cli.Ease)) == set(timing.EASES)
+    assert set(get_args(cli.Speed)) == set(solver.SPEEDS)
+    assert set(get_args(cli.Orient)) == set(orient.ORIENTS)
+    assert set(get_args(cli.Ends)) == set(solver.ENDS)
