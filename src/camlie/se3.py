@@ -22,11 +22,25 @@ def compose(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
     """Homogeneous matrices ``[[R, t], [0, 0, 0, 1]]`` from stacks of ``R`` and ``t``."""
     rotation, translation = np.asarray(rotation, dtype=float), np.asarray(translation, dtype=float)
     shape = np.broadcast_shapes(rotation.shape[:-2], translation.shape[:-1])
-    out = np.zeros(shape + (4, 4))
+    out = np.empty(shape + (4, 4))
     out[..., :3, :3] = rotation
     out[..., :3, 3] = translation
-    out[..., 3, 3] = 1.0
+    out[..., 3, :] = (0.0, 0.0, 0.0, 1.0)
     return out
+
+
+def relative(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a^-1 @ b`` for rigid transforms, without forming ``a^-1``."""
+    ra = a[..., :3, :3]
+    return compose(np.einsum("...ji,...jk->...ik", ra, b[..., :3, :3]),
+                   np.einsum("...ji,...j->...i", ra, b[..., :3, 3] - a[..., :3, 3]))
+
+
+def times_exp(a: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """``a @ exp(xi)``, composing the blocks directly rather than multiplying 4x4 matrices."""
+    xi = np.asarray(xi, dtype=float)
+    ra = a[..., :3, :3]
+    return compose(ra @ so3.exp(xi[..., 3:]), a[..., :3, 3] + np.einsum("...ij,...j->...i", ra, exp_translation(xi)))
 
 
 def inverse(pose: np.ndarray) -> np.ndarray:
@@ -39,11 +53,16 @@ def inverse(pose: np.ndarray) -> np.ndarray:
 def exp(xi: np.ndarray) -> np.ndarray:
     """``exp`` of twists ``(rho, phi)``: rotation by Rodrigues, translation ``V rho``."""
     xi = np.asarray(xi, dtype=float)
+    return compose(so3.exp(xi[..., 3:]), exp_translation(xi))
+
+
+def exp_translation(xi: np.ndarray) -> np.ndarray:
+    """The translation ``V(phi) rho = rho + B phi x rho + C phi x (phi x rho)`` of ``exp(xi)``."""
+    xi = np.asarray(xi, dtype=float)
     rho, phi = xi[..., :3], xi[..., 3:]
     _, b, c = so3.coefficients(np.linalg.norm(phi, axis=-1))
     phi_rho = np.cross(phi, rho)
-    t = rho + b[..., None] * phi_rho + c[..., None] * np.cross(phi, phi_rho)
-    return compose(so3.exp(phi), t)
+    return rho + b[..., None] * phi_rho + c[..., None] * np.cross(phi, phi_rho)
 
 
 def log(pose: np.ndarray) -> np.ndarray:
@@ -134,6 +153,45 @@ def right_jacobian_inverse(xi: np.ndarray) -> np.ndarray:
     out[..., 3:, 3:] = v_inv
     out[..., :3, 3:] = -v_inv @ q_block(minus) @ v_inv
     return out
+
+
+def _exp_basis() -> np.ndarray:
+    basis = np.zeros((14, 4, 4))
+    basis[0, :3, :3] = np.eye(3)
+    basis[1:4, :3, :3] = so3.hat(np.eye(3))
+    for n, (i, j) in enumerate([(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]):
+        basis[4 + n, i, j] = basis[4 + n, j, i] = 1.0
+    basis[10:13, :3, 3] = np.eye(3)
+    basis[13, 3, 3] = 1.0
+    return basis
+
+
+EXP_BASIS = _exp_basis()
+"""The 14 matrices whose weighted sum is ``exp(xi)``: ``I`` (weight ``cos t``), ``hat(e_i)``
+(``A phi_i``), the symmetric ``e_i e_j^T + e_j e_i^T`` (``B phi_i phi_j``), the translation ``e_a``
+(``(V rho)_a``) and the corner 1."""
+
+
+def exp_at(start: np.ndarray, xi: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
+    """``start[segment] @ exp(xi)`` for per-sample twists ``xi`` ``(N, 6)`` and per-segment poses
+    ``start`` ``(K, 4, 4)``: a weighted sum of ``start @ EXP_BASIS``, so a sample costs its 14
+    weights and no 4x4 product (see :func:`blend`)."""
+    xi = np.asarray(xi, dtype=float)
+    phi = xi[:, 3:]
+    theta = np.linalg.norm(phi, axis=-1)
+    a, b, _ = so3.coefficients(theta)
+    weights = np.empty((len(xi), 14))
+    weights[:, 0] = np.cos(theta)
+    weights[:, 1:4] = a[:, None] * phi
+    bphi = b[:, None] * phi
+    weights[:, 4:7] = bphi * phi
+    weights[:, 7] = bphi[:, 0] * phi[:, 1]
+    weights[:, 8] = bphi[:, 0] * phi[:, 2]
+    weights[:, 9] = bphi[:, 1] * phi[:, 2]
+    weights[:, 10:13] = exp_translation(xi)
+    weights[:, 13] = 1.0
+    terms = np.einsum("sij,kjl->skil", np.asarray(start, dtype=float).reshape(-1, 4, 4), EXP_BASIS).reshape(-1, 14, 16)
+    return blend(weights, terms, segment)
 
 
 def geodesic(

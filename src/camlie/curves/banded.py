@@ -1,6 +1,6 @@
 """Block-tridiagonal linear systems, solved as banded ones (with a low-rank fix for cyclic ones).
 
-The cost is linear in the number of blocks: ``scipy.linalg.solve_banded`` on a band of width
+The cost is linear in the number of blocks: a banded LU (LAPACK ``gbtrf``/``gbtrs``) of width
 ``4d - 1`` for blocks of size ``d``, never a dense solve. A cyclic system (a closed loop) is the
 banded one plus its two corner blocks, a rank-``2d`` update handled by the Woodbury identity.
 """
@@ -10,38 +10,60 @@ from __future__ import annotations
 import numpy as np
 
 
+class BlockTridiagonal:
+    """``lower[k] x[k-1] + diag[k] x[k] + upper[k] x[k+1] = rhs[k]``, factored once, solved often.
+
+    Blocks are ``(n, d, d)``. ``lower[0]`` and ``upper[n-1]`` are the corner blocks (coupling
+    ``x[0]`` with ``x[n-1]``), used only when ``cyclic``. The band (width ``4d - 1``) is LU-factored
+    by LAPACK's ``gbtrf`` once; each :meth:`solve` is a ``gbtrs``, linear in ``n``.
+    """
+
+    def __init__(self, lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, cyclic: bool = False) -> None:
+        from scipy.linalg import lapack
+
+        n, d = diag.shape[:2]
+        self.n, self.d, self.band, self._lapack = n, d, 2 * d - 1, lapack
+        rows, cols, values = [], [], []
+        r, c = np.meshgrid(np.arange(d), np.arange(d), indexing="ij")
+        for offset, blocks, first in ((-1, lower, 1), (0, diag, 0), (1, upper, 0)):
+            ks = np.arange(first, n - 1 + first) if offset else np.arange(n)
+            rows.append((ks[:, None, None] * d + r).ravel())
+            cols.append(((ks[:, None, None] + offset) * d + c).ravel())
+            values.append(blocks[ks].ravel())
+        row, col, value = np.concatenate(rows), np.concatenate(cols), np.concatenate(values)
+        ab = np.zeros((3 * self.band + 1, n * d))  # gbtrf's storage: the band below `band` spare rows
+        ab[2 * self.band + row - col, col] = value
+        self._lu, self._pivots, info = lapack.dgbtrf(ab, self.band, self.band, overwrite_ab=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"singular block-tridiagonal system (gbtrf info {info})")
+        self._correction = None
+        if cyclic:  # A = B + U W: U picks block rows 0 and n-1; W holds the corners
+            u = np.zeros((n * d, 2 * d))
+            u[:d, :d] = np.eye(d)
+            u[-d:, d:] = np.eye(d)
+            w = np.zeros((2 * d, n * d))
+            w[:d, -d:] = lower[0]
+            w[d:, :d] = upper[n - 1]
+            z = self._banded(u)
+            self._correction = (w, z, np.linalg.inv(np.eye(2 * d) + w @ z))
+
+    def _banded(self, rhs: np.ndarray) -> np.ndarray:
+        out, info = self._lapack.dgbtrs(self._lu, self.band, self.band, rhs, self._pivots)
+        if info != 0:
+            raise ValueError(f"gbtrs info {info}")
+        return out
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """``x`` ``(n, d)`` for ``rhs`` ``(n, d)`` (Woodbury's identity for the corners of a loop)."""
+        y = self._banded(rhs.reshape(-1, 1))[:, 0]
+        if self._correction is not None:
+            w, z, small = self._correction
+            y = y - z @ (small @ (w @ y))
+        return y.reshape(self.n, self.d)
+
+
 def solve_block_tridiagonal(
     lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray, cyclic: bool = False
 ) -> np.ndarray:
-    """Solve ``lower[k] x[k-1] + diag[k] x[k] + upper[k] x[k+1] = rhs[k]`` for ``x`` ``(n, d)``.
-
-    Blocks are ``(n, d, d)``. ``lower[0]`` and ``upper[n-1]`` are the corner blocks (coupling
-    ``x[0]`` with ``x[n-1]``), used only when ``cyclic``.
-    """
-    from scipy.linalg import solve_banded
-
-    n, d = rhs.shape
-    band = 2 * d - 1
-    rows, cols, values = [], [], []
-    r, c = np.meshgrid(np.arange(d), np.arange(d), indexing="ij")
-    for offset, blocks, first in ((-1, lower, 1), (0, diag, 0), (1, upper, 0)):
-        ks = np.arange(first, n - 1 + first) if offset else np.arange(n)
-        rows.append((ks[:, None, None] * d + r).ravel())
-        cols.append(((ks[:, None, None] + offset) * d + c).ravel())
-        values.append(blocks[ks].ravel())
-    row, col, value = np.concatenate(rows), np.concatenate(cols), np.concatenate(values)
-    ab = np.zeros((2 * band + 1, n * d))
-    ab[band + row - col, col] = value
-    if not cyclic:
-        return solve_banded((band, band), ab, rhs.ravel()).reshape(n, d)
-    # A = B + U W: U picks block rows 0 and n-1; W holds the corners at block columns n-1 and 0.
-    u = np.zeros((n * d, 2 * d))
-    u[:d, :d] = np.eye(d)
-    u[-d:, d:] = np.eye(d)
-    w = np.zeros((2 * d, n * d))
-    w[:d, -d:] = lower[0]
-    w[d:, :d] = upper[n - 1]
-    solved = solve_banded((band, band), ab, np.column_stack([rhs.ravel(), u]))
-    y, z = solved[:, 0], solved[:, 1:]
-    x = y - z @ np.linalg.solve(np.eye(2 * d) + w @ z, w @ y)
-    return x.reshape(n, d)
+    """Solve one block-tridiagonal system (see :class:`BlockTridiagonal`)."""
+    return BlockTridiagonal(lower, diag, upper, cyclic).solve(rhs)

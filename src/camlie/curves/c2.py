@@ -11,8 +11,8 @@ Segment ``i`` is ``P(t) = exp(P_i, p_i(t - t_i))`` with ``p_i`` a cubic in the t
         = 6 xi_{k-1} / h_{k-1}^2 + 6 xi_k / h_k^2 - delta_{k-1}
 
 with ``delta = (d/dt J_r(p)) p'`` at the end of segment ``k - 1`` (a central difference along
-``p'``). ``delta`` depends on the rates, so the system is solved again with the new rates until
-they change by less than ``TOLERANCE`` (relative), at most ``MAX_ITERATIONS`` times, with a warning,
+``p'``). ``delta`` depends on the rates, so the system (factored once) is solved again with the new rates
+until they change by less than ``TOLERANCE`` (relative), at most ``MAX_ITERATIONS`` times, with a warning,
 not silence, when they do not settle. Ends: ``natural`` (no acceleration) or ``chord`` (the
 rates of the first and last chord, as scipy does); a loop makes the system cyclic; a held key has
 rate 0. The solve is banded, so its cost is linear in the number of keys.
@@ -25,13 +25,14 @@ import warnings
 import numpy as np
 
 from camlie.curves import Shape, piecewise
-from camlie.curves.banded import solve_block_tridiagonal
+from camlie.curves.banded import BlockTridiagonal
 from camlie.errors import CamlieWarning
 from camlie.methods import Method
 from camlie.timing import locate
 
-TOLERANCE = 1e-12
-"""The rates are settled when no component changes by more than this times (1 + its size)."""
+TOLERANCE = 1e-10
+"""The rates are settled when no component changes by more than this times (1 + its size). The
+central difference behind ``delta`` is good to about 1e-11, so a tighter tolerance is not reached."""
 MAX_ITERATIONS = 100
 _STEP = 1e-5
 """Step of the central difference for ``delta`` (its error is about _STEP^2)."""
@@ -77,12 +78,13 @@ def rates(method: Method, chords: np.ndarray, h: np.ndarray, shape: Shape) -> np
     feels = ~fixed & (interior | (k == keys - 1))
     w = _initial_rates(chords, h, keys, shape.closed)
     w[fixed] = fixed_value[fixed]
+    system = BlockTridiagonal(lower, diag, upper, cyclic=shape.closed)
     change = np.inf
     for _ in range(MAX_ITERATIONS):
         rhs = base.copy()
         rate_end = np.einsum("kij,kj->ki", jac_inv[before[feels]], w[feels])  # p'(h) arriving at key k
         rhs[feels] -= _delta(method, chords[before[feels]], rate_end)
-        new = solve_block_tridiagonal(lower, diag, upper, rhs, cyclic=shape.closed)
+        new = system.solve(rhs)
         change = float(np.max(np.abs(new - w) / (1 + np.abs(new))))
         w = new
         if change <= TOLERANCE:
@@ -131,4 +133,4 @@ def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.nd
     segment, s = locate(knots, times)
     tau = (s * h[segment])[:, None]
     p = tau * (start[segment] + tau * (quadratic[segment] + tau * cubic[segment]))
-    return method.exp(points[:-1][segment], p)
+    return method.exp_at(points[:-1], p, segment)

@@ -26,6 +26,9 @@ from camlie.errors import InputError
 from camlie.methods import Method
 from camlie.timing import locate
 
+CHUNK = 1 << 14
+"""Samples evaluated together: De Casteljau's intermediate points for them fit in cache."""
+
 
 
 def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
@@ -72,10 +75,16 @@ def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.nd
     legs = [method.log(x, y) for x, y in zip(starts, (c1, c2, points[1:]))]
     _check_legs(method, legs)
     segment, s = locate(knots, times)
-    level = [method.geodesic(x, leg, s, segment) for x, leg in zip(starts, legs)]
-    while len(level) > 1:
-        level = [method.between(x, y, s) for x, y in zip(level[:-1], level[1:])]
-    return level[0]
+    out = None
+    for lo in range(0, len(times), CHUNK):  # a chunk's intermediate points stay in cache
+        part = slice(lo, lo + CHUNK)
+        level = [method.geodesic(x, leg, s[part], segment[part]) for x, leg in zip(starts, legs)]
+        while len(level) > 1:
+            level = [method.between(x, y, s[part]) for x, y in zip(level[:-1], level[1:])]
+        if out is None:
+            out = np.empty((len(times),) + level[0].shape[1:])
+        out[part] = level[0]
+    return out
 
 
 def _check_legs(method: Method, legs: list[np.ndarray]) -> None:

@@ -39,6 +39,10 @@ class Method(ABC):
     def exp(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
         """The point reached from ``a`` along tangent ``v``."""
 
+    def exp_at(self, start: np.ndarray, v: np.ndarray, segment: np.ndarray) -> np.ndarray:
+        """``exp(start[segment], v)``: per-sample tangents from per-segment points."""
+        return self.exp(start[segment], v)
+
     def right_jacobian(self, v: np.ndarray) -> np.ndarray:
         """``J_r(v)``, shape ``(..., dim, dim)``."""
         return np.broadcast_to(np.eye(self.dim), np.shape(v)[:-1] + (self.dim, self.dim))

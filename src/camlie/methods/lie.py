@@ -22,10 +22,13 @@ class Lie(Method):
     dim = 6
 
     def log(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return se3.log(se3.inverse(a) @ b)
+        return se3.log(se3.relative(a, b))
 
     def exp(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return a @ se3.exp(v)
+        return se3.times_exp(a, v)
+
+    def exp_at(self, start: np.ndarray, v: np.ndarray, segment: np.ndarray) -> np.ndarray:
+        return se3.exp_at(start, v, segment)
 
     def right_jacobian(self, v: np.ndarray) -> np.ndarray:
         return se3.right_jacobian(v)
