@@ -326,15 +326,20 @@ def generic_key_sets(draw, min_size: int = 3, max_size: int = 6, min_step_angle:
 def loop_key_sets(draw, min_size: int = 4, max_size: int = 6, wobble: float = 0.4, move: float = 1.0, radius: float = 5.0):
     """Poses ``(K, 4, 4)`` around an orbit: key ``k`` at ``2 pi k / K`` about the world's y axis on a
     circle of ``radius``, aimed at its centre, then moved in its own frame by a random turn of up
-    to ``wobble`` rad and a random offset of up to ``move``. Every step, the closing one included,
+    to ``wobble`` rad and a random offset of up to ``move`` (on top of a small fixed wobble that differs
+    from key to key). Every step, the closing one included,
     stays well inside half a turn."""
     k = draw(st.integers(min_size, max_size))
     out = []
     for i in range(k):
         a = 2.0 * PI * i / k
         orbit = pose_matrix(rotation_from_rotvec([0.0, a, 0.0]), [radius * np.sin(a), 0.0, radius * np.cos(a)])
-        wobbled = pose_matrix(rotation_from_rotvec(draw(unit_vectors()) * draw(st.floats(0.0, wobble))),
-                              draw(unit_vectors()) * draw(st.floats(0.0, move)))
+        # a fixed, different wobble per key (so that not even the shrunk draw is a perfect orbit,
+        # which lies on one screw), plus the drawn one
+        fixed_turn = 0.15 * np.array([np.sin(1.3 * i + 0.4), np.cos(2.1 * i), np.sin(0.7 * i + 1.0)])
+        fixed_move = 0.3 * np.array([np.cos(1.7 * i), np.sin(0.9 * i + 0.5), np.cos(2.3 * i + 0.2)])
+        wobbled = pose_matrix(rotation_from_rotvec(fixed_turn + draw(unit_vectors()) * draw(st.floats(0.0, wobble))),
+                              fixed_move + draw(unit_vectors()) * draw(st.floats(0.0, move)))
         pose = orbit @ wobbled
         pose[3] = [0.0, 0.0, 0.0, 1.0]
         out.append(pose)

@@ -26,8 +26,7 @@ def aim(centres: np.ndarray, targets: np.ndarray, up: np.ndarray, times: np.ndar
     """
     forward = targets - centres
     size = np.linalg.norm(forward, axis=-1)
-    scale = max(1.0, float(np.abs(centres).max()))
-    stopped = size <= 1e-12 * scale
+    stopped = size <= 1e-9 * max(float(np.median(size)), 1e-300)
     if np.any(stopped):
         i = int(np.flatnonzero(stopped)[0])
         raise InputError(f"at t = {times[i]:g} s (frame {i}) {what} is zero, so the camera has no direction to look along")

@@ -103,9 +103,12 @@ def interpolate(
     plan = clock.schedule(keys.times, holds, count, duration=duration, timing=timing, distances=distances,
                            loop_seconds=loop_seconds, closed=loop)
     if times is None:
-        times = clock.sample_times(np.array([plan.start, plan.end]), frames, fps)
-        if loop and open_seam:
-            times = times[:-1]
+        if loop and open_seam and frames is not None:  # n frames, the seam's step after the last
+            times = clock.sample_times(np.array([plan.start, plan.end]), frames + 1, None)[:-1]
+        else:
+            times = clock.sample_times(np.array([plan.start, plan.end]), frames, fps)
+            if loop and open_seam:
+                times = times[:-1]
     else:
         times = np.asarray(times, dtype=float)
     motion = plan.motion_time(clock.ease(times, plan.start, plan.end, ease))
@@ -127,7 +130,10 @@ def interpolate(
     at = np.minimum(np.searchsorted(plan.knots, motion), len(plan.knots) - 1)
     on_key = plan.knots[at] == motion
     out[on_key] = points[at[on_key]]
-    poses, raw = solver.decode(out)
+    with warnings.catch_warnings():
+        if orient != "keys":  # the orientation is replaced below, so the frames end up rigid
+            warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
+        poses, raw = solver.decode(out)
     poses[on_key] = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")[at[on_key] % count]
 
     if orient != "keys":
@@ -169,6 +175,10 @@ def _orientations(orient: str, solver: Method, evaluate, keys: Keyframes, points
         target_points = se3.compose(np.eye(3), targets)
         aims = evaluate(flat, target_points, plan.knots, motion, keys.up, shape)[:, :3, 3]
         return aim(centres, aims, keys.up, times, "the direction to the target")
+    if shape.is_still(len(points)).any():
+        k = int(np.flatnonzero(shape.is_still(len(points)))[0])
+        raise InputError(f"--orient path looks along the motion, but the camera rests at keyframe {k} "
+                         "('hold'), where it has no direction; drop the hold or use --orient keys or target")
     step = 1e-6 * (plan.knots[-1] - plan.knots[0])
     ahead = np.clip(motion + step, plan.knots[0], plan.knots[-1])
     behind = np.clip(motion - step, plan.knots[0], plan.knots[-1])

@@ -26,6 +26,9 @@ MAX_FRAMES = 20_000_000
 """More frames than this are refused (the poses alone take 2.6 GB, and the work about three times
 that) rather than exhausting memory."""
 TIMINGS = ("given", "uniform", "chord", "centripetal")
+_TIME_TOL = 1e3 * np.finfo(float).eps
+"""A leg shorter than this, relative to the times (their rounding), is no leg: a hold that ends
+at the next key, written in decimals."""
 EASES = ("none", "smooth", "smoother")
 
 
@@ -127,7 +130,7 @@ def schedule(
         if duration is not None:
             raise InputError("--duration spreads the keys evenly, but the keys have their own times; drop one of the two")
         legs = np.diff(times) - holds[:-1]
-        for k in np.flatnonzero(legs <= 0):
+        for k in np.flatnonzero(legs <= _TIME_TOL * np.maximum(1.0, np.abs(times[1:]))):
             raise InputError(
                 f"keyframe {k} holds {holds[k]:g} s from time {times[k]:g}, which does not end before keyframe "
                 f"{k + 1}'s time {times[k + 1]:g}; shorten the hold or move the next key later")
@@ -135,7 +138,7 @@ def schedule(
         if not np.isfinite(duration) or duration <= 0:
             raise InputError(f"--duration must be a positive number of seconds, not {duration:g}")
         motion = duration - holds.sum()
-        if motion <= 0:
+        if motion <= _TIME_TOL * max(1.0, duration):
             raise InputError(f"the holds take {holds.sum():g} s, leaving no time to move in --duration {duration:g}")
         legs = np.full(count - 1, motion / (count - 1))
     else:

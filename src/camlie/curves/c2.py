@@ -109,12 +109,17 @@ def _initial_rates(chords: np.ndarray, h: np.ndarray, keys: int, closed: bool) -
 
 
 def _delta(method: Method, p: np.ndarray, rate: np.ndarray) -> np.ndarray:
-    """``(d/dt J_r(p)) p'`` for ``p' = rate``, by a central difference along ``rate``."""
-    size = np.linalg.norm(rate, axis=-1, keepdims=True)
-    direction = rate / np.where(size > 0, size, 1.0)
-    plus = method.right_jacobian(p + _STEP * direction)
-    minus = method.right_jacobian(p - _STEP * direction)
-    return np.einsum("kij,kj->ki", (plus - minus) / (2 * _STEP), rate) * size
+    """``(d/dt J_r(p)) p'`` for ``p' = rate``, by a central difference along ``rate``.
+
+    The step moves the rotation part of ``p`` by ``_STEP`` (the Jacobians are nonlinear in the
+    rotation only; in the translation they are linear, so any step is exact there), whatever the
+    sizes of the translation rates."""
+    turning = np.linalg.norm(rate[:, 3:6] if method.dim == 6 else rate, axis=-1, keepdims=True)
+    size = np.where(turning > 0, turning, np.maximum(np.linalg.norm(rate, axis=-1, keepdims=True), 1e-300))
+    step = _STEP / size
+    plus = method.right_jacobian(p + step * rate)
+    minus = method.right_jacobian(p - step * rate)
+    return np.einsum("kij,kj->ki", plus - minus, rate) / (2 * step)
 
 
 def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:

@@ -55,6 +55,9 @@ def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np
     still = shape.is_still(len(points))
     leaving[still[:-1]] = 0.0
     arriving[still[1:]] = 0.0
+    if not shape.closed:  # the open ends have no neighbour: their natural control points come below
+        leaving[0] = arriving[-1] = 0.0
+    _check_legs(method, [h[:, None] * leaving / 3, h[:, None] * arriving / 3])
     c1 = method.exp(points[:-1], h[:, None] * leaving / 3)
     c2 = method.exp(points[1:], -h[:, None] * arriving / 3)
     if not shape.closed:
@@ -88,8 +91,9 @@ def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.nd
 
 
 def _check_legs(method: Method, legs: list[np.ndarray]) -> None:
-    """A control leg turning half a turn or more has no shortest geodesic: the keys are too far
-    apart for their tangents."""
+    """A control leg (a tangent, before ``exp``; or a log between control points) turning half a
+    turn or more has no shortest geodesic, and De Casteljau's would wrap round: the keys are too
+    far apart for the speed their neighbours give."""
     if not method.rigid:
         return
     turns = np.stack([np.linalg.norm(leg[:, 3:], axis=-1) for leg in legs], -1)
