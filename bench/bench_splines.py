@@ -41,7 +41,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_interp import ENV_VARS, Table, best_of, cpu_busy, fmt_s, openblas_runtime, verdict  # noqa: E402
 
 import camlie  # noqa: E402
-import camlie.curves.c2 as c2_module  # noqa: E402
+import camlie.curves.c2 as c2_module
+from camlie.curves.banded import BlockTridiagonal  # noqa: E402
 from camlie.curves import Shape, get_curve  # noqa: E402
 from camlie.errors import CamlieWarning  # noqa: E402
 from camlie.keyframes import Keyframes  # noqa: E402
@@ -275,23 +276,26 @@ def figure_evaluation(args: argparse.Namespace, table: Table) -> tuple[bool, lis
 
 
 class CountedSolve:
-    """``camlie.curves.c2.solve_block_tridiagonal`` wrapped to count its calls (one per fixed-point
-    iteration) and keep each solution, so the relative change per iteration can be read back."""
+    """``camlie.curves.banded.BlockTridiagonal.solve`` wrapped to count its calls (one per
+    fixed-point iteration, the system factored once) and keep each solution, so the relative change
+    per iteration can be read back."""
 
     def __init__(self) -> None:
         self.solutions: list[np.ndarray] = []
-        self.original = c2_module.solve_block_tridiagonal
+        self.original = BlockTridiagonal.solve
 
     def __enter__(self) -> "CountedSolve":
-        def counted(*a, **k):
-            x = self.original(*a, **k)
-            self.solutions.append(x)
+        original, solutions = self.original, self.solutions
+
+        def counted(system, rhs):
+            x = original(system, rhs)
+            solutions.append(x)
             return x
-        c2_module.solve_block_tridiagonal = counted
+        BlockTridiagonal.solve = counted
         return self
 
     def __exit__(self, *exc: object) -> None:
-        c2_module.solve_block_tridiagonal = self.original
+        BlockTridiagonal.solve = self.original
 
     def changes(self) -> list[float]:
         """The relative change of each iteration after the first, as c2.rates measures it."""

@@ -175,8 +175,18 @@ EXP_BASIS = _exp_basis()
 def exp_at(start: np.ndarray, xi: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
     """``start[segment] @ exp(xi)`` for per-sample twists ``xi`` ``(N, 6)`` and per-segment poses
     ``start`` ``(K, 4, 4)``: a weighted sum of ``start @ EXP_BASIS``, so a sample costs its 14
-    weights and no 4x4 product (see :func:`blend`)."""
+    weights and no 4x4 product (see :func:`blend`); a chunk of samples at a time, in cache."""
     xi = np.asarray(xi, dtype=float)
+    terms = np.einsum("sij,kjl->skil", np.asarray(start, dtype=float).reshape(-1, 4, 4), EXP_BASIS).reshape(-1, 14, 16)
+    out = np.empty((len(xi), 4, 4))
+    for lo in range(0, len(xi), _CHUNK):
+        part = xi[lo : lo + _CHUNK]
+        out[lo : lo + _CHUNK] = blend(_exp_weights(part), terms, None if segment is None else segment[lo : lo + _CHUNK])
+    return out
+
+
+def _exp_weights(xi: np.ndarray) -> np.ndarray:
+    """The weights of :data:`EXP_BASIS` in ``exp(xi)``, ``(N, 14)``."""
     phi = xi[:, 3:]
     theta = np.linalg.norm(phi, axis=-1)
     a, b, _ = so3.coefficients(theta)
@@ -190,8 +200,7 @@ def exp_at(start: np.ndarray, xi: np.ndarray, segment: np.ndarray | None = None)
     weights[:, 9] = bphi[:, 1] * phi[:, 2]
     weights[:, 10:13] = exp_translation(xi)
     weights[:, 13] = 1.0
-    terms = np.einsum("sij,kjl->skil", np.asarray(start, dtype=float).reshape(-1, 4, 4), EXP_BASIS).reshape(-1, 14, 16)
-    return blend(weights, terms, segment)
+    return weights
 
 
 def geodesic(

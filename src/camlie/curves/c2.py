@@ -11,9 +11,9 @@ Segment ``i`` is ``P(t) = exp(P_i, p_i(t - t_i))`` with ``p_i`` a cubic in the t
         = 6 xi_{k-1} / h_{k-1}^2 + 6 xi_k / h_k^2 - delta_{k-1}
 
 with ``delta = (d/dt J_r(p)) p'`` at the end of segment ``k - 1`` (a central difference along
-``p'``). ``delta`` depends on the rates, so the system (factored once) is solved again with the new rates
-until they change by less than ``TOLERANCE`` (relative), at most ``MAX_ITERATIONS`` times, with a warning,
-not silence, when they do not settle. Ends: ``natural`` (no acceleration) or ``chord`` (the
+``p'``). ``delta`` depends on the rates, so the system (factored once) is solved again with the
+new rates until they change by less than ``TOLERANCE`` (relative), at most ``MAX_ITERATIONS``
+times, with a warning, not silence, when they do not settle. Ends: ``natural`` (no acceleration) or ``chord`` (the
 rates of the first and last chord, as scipy does); a loop makes the system cyclic; a held key has
 rate 0. The solve is banded, so its cost is linear in the number of keys.
 """
