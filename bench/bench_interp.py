@@ -135,7 +135,9 @@ def timed_commands(repeat: int, cwd: Path, *cmds: list[str]) -> tuple[list[float
 # Output
 
 
-def header(args: argparse.Namespace, camlie_exe: Path) -> None:
+def machine(title: str, *extra: str) -> None:
+    """Print the benchmark's title and the machine it runs on: CPU, Python, numpy and its BLAS,
+    scipy, camlie, the environment variables that change the figures, and how busy it is."""
     cpu = platform.processor() or "?"
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
@@ -151,12 +153,13 @@ def header(args: argparse.Namespace, camlie_exe: Path) -> None:
     except Exception:
         blas = "?"
     blas += openblas_runtime()
-    print("camlie interpolation benchmark")
+    print(title)
     print(f"  machine   {platform.platform()}, {platform.machine()}, {cpu}")
     print(f"  CPUs      {os.cpu_count()} ({usable} usable by this process)")
     print(f"  python    {platform.python_version()} ({sys.executable})")
     print(f"  numpy     {np.__version__} (BLAS: {blas})   scipy {scipy.__version__}   camlie {camlie.__version__}")
-    print(f"  camlie    {camlie_exe}")
+    for line in extra:
+        print(line)
     env = [f"{k}={os.environ[k]}" for k in ENV_VARS if k in os.environ]
     print(f"  env       {' '.join(env) if env else '(no OPENBLAS_*/thread env vars set)'}")
     if "PYTHONDONTWRITEBYTECODE" in os.environ:
@@ -170,6 +173,10 @@ def header(args: argparse.Namespace, camlie_exe: Path) -> None:
     note = "" if busy is None else f"; {busy:.0%} of the CPUs busy over 0.5 s before the run" + (
         " -- OTHER WORK IS RUNNING, figures will be noisy" if busy > 0.25 else "")
     print(f"  load      {load} (1/5/15 min){note}")
+
+
+def header(args: argparse.Namespace, camlie_exe: Path) -> None:
+    machine("camlie interpolation benchmark", f"  camlie    {camlie_exe}")
     print(f"  frames    {args.frames:,}   best of {args.repeat} (start-up: best of {args.startup_repeat})")
     print()
 

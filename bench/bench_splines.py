@@ -38,7 +38,7 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_interp import ENV_VARS, Table, best_of, cpu_busy, fmt_s, openblas_runtime, verdict  # noqa: E402
+from bench_interp import Table, best_of, cpu_busy, fmt_s, machine, verdict  # noqa: E402
 
 import camlie  # noqa: E402
 import camlie.curves.c2 as c2_module
@@ -91,36 +91,7 @@ def key_steps(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def header(args: argparse.Namespace) -> None:
-    cpu = platform.processor() or "?"
-    try:
-        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:
-        usable = os.cpu_count()
-    try:
-        blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
-        blas = f"{blas.get('name')} {blas.get('version')}"
-    except Exception:
-        blas = "?"
-    blas += openblas_runtime()
-    print("camlie spline benchmark")
-    print(f"  machine   {platform.platform()}, {platform.machine()}, {cpu}")
-    print(f"  CPUs      {os.cpu_count()} ({usable} usable by this process)")
-    print(f"  python    {platform.python_version()} ({sys.executable})")
-    print(f"  numpy     {np.__version__} (BLAS: {blas})   scipy {scipy.__version__}   camlie {camlie.__version__}")
-    env = [f"{k}={os.environ[k]}" for k in ENV_VARS if k in os.environ]
-    print(f"  env       {' '.join(env) if env else '(no OPENBLAS_*/thread env vars set)'}")
-    try:
-        load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-    except OSError:
-        load = "?"
-    busy = cpu_busy()
-    note = "" if busy is None else f"; {busy:.0%} of the CPUs busy over 0.5 s before the run" + (
-        " -- OTHER WORK IS RUNNING, figures will be noisy" if busy > 0.25 else "")
-    print(f"  load      {load} (1/5/15 min){note}")
+    machine("camlie spline benchmark")
     print(f"  figure 1  {args.frames:,} frames through {args.keys} keys, best of {args.repeat}")
     print(f"  figure 2  c2 solve through {', '.join(f'{k:,}' for k in SOLVE_KEYS)} keys, best of {args.repeat}")
     print()

@@ -344,3 +344,14 @@ def loop_key_sets(draw, min_size: int = 4, max_size: int = 6, wobble: float = 0.
         pose[3] = [0.0, 0.0, 0.0, 1.0]
         out.append(pose)
     return np.stack(out)
+
+
+def quiet(function, *args, **kwargs):
+    """Call with CamlieWarnings silenced (linear's non-rigidity note; c2's iteration note)."""
+    import warnings
+
+    from camlie.errors import CamlieWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CamlieWarning)
+        return function(*args, **kwargs)

@@ -34,7 +34,7 @@ from camlie.keyframes import Keyframes
 from camlie.methods import get_method
 from camlie.metrics import classify_jumps, relative_twists
 from camlie.solver import interpolate
-from tests.strategies import generic_key_sets, loop_key_sets, pose_matrix, rot, rotation_from_rotvec, scale
+from tests.strategies import quiet, generic_key_sets, loop_key_sets, pose_matrix, rot, rotation_from_rotvec, scale
 
 METHODS = ["lie", "quaternion", "linear"]
 CURVES = ["piecewise", "catmull-rom", "c2"]
@@ -51,11 +51,6 @@ SOME = settings(max_examples=15, deadline=None)
 key_sets = generic_key_sets(4, 6, 0.3, 2.5)
 
 
-def quiet(function, *args, **kwargs):
-    """Call with CamlieWarnings silenced (linear's non-rigidity note; c2's iteration note)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", CamlieWarning)
-        return function(*args, **kwargs)
 
 
 def run(poses, times, samples, **opts):

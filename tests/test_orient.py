@@ -23,17 +23,13 @@ from camlie.keyframes import Keyframes
 from camlie.load import parse_keyframes
 from camlie.metrics import classify_jumps
 from camlie.solver import interpolate
-from tests.strategies import rigidity_errors
+from tests.strategies import quiet, rigidity_errors
 
 METHODS = ["lie", "quaternion", "linear"]
 CURVES = ["piecewise", "catmull-rom", "c2"]
 UP = np.array([0.0, 1.0, 0.0])
 
 
-def quiet(function, *args, **kwargs):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", CamlieWarning)
-        return function(*args, **kwargs)
 
 
 def _orbit(count=5, radius=5.0, height=1.5, target=(0.0, 0.0, 0.0), **kwargs):

@@ -25,7 +25,7 @@ from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
 from camlie.metrics import default_length_scale, path_metrics, relative_twists
 from camlie.solver import interpolate
-from tests.strategies import generic_key_sets, pose_matrix, rot
+from tests.strategies import quiet, generic_key_sets, pose_matrix, rot
 
 METHODS = ["lie", "quaternion", "linear"]
 SMOOTH = ["catmull-rom", "c2"]
@@ -35,10 +35,6 @@ SOME = settings(max_examples=20, deadline=None)
 key_sets = generic_key_sets(3, 6, 0.3, 2.0)
 
 
-def quiet(function, *args, **kwargs):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", CamlieWarning)
-        return function(*args, **kwargs)
 
 
 def _fixed_keys():
