@@ -45,7 +45,7 @@ standard error is a terminal; the binary formats write millions of frames in wel
 app = typer.Typer(
     name="camlie",
     help="Turn camera keyframes into dense, smooth camera paths, interpolated in the Lie group SE(3).",
-    epilog="Example: camlie interp examples/orbit.yaml -n 400 -o orbit.glb",
+    epilog="Example: camlie interp examples/orbit.yaml --loop -n 400 -o orbit.glb",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
@@ -151,7 +151,7 @@ SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
 @app.command(
     epilog=(
         "Examples:\n\n"
-        "  camlie interp examples/orbit.yaml -n 400 -o orbit.glb\n\n"
+        "  camlie interp examples/orbit.yaml --loop -n 400 -o orbit.glb\n\n"
         "  camlie interp examples/orbit.yaml --loop --speed constant --fps 60 -o orbit.csv\n\n"
         "  camlie interp keys.json -m quaternion -c c2 -f tum > path.tum\n\n"
         "  cat keys.yaml | camlie interp - -n 100 --out-axes opencv -o path.json"
@@ -306,8 +306,7 @@ def compare(
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
 ) -> None:
-    """Measure every method and curve on the same keys, side by side: rigidity, length, speed
-    uniformity, acceleration, jerk and the jumps at the keys."""
+    """Measure every method and curve on the same keys, side by side (rigidity, length, speed, jerk, jumps at keys)."""
     from camlie.compare import compare as run
 
     results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, length_scale=length_scale, loop=loop)
@@ -327,7 +326,7 @@ def metrics(
     in_axes: InAxesOpt = None,
     max_bytes: MaxBytesOpt = None,
 ) -> None:
-    """Measure an existing dense camera path: rigidity, length, speed uniformity, acceleration, jerk."""
+    """Measure an existing dense camera path (rigidity, length, speed uniformity, acceleration, jerk)."""
     import numpy as np
 
     from camlie import metrics as measure
@@ -395,8 +394,7 @@ def plot(
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
 ) -> None:
-    """Draw camera paths in 3D (centres, a camera frustum every few frames, the keys), side by side
-    for several methods or curves; with matplotlib (pip install 'camlie[plot]')."""
+    """Draw camera paths in 3D, side by side for several methods or curves (needs camlie\\[plot])."""
     from camlie.plot import format_for, plot_paths
     from camlie.solver import interpolate
 
