@@ -60,14 +60,14 @@ def test_in_axes_changes_how_a_tum_file_reads(cli, tmp_path):
 
 def test_glb_options_are_for_gltf_only(cli, tmp_path):
     result = cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.csv"), "--world-up", "z")
-    assert result.exit_code == 2 and "glTF" in result.stderr
+    assert result.exit_code == 0 and "glTF" in result.stderr and "ignored" in result.stderr
     assert cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.glb"), "--world-up", "z").exit_code == 0
     assert cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.json"), "--size", "wide").exit_code == 2
 
 
 def test_out_axes_warns_for_formats_with_their_own_axes(cli, tmp_path):
     result = cli("interp", str(FLY), "-n", "5", "-o", str(tmp_path / "p.kitti"), "--out-axes", "opengl")
-    assert result.exit_code == 0 and "does not apply to kitti" in result.stderr
+    assert result.exit_code == 0 and "kitti cameras always use OpenCV axes; ignored here" in result.stderr
 
 
 def test_scene_merging_through_the_cli(cli, tmp_path):
@@ -136,3 +136,23 @@ def test_cli_choices_match_the_library():
     assert set(get_args(cli.Speed)) == set(solver.SPEEDS)
     assert set(get_args(cli.Orient)) == set(orient.ORIENTS)
     assert set(get_args(cli.Ends)) == set(solver.ENDS)
+
+
+@pytest.mark.parametrize("length_scale", ["0.3", "0.5", "1", "2", "3"])
+@pytest.mark.parametrize("method", ["lie", "quaternion", "linear"])
+def test_loop_at_constant_speed_for_any_length_scale(cli, tmp_path, method, length_scale):
+    """The periodic re-timing table closes exactly, whatever the metric (it once missed by rounding)."""
+    result = cli("interp", str(FLY), "-c", "c2", "--loop", "--speed", "constant", "--length-scale", length_scale,
+                 "-m", method, "-n", "50", "-o", str(tmp_path / "p.npy"))
+    assert result.exit_code == 0, result.stderr
+
+
+def test_metrics_measures_in_the_metric_interp_timed_with(cli, tmp_path):
+    out = tmp_path / "path.json"
+    assert cli("interp", str(FLY), "--speed", "constant", "-c", "c2", "-n", "400", "-o", str(out)).exit_code == 0
+    recorded = json.loads(out.read_text())["length_scale"]
+    numbers = json.loads(cli("metrics", str(out), "--json").stdout)[str(out)]
+    assert numbers["length_scale"] == recorded
+    assert numbers["cv_screw"] < 1e-3
+    other = json.loads(cli("metrics", str(out), "--json", "--length-scale", str(3 * recorded)).stdout)[str(out)]
+    assert other["cv_screw"] > 10 * numbers["cv_screw"]  # the metric matters: the flag is the way to match it

@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 import camlie.curves.c2 as c2_module
 from camlie import se3
 from camlie.curves import Shape, get_curve
-from camlie.curves.banded import solve_block_tridiagonal
+from camlie.curves.banded import BlockTridiagonal
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
 from camlie.methods import get_method
@@ -534,7 +534,7 @@ def test_banded_solver_equals_a_dense_solve(n, d, cyclic, seed):
     lower, upper = rng.normal(size=(n, d, d)), rng.normal(size=(n, d, d))
     diag = rng.normal(size=(n, d, d)) + 8 * np.eye(d)  # block diagonally dominant
     rhs = rng.normal(size=(n, d))
-    x = solve_block_tridiagonal(lower, diag, upper, rhs, cyclic=cyclic)
+    x = BlockTridiagonal(lower, diag, upper, cyclic=cyclic).solve(rhs)
     dense = _dense_block_matrix(lower, diag, upper, cyclic)
     np.testing.assert_allclose(x, np.linalg.solve(dense, rhs.ravel()).reshape(n, d), rtol=0, atol=1e-12)
     np.testing.assert_allclose(dense @ x.ravel(), rhs.ravel(), rtol=0, atol=1e-12)
@@ -708,9 +708,17 @@ def test_cli_loop_seconds_sets_the_closing_leg(cli, write_keys):
     assert [float(v) for v in last[2:5]] == pytest.approx([5.0, 1.5, 0.0], abs=1e-12)
 
 
+@pytest.mark.parametrize("args", [["--open-seam"], ["--loop-seconds", "3"], ["--tension", "0.5", "-c", "c2"],
+                                  ["--ends", "chord"], ["--length-scale", "2"]])
+def test_cli_options_that_do_not_apply_warn(cli, write_keys, args):
+    plain = cli("interp", str(write_keys(KEYS_YAML)), "-n", "10")
+    result = cli("interp", str(write_keys(KEYS_YAML)), "-n", "10", *args)
+    assert result.exit_code == 0 and "ignored here" in result.stderr
+    if "-c" not in args:
+        assert result.stdout == plain.stdout
+
+
 @pytest.mark.parametrize("args,message", [
-    (["--open-seam"], "--open-seam needs --loop"),
-    (["--loop-seconds", "3"], "--loop-seconds needs --loop"),
     (["--loop", "--loop-seconds", "0"], "--loop-seconds must be a positive number"),
     (["--curve", "cubic"], "cubic"),
     (["--ends", "clamped"], "clamped"),

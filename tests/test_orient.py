@@ -344,3 +344,20 @@ def test_cli_bad_orientation_exits_2(cli, write_keys, text, args, message):
     assert result.exit_code == 2
     assert message in result.stderr
     assert "Traceback" not in result.stderr + result.stdout
+
+
+def test_target_says_when_it_drops_a_keys_roll():
+    keys = Keyframes.from_document({"keyframes": [
+        {"position": [5, 0, 0], "look_at": [0, 0, 0], "up": [0, 1, 1]},
+        {"position": [0, 0, 5], "look_at": [0, 0, 0]},
+    ]})
+    with pytest.warns(CamlieWarning, match="roll of keyframe 0"):
+        interpolate(keys, frames=5, orient="target")
+
+
+@pytest.mark.parametrize("curve", ["catmull-rom", "c2"])
+def test_path_orientation_closes_a_loop(curve):
+    """Round the seam the view direction is the same at the last frame as at the first."""
+    orbit = Keyframes.from_positions([[5, 0, 0], [0, 0, -5], [-5, 0, 0], [0, 0, 5]])
+    path = quiet(interpolate, orbit, frames=101, curve=curve, loop=True, orient="path")
+    np.testing.assert_allclose(path.poses[-1], path.poses[0], atol=1e-12)

@@ -489,7 +489,7 @@ def _speed(keys, t, delta, **opts):
     return _distance(p[0], p[1]) / (2 * delta)
 
 
-@pytest.mark.parametrize("curve", SMOOTH)
+@pytest.mark.parametrize("curve", SMOOTH + ["piecewise"])
 @pytest.mark.parametrize("method", METHODS)
 def test_motion_into_and_out_of_a_hold_is_smooth(method, curve):
     """The camera slows to a stop: the speed h before the hold (and h after it) is small and
@@ -505,12 +505,21 @@ def test_motion_into_and_out_of_a_hold_is_smooth(method, curve):
             assert 0.07 < speeds[1] / speeds[0] < 0.14, (k, edge, speeds)
 
 
-def test_piecewise_hold_is_a_corner():
-    """piecewise is C0: it reaches a held key at full speed (a held key is a corner like any other)."""
+def test_piecewise_eases_into_and_out_of_a_hold():
+    """piecewise's legs ease at a held key (s + s^2 - s^3 arriving, 2 s^2 - s^3 leaving): the speed
+    falls to zero there like h, and is the leg's mean speed at its other end."""
     poses, times, holds = _held_keys()
     keys = Keyframes.from_poses(poses, times=times, holds=holds)
-    speed = _speed(keys, times[1] - 1e-3, 1e-5, curve="piecewise")
-    assert speed == pytest.approx(_distance(poses[0], poses[1]) / (times[1] - times[0]), rel=1e-6)
+    leg = times[1] - times[0]
+    mean = _distance(poses[0], poses[1]) / leg
+    for h in (1e-2, 1e-3):
+        before = _speed(keys, times[1] - h, 1e-6, curve="piecewise")
+        after = _speed(keys, times[1] + holds[1] + h, 1e-6, curve="piecewise")
+        # d/dt of s + s^2 - s^3 at s = 1 - h/leg is (1 + 2s - 3s^2)/leg ~ 4 h / leg^2 (times the length)
+        assert before == pytest.approx(mean * 4 * h / leg, rel=0.05)
+        assert after < 10 * mean * h / (times[2] - times[1] - holds[1])
+    start = _speed(keys, times[0] + 1e-4, 1e-6, curve="piecewise")
+    assert start == pytest.approx(mean, rel=1e-3)  # the leg's other end: its mean speed, a corner
 
 
 def test_hold_overlapping_the_next_key_is_an_error_naming_it():

@@ -220,15 +220,19 @@ def interp(
     from camlie.export import format_for, write
     from camlie.solver import interpolate
 
-    if loop_seconds is not None and not loop:
-        raise InputError("--loop-seconds needs --loop")
-    if open_seam and not loop:
-        raise InputError("--open-seam needs --loop")
     fmt = format_for(output, format)
-    if out_axes is not None and fmt in FIXED_AXES:
-        _say("warning", f"--out-axes does not apply to {fmt}, whose cameras always use {FIXED_AXES[fmt]} axes")
-    if (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb"):
-        raise InputError("--world-up and --scene are for glTF output (-f gltf or glb)")
+    ignored = [
+        (loop_seconds is not None or open_seam) and not loop and "--loop-seconds and --open-seam shape a --loop",
+        (tension or continuity or bias) and curve != "catmull-rom" and "--tension, --continuity and --bias shape --curve catmull-rom",
+        ends != "natural" and curve != "c2" and "--ends shapes --curve c2",
+        length_scale is not None and timing not in ("chord", "centripetal") and speed != "constant"
+        and "--length-scale weighs distances for --timing chord or centripetal and --speed constant",
+        out_axes is not None and fmt in FIXED_AXES and f"--out-axes: {fmt} cameras always use {FIXED_AXES[fmt]} axes",
+        size is not None and fmt not in ("colmap", "nerf", "nerfstudio") and "--size is for formats with intrinsics (colmap, nerf, nerfstudio)",
+        (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb") and "--world-up and --scene are for glTF output (gltf, glb)",
+    ]
+    for reason in filter(None, ignored):
+        _say("warning", f"{reason}; ignored here")
     dimensions = _size(size)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
     try:
@@ -320,9 +324,9 @@ def metrics(
         help="A dense camera path: camlie CSV/JSON/TUM output, a TUM file, a nerfstudio camera_path.json, ...")],
     json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
     length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
-        help="Metres per radian in the screw metric. \\[default: from the path]")] = None,
+        help="Metres per radian in the screw metric. \\[default: the one a camlie JSON path records, else from the path's steps]")] = None,
     fps: Annotated[Optional[float], typer.Option("--fps", help="Frame rate of a path whose file has no times (KITTI, COLMAP).")] = None,
-    from_: FromOpt = None,
+    from_: Annotated[Optional[Source], typer.Option("--from", help="Format of PATH. \\[default: from the file name, else the content]")] = None,
     in_axes: InAxesOpt = None,
     max_bytes: MaxBytesOpt = None,
 ) -> None:
@@ -336,10 +340,31 @@ def metrics(
     times = frames.times
     if times is None:
         if fps is None:
-            raise InputError(f"{path} has no frame times; give its frame rate with --fps")
+            raise InputError("has no frame times; give its frame rate with --fps", path)
         times = np.arange(len(frames)) / fps
-    numbers = measure.path_metrics(times, frames.poses, length_scale)
-    _print_results({path: measure.as_json(numbers)}, json_, f"{path}: {len(frames)} frames")
+    if length_scale is None:
+        length_scale = _recorded_length_scale(path, from_, max_bytes)
+    try:
+        numbers = measure.path_metrics(times, frames.poses, length_scale)
+    except InputError as error:
+        raise error.with_source(path) from None
+    _print_results({path: measure.as_json(numbers)}, json_, f"{path}: {len(frames)} frames, length scale {numbers['length_scale']:.4g}")
+
+
+def _recorded_length_scale(path: str, from_: str | None, max_bytes: int | None) -> float | None:
+    """The length scale camlie's JSON output records (the one ``interp`` timed the path with)."""
+    import json
+
+    from camlie.load import read_text
+    from camlie.readers import detect
+
+    if path == "-":
+        return None
+    name, text = read_text(path, max_bytes)
+    if (from_ or detect(name, text)) != "json":
+        return None
+    value = json.loads(text).get("length_scale")
+    return float(value) if isinstance(value, (int, float)) and value > 0 else None
 
 
 def _print_results(results: dict[str, dict[str, Any]], as_json: bool, title: str) -> None:

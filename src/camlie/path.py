@@ -19,7 +19,8 @@ class CameraPath:
     ``fov`` ``(N,)`` vertical degrees or ``None``. A non-rigid method (``linear``) also keeps its raw
     world-to-camera matrices in ``raw_extrinsics``, and its ``poses`` are their exact inverses.
     ``key_times`` are the moments the camera passes each key (with ``--speed constant`` or an ease,
-    generally between frames), or ``None`` when not known (a path read from a file).
+    generally between frames), or ``None`` when not known (a path read from a file);
+    ``length_scale`` the metres per radian its timing used, where it used one.
     """
 
     times: np.ndarray
@@ -30,6 +31,7 @@ class CameraPath:
     curve: str = "piecewise"
     raw_extrinsics: np.ndarray | None = None
     key_times: np.ndarray | None = None
+    length_scale: float | None = None
 
     def __len__(self) -> int:
         return len(self.times)

@@ -18,7 +18,7 @@ from camlie import se3, so3
 from camlie import timing as clock
 from camlie.curves import CURVE_NAMES, Shape, get_curve, smoothness
 from camlie.errors import CamlieWarning, InputError
-from camlie.keyframes import Keyframes
+from camlie.keyframes import Keyframes, look_at_rotations
 from camlie.methods import Method, get_method
 from camlie.orient import ORIENTS, aim
 from camlie.path import CameraPath
@@ -72,7 +72,8 @@ def interpolate(
 
     ``orient``: ``keys`` (the keys' orientations, interpolated), ``target`` (aim at the keys'
     ``look_at`` targets, interpolated) or ``path`` (look along the motion). The poses use the keys'
-    camera axes unless ``axes`` says otherwise; frames where the curve is at a key reproduce it.
+    camera axes unless ``axes`` says otherwise; with ``orient="keys"``, frames where the curve is
+    at a key reproduce it.
     """
     _check_choice("axes", axes, axes_mod.AXES, allow_none=True)
     _check_choice("speed", speed, SPEEDS)
@@ -141,7 +142,8 @@ def interpolate(
         raw = None
     fov = None if keys.fov is None else np.interp(motion, plan.knots, np.append(keys.fov, keys.fov[0]) if loop else keys.fov)
     path = CameraPath(times=times, poses=poses, fov=fov, axes="opengl", method=method, curve=curve,
-                      raw_extrinsics=raw, key_times=clock.unease(passed, plan.start, plan.end, ease))
+                      raw_extrinsics=raw, key_times=clock.unease(passed, plan.start, plan.end, ease),
+                      length_scale=length_scale)
     return path.to_axes(axes or keys.axes)
 
 
@@ -150,13 +152,14 @@ def step_lengths(method: Method, a: np.ndarray, b: np.ndarray, length_scale: flo
     ``(rho, phi)`` for ``lie``; the centre's displacement and the rotation angle for the others
     (``linear`` on the nearest rigid poses)."""
     if not method.rigid:
-        a, b = (_nearest_rigid(method, x) for x in (a, b))
+        a, b = (_nearest_rigid(x) for x in (a, b))
         method = get_method("quaternion")
     v = method.log(a, b)
     return np.sqrt(length_scale**2 * np.einsum("ij,ij->i", v[:, 3:], v[:, 3:]) + np.einsum("ij,ij->i", v[:, :3], v[:, :3]))
 
 
-def _nearest_rigid(method: Method, points: np.ndarray) -> np.ndarray:
+def _nearest_rigid(points: np.ndarray) -> np.ndarray:
+    """The rigid poses nearest to the inverses of ``linear``'s world-to-camera matrices."""
     poses = np.linalg.inv(points)
     return se3.compose(so3.project(poses[:, :3, :3]), poses[:, :3, 3])
 
@@ -179,16 +182,21 @@ def _orientations(orient: str, solver: Method, evaluate, keys: Keyframes, points
         k = int(np.flatnonzero(shape.is_still(len(points)))[0])
         raise InputError(f"--orient path looks along the motion, but the camera rests at keyframe {k} "
                          "('hold'), where it has no direction; drop the hold or use --orient keys or target")
-    step = 1e-6 * (plan.knots[-1] - plan.knots[0])
-    ahead = np.clip(motion + step, plan.knots[0], plan.knots[-1])
-    behind = np.clip(motion - step, plan.knots[0], plan.knots[-1])
+    span = plan.knots[-1] - plan.knots[0]
+    step = 1e-6 * span
+    if shape.closed:  # round the seam: the same direction at the last frame as at the first
+        ahead = plan.knots[0] + np.mod(motion + step - plan.knots[0], span)
+        behind = plan.knots[0] + np.mod(motion - step - plan.knots[0], span)
+    else:
+        ahead = np.clip(motion + step, plan.knots[0], plan.knots[-1])
+        behind = np.clip(motion - step, plan.knots[0], plan.knots[-1])
     centre = lambda tau: _centres(solver, evaluate(solver, points, plan.knots, tau, keys.up, shape))  # noqa: E731
     velocity = centre(ahead) - centre(behind)
     return aim(centres, centres + velocity, keys.up, times, "the velocity (the camera stops there)")
 
 
 def _centres(method: Method, points: np.ndarray) -> np.ndarray:
-    return (_nearest_rigid(method, points) if not method.rigid else points)[:, :3, 3]
+    return (_nearest_rigid(points) if not method.rigid else points)[:, :3, 3]
 
 
 def _check_orientations(keys: Keyframes, orient: str) -> None:
@@ -204,6 +212,13 @@ def _check_orientations(keys: Keyframes, orient: str) -> None:
             raise InputError(
                 f"--orient target aims at the keys' 'look_at' targets, but keyframe{'s' if len(missing) > 1 else ''} "
                 f"{', '.join(map(str, missing[:20]))} {'have' if len(missing) > 1 else 'has'} none; give every key a look_at")
+        level = look_at_rotations(keys.positions, keys.targets, keys.up, keys.axes)
+        rolled = np.flatnonzero(np.abs(level - keys.poses[:, :3, :3]).max(axis=(1, 2)) > 1e-9)
+        if len(rolled):
+            warnings.warn(
+                f"--orient target keeps the camera level with the world up, so the roll of keyframe"
+                f"{'s' if len(rolled) > 1 else ''} {', '.join(map(str, rolled[:20]))} (its own 'up') is not kept",
+                CamlieWarning, stacklevel=3)
     if orient == "path" and (keys.oriented is None or keys.oriented.any()):
         warnings.warn("--orient path ignores the keys' orientations: the camera looks along its motion",
                       CamlieWarning, stacklevel=3)

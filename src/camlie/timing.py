@@ -219,7 +219,8 @@ def arc_length_knots(
                          "(repeated keys?); use --speed natural")
     target = total * np.clip((motion - knots[0]) / span, 0.0, 1.0)
     if smoothness >= 2:
-        drift = taus - knots[0] - span * lengths / total  # periodic for a loop: zero at both ends
+        drift = taus - knots[0] - span * lengths / total
+        drift[[0, -1]] = 0.0  # zero at both ends (to rounding; exactly, for a loop's periodic spline)
         out = knots[0] + span * target / total + CubicSpline(lengths, drift, bc_type="periodic" if closed else "not-a-knot")(target)
     else:
         s = np.append(lengths[:-1].reshape(segments, per_segment), lengths[per_segment::per_segment, None], axis=1)

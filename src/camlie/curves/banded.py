@@ -60,10 +60,3 @@ class BlockTridiagonal:
             w, z, small = self._correction
             y = y - z @ (small @ (w @ y))
         return y.reshape(self.n, self.d)
-
-
-def solve_block_tridiagonal(
-    lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray, cyclic: bool = False
-) -> np.ndarray:
-    """Solve one block-tridiagonal system (see :class:`BlockTridiagonal`)."""
-    return BlockTridiagonal(lower, diag, upper, cyclic).solve(rhs)

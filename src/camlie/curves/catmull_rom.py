@@ -30,7 +30,6 @@ CHUNK = 1 << 14
 """Samples evaluated together: De Casteljau's intermediate points for them fit in cache."""
 
 
-
 def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
     """The inner control points ``(c1, c2)`` of every segment, each ``(S, ...)``."""
     chords = method.tangents(points, up)
@@ -57,7 +56,7 @@ def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np
     arriving[still[1:]] = 0.0
     if not shape.closed:  # the open ends have no neighbour: their natural control points come below
         leaving[0] = arriving[-1] = 0.0
-    _check_legs(method, [h[:, None] * leaving / 3, h[:, None] * arriving / 3])
+    _check_legs(method, [h[:, None] * leaving / 3, h[:, None] * arriving / 3], len(points) - 1 if shape.closed else 0)
     c1 = method.exp(points[:-1], h[:, None] * leaving / 3)
     c2 = method.exp(points[1:], -h[:, None] * arriving / 3)
     if not shape.closed:
@@ -76,7 +75,7 @@ def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.nd
     c1, c2 = control_points(method, points, knots, up, shape)
     starts = (points[:-1], c1, c2)
     legs = [method.log(x, y) for x, y in zip(starts, (c1, c2, points[1:]))]
-    _check_legs(method, legs)
+    _check_legs(method, legs, len(points) - 1 if shape.closed else 0)
     segment, s = locate(knots, times)
     out = None
     for lo in range(0, len(times), CHUNK):  # a chunk's intermediate points stay in cache
@@ -90,7 +89,7 @@ def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.nd
     return out
 
 
-def _check_legs(method: Method, legs: list[np.ndarray]) -> None:
+def _check_legs(method: Method, legs: list[np.ndarray], keys: int = 0) -> None:
     """A control leg (a tangent, before ``exp``; or a log between control points) turning half a
     turn or more has no shortest geodesic, and De Casteljau's would wrap round: the keys are too
     far apart for the speed their neighbours give."""
@@ -100,7 +99,8 @@ def _check_legs(method: Method, legs: list[np.ndarray]) -> None:
     bad = np.flatnonzero(turns.max(axis=-1) > np.pi - 1e-6)
     if len(bad):
         k = int(bad[0])
+        following = (k + 1) % keys if keys else k + 1  # a loop's closing leg ends at key 0
         raise InputError(
-            f"between keyframes {k} and {k + 1} the spline would turn 180 degrees or more in one step "
+            f"between keyframes {k} and {following} the spline would turn 180 degrees or more in one step "
             "(the keys are far apart for the speed the neighbouring keys give); add a key in between, "
             "or use --curve piecewise")

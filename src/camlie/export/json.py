@@ -1,6 +1,6 @@
 """``json``: the whole path with every representation of each frame.
 
-``{"camlie": version, "method", "curve", "axes", "frames": [{"frame", "time", "position",
+``{"camlie": version, "method", "curve", "axes", "rigid", "length_scale"?, "frames": [{"frame", "time", "position",
 "quaternion": {"x", "y", "z", "w"}, "pose", "extrinsic", "fov"?}]}``; ``pose`` is camera-to-world
 and ``extrinsic`` world-to-camera, as nested rows. For ``linear``, ``extrinsic`` is the raw lerped
 matrix and ``pose`` its inverse.
@@ -19,6 +19,8 @@ from camlie.path import CameraPath
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     head = {"camlie": __version__, "method": path.method, "curve": path.curve, "axes": path.axes, "rigid": path.rigid}
+    if path.length_scale is not None:
+        head["length_scale"] = path.length_scale
     stream.write(json.dumps(head)[:-1].encode() + b', "frames": [\n')
     fov = None if path.fov is None else path.fov.tolist()
     for start in range(0, len(path), CHUNK):

@@ -164,7 +164,10 @@ def load(
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
     keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
-    return subsample(keys, every=every, select=select)
+    try:
+        return subsample(keys, every=every, select=select)
+    except InputError as error:
+        raise error.with_source(name) from None
 
 
 def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str | None = None) -> Keyframes:
