@@ -303,6 +303,8 @@ def compare(
     length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
         help="Metres per radian in the screw metric. \\[default: from the keys]")] = None,
     loop: Annotated[bool, typer.Option("--loop", help="Compare the closed loops.")] = False,
+    timing: Annotated[Timing, typer.Option("--timing", help="Leg durations, as for interp.")] = "given",
+    speed: Annotated[Speed, typer.Option("--speed", help="natural, or constant (re-timed by length), as for interp.")] = "natural",
     from_: FromOpt = None,
     every: EveryOpt = None,
     select: SelectOpt = None,
@@ -313,7 +315,8 @@ def compare(
     """Measure every method and curve on the same keys, side by side (rigidity, length, speed, jerk, jumps at keys)."""
     from camlie.compare import compare as run
 
-    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, length_scale=length_scale, loop=loop)
+    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, length_scale=length_scale,
+                  loop=loop, timing=timing, speed=speed)
     _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
 
 

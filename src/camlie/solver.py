@@ -25,8 +25,10 @@ from camlie.path import CameraPath
 
 SPEEDS = ("natural", "constant")
 ENDS = ("natural", "chord")
-ARC_SAMPLES = 4096
-"""Curve samples (at least; 16 per segment) behind ``--speed constant``'s length-to-time map."""
+ARC_SAMPLES = 1 << 18
+"""Curve samples behind ``--speed constant``'s length-to-time table: 4096 per segment up to this
+many in all (at least 16 per segment). Dense enough that the table's own structure stays below
+what ``camlie compare`` resolves at the keys, so a re-timed path keeps its continuity class."""
 
 
 def interpolate(
@@ -118,7 +120,7 @@ def interpolate(
         if still.any():
             k = int(np.flatnonzero(still)[0])
             raise InputError(f"--speed constant keeps the camera moving, so it cannot rest at keyframe {k}'s 'hold'; drop one of the two")
-        samples = max(ARC_SAMPLES, 16 * (len(points) - 1))
+        samples = min(4096 * (len(points) - 1), max(ARC_SAMPLES, 16 * (len(points) - 1)))
         motion, shares = clock.arc_length_knots(
             motion, plan.knots,
             lambda taus: step_lengths(solver, *_pairs(evaluate(solver, points, plan.knots, taus, keys.up, shape)), length_scale),
