@@ -355,3 +355,13 @@ def quiet(function, *args, **kwargs):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CamlieWarning)
         return function(*args, **kwargs)
+
+
+# A small keyframe file for the CLI tests of curves and timing: four keys aimed at moving targets.
+KEYS_YAML = """
+keyframes:
+  - {time: 0.0, position: [5, 1.5, 0], look_at: [0, 0, 0]}
+  - {time: 1.5, position: [0, 1.0, -5], look_at: [0, 0.5, 0]}
+  - {time: 2.5, position: [-4, 2.0, 0], look_at: [0, 0, 1]}
+  - {time: 4.0, position: [0, 1.5, 6], look_at: [1, 0, 0]}
+"""

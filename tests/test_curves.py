@@ -34,7 +34,7 @@ from camlie.keyframes import Keyframes
 from camlie.methods import get_method
 from camlie.metrics import classify_jumps, relative_twists
 from camlie.solver import interpolate
-from tests.strategies import quiet, generic_key_sets, loop_key_sets, pose_matrix, rot, rotation_from_rotvec, scale
+from tests.strategies import KEYS_YAML, quiet, generic_key_sets, loop_key_sets, pose_matrix, rot, rotation_from_rotvec, scale
 
 METHODS = ["lie", "quaternion", "linear"]
 CURVES = ["piecewise", "catmull-rom", "c2"]
@@ -670,13 +670,6 @@ def test_loop_ends_on_the_first_key_and_open_seam_drops_it(method, curve):
 # ---------------------------------------------------------------------------------------------
 # Through the CLI
 
-KEYS_YAML = """
-keyframes:
-  - {time: 0.0, position: [5, 1.5, 0], look_at: [0, 0, 0]}
-  - {time: 1.5, position: [0, 1.0, -5], look_at: [0, 0.5, 0]}
-  - {time: 2.5, position: [-4, 2.0, 0], look_at: [0, 0, 1]}
-  - {time: 4.0, position: [0, 1.5, 6], look_at: [1, 0, 0]}
-"""
 
 
 def _frames(text):

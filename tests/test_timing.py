@@ -25,7 +25,7 @@ from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
 from camlie.metrics import default_length_scale, path_metrics, relative_twists
 from camlie.solver import interpolate
-from tests.strategies import quiet, generic_key_sets, pose_matrix, rot
+from tests.strategies import KEYS_YAML, quiet, generic_key_sets, pose_matrix, rot
 
 METHODS = ["lie", "quaternion", "linear"]
 SMOOTH = ["catmull-rom", "c2"]
@@ -581,13 +581,6 @@ def test_negative_hold_is_refused():
 # ---------------------------------------------------------------------------------------------
 # Through the CLI
 
-KEYS_YAML = """
-keyframes:
-  - {time: 0.0, position: [5, 1.5, 0], look_at: [0, 0, 0]}
-  - {time: 1.5, position: [0, 1.0, -5], look_at: [0, 0.5, 0]}
-  - {time: 2.5, position: [-4, 2.0, 0], look_at: [0, 0, 1]}
-  - {time: 4.0, position: [0, 1.5, 6], look_at: [1, 0, 0]}
-"""
 HELD_YAML = KEYS_YAML.replace("look_at: [0, 0.5, 0]}", "look_at: [0, 0.5, 0], hold: 0.5}")
 
 

@@ -20,7 +20,7 @@ from camlie.errors import CamlieWarning, InputError, Problem
 
 ORTHONORMAL_TOL = 1e-6
 """Largest ``|R^T R - I|_F`` accepted without ``repair``."""
-RIGID_TOL = 1e-12
+RIGID_TOL = se3.RIGID_TOL
 """Rotations off orthonormal by more than this (and at most ``ORTHONORMAL_TOL``, such as matrices
 rounded to 8 decimals in a text file) are projected onto SO(3) silently, so outputs are rigid."""
 BOTTOM_ROW_TOL = 1e-9

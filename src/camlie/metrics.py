@@ -33,11 +33,6 @@ from camlie.errors import InputError
 
 EPS = float(np.finfo(float).eps)
 
-RIGID_TOL = 1e-12
-"""Rotation blocks off orthonormal by more than this (``|R^T R - I|_F``) are projected onto SO(3)
-(:func:`camlie.so3.project`) before any log is taken; rigidity is always reported from the raw
-matrices."""
-
 TURN_TOL = 1e-6
 """Steps between poses turning less than this (radians, about 0.2 arc-seconds; well above the
 rotation noise of poses written to 8 decimals) do not count as turning in
@@ -98,33 +93,16 @@ def _as_poses(poses: Any, name: str = "poses") -> np.ndarray:
 
 
 def rigid_poses(poses: np.ndarray) -> np.ndarray:
-    """The poses with every rotation block that is off orthonormal by more than ``RIGID_TOL``
-    replaced by its nearest rotation (polar factor, det +1), centres kept and the bottom row made
-    exact; rigid input comes back unchanged (up to the bottom row)."""
-    poses = np.asarray(poses, dtype=float)
-    rotation = poses[..., :3, :3]
-    return _projected(poses, (so3.orthonormality_error(rotation) > RIGID_TOL) | (np.linalg.det(rotation) <= 0.0))
-
-
-def _projected(poses: np.ndarray, bad: np.ndarray) -> np.ndarray:
-    rotation = poses[..., :3, :3]
-    if np.any(bad):
-        rotation = rotation.copy()
-        rotation[bad] = so3.project(rotation[bad])
-    return se3.compose(rotation, poses[..., :3, 3])
+    """The poses with non-rigid rotation blocks replaced by their nearest rotations
+    (:func:`camlie.se3.nearest_rigid`); rigid input comes back unchanged (up to the bottom row)."""
+    return se3.nearest_rigid(poses)
 
 
 def relative_twists(poses: np.ndarray) -> np.ndarray:
-    """``xi_j = log(M_j^-1 M_{j+1})``, shape ``(N - 1, 6)``, of rigid poses ``(N, 4, 4)``.
-
-    Computed as ``log`` of ``[[R_j^T R_{j+1}, R_j^T (C_{j+1} - C_j)], [0, 1]]``, so large world
-    coordinates cancel before the log.
-    """
-    rotation, centre = poses[:, :3, :3], poses[:, :3, 3]
-    rt = np.swapaxes(rotation[:-1], -1, -2)
-    step_rotation = rt @ rotation[1:]
-    step_translation = np.einsum("nij,nj->ni", rt, centre[1:] - centre[:-1])
-    return se3.twist(so3.log(step_rotation), step_translation)
+    """``xi_j = log(M_j^-1 M_{j+1})``, shape ``(N - 1, 6)``, of rigid poses ``(N, 4, 4)``; the
+    relative motions are formed blockwise (:func:`camlie.se3.relative`), so large world
+    coordinates cancel before the log."""
+    return se3.log(se3.relative(poses[:-1], poses[1:]))
 
 
 def default_length_scale(poses: np.ndarray) -> float:
@@ -270,7 +248,7 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
         frame = int(np.flatnonzero(~(dt > 0))[0]) + 1 if np.any(~(dt > 0)) else 0
         raise InputError(f"frame times must be finite and strictly increasing (frame {frame})")
     orthonormality, det = so3.orthonormality_error(poses[:, :3, :3]), np.linalg.det(poses[:, :3, :3])
-    rigid = _projected(poses, (orthonormality > RIGID_TOL) | (det <= 0.0))
+    rigid = se3.nearest_rigid(poses)
     steps = _step_measures(rigid, 1.0 if length_scale is None else float(length_scale))
     if length_scale is None:
         scale = _length_scale(steps["rotation"], steps["translation"], rigid[:, :3, 3])

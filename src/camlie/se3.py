@@ -29,6 +29,23 @@ def compose(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
     return out
 
 
+RIGID_TOL = 1e-12
+"""A rotation block off orthonormal by more than this (``|R^T R - I|_F``) is not rigid."""
+
+
+def nearest_rigid(matrices: np.ndarray) -> np.ndarray:
+    """The 4x4 matrices with every rotation block off orthonormal by more than ``RIGID_TOL`` (or
+    with det <= 0) replaced by its nearest rotation (the polar factor), centres kept, bottom row
+    exact: rigid input comes back unchanged but for the bottom row."""
+    matrices = np.asarray(matrices, dtype=float)
+    rotation = matrices[..., :3, :3]
+    bad = (so3.orthonormality_error(rotation) > RIGID_TOL) | (np.linalg.det(rotation) <= 0.0)
+    if np.any(bad):
+        rotation = rotation.copy()
+        rotation[bad] = so3.project(rotation[bad])
+    return compose(rotation, matrices[..., :3, 3])
+
+
 def relative(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a^-1 @ b`` for rigid transforms, without forming ``a^-1``."""
     ra = a[..., :3, :3]

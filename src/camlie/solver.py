@@ -162,8 +162,7 @@ def step_lengths(method: Method, a: np.ndarray, b: np.ndarray, length_scale: flo
 
 def _nearest_rigid(points: np.ndarray) -> np.ndarray:
     """The rigid poses nearest to the inverses of ``linear``'s world-to-camera matrices."""
-    poses = np.linalg.inv(points)
-    return se3.compose(so3.project(poses[:, :3, :3]), poses[:, :3, 3])
+    return se3.nearest_rigid(np.linalg.inv(points))
 
 
 def _pairs(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
