@@ -70,10 +70,10 @@ def _say(kind: str, message: str) -> None:
 @contextmanager
 def _reporting() -> Iterator[None]:
     """Show CamlieWarnings on stderr as they happen; turn errors into exit codes."""
-    from camlie.errors import CamlieWarning, InputError
+    from camlie.errors import CamlieNotice, CamlieWarning, InputError
 
     def show(message: Any, category: type, *args: Any, **kwargs: Any) -> None:
-        _say("warning", str(message))
+        _say("note" if issubclass(category, CamlieNotice) else "warning", str(message))
 
     with warnings.catch_warnings():
         warnings.simplefilter("always", CamlieWarning)

@@ -9,6 +9,11 @@ class CamlieWarning(UserWarning):
     """Something in the input or the result that a user should know of; the output is still written."""
 
 
+class CamlieNotice(CamlieWarning):
+    """Not a problem, but a choice camlie made that the user should hear of (frames re-ordered, lens
+    details a format cannot carry); the CLI prints it as a ``note:`` on standard error."""
+
+
 @dataclass(frozen=True)
 class Problem:
     """One thing wrong with an input: where it is (keyframe index, field) and what would fix it."""

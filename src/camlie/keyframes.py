@@ -37,7 +37,10 @@ class Keyframes:
     ``None``; ``up`` the world up vector; ``targets`` ``(K, 3)`` the look-at points of keys that had
     one (``NaN`` rows for the others), or ``None``; ``holds`` ``(K,)`` seconds the camera rests at
     each key, or ``None``; ``oriented`` ``(K,)`` false for keys given by a position alone (their
-    rotation is the identity, a placeholder that only ``orient="path"`` may ignore), or ``None``.
+    rotation is the identity, a placeholder that only ``orient="path"`` may ignore), or ``None``;
+    ``size`` the ``(width, height)`` in pixels of the images the poses were captured with (read
+    from COLMAP's cameras, a transforms.json or a camera path), or ``None``: the default render
+    size of the outputs with intrinsics.
     """
 
     poses: np.ndarray
@@ -48,6 +51,7 @@ class Keyframes:
     targets: np.ndarray | None = None
     holds: np.ndarray | None = None
     oriented: np.ndarray | None = None
+    size: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
         poses = np.array(self.poses, dtype=float)
@@ -73,6 +77,12 @@ class Keyframes:
             problems += [Problem(f"{holds[k]:g} seconds is negative; a hold is how long the camera rests", int(k), "hold") for k in np.flatnonzero(holds < 0)]
         targets = None if self.targets is None else np.array(self.targets, dtype=float).reshape(n, 3)
         oriented = None if self.oriented is None else np.array(self.oriented, dtype=bool).reshape(n)
+        if self.size is not None:
+            size = tuple(self.size)
+            if len(size) != 2 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0 for v in size):
+                problems.append(Problem(f"must be (width, height), two positive whole numbers of pixels, not {self.size!r}", field="size"))
+            else:
+                object.__setattr__(self, "size", (int(size[0]), int(size[1])))
         if problems:
             raise InputError(problems)
         values = dict(poses=poses, times=times, fov=fov, up=up, targets=targets, holds=holds, oriented=oriented)

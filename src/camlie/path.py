@@ -4,11 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
+
+if TYPE_CHECKING:
+    from camlie.keyframes import Keyframes
 
 
 @dataclass(frozen=True, eq=False)
@@ -20,7 +24,9 @@ class CameraPath:
     world-to-camera matrices in ``raw_extrinsics``, and its ``poses`` are their exact inverses.
     ``key_times`` are the moments the camera passes each key (with ``--speed constant`` or an ease,
     generally between frames), or ``None`` when not known (a path read from a file);
-    ``length_scale`` the metres per radian its timing used, where it used one.
+    ``length_scale`` the metres per radian its timing used, where it used one; ``size`` the
+    ``(width, height)`` of the images of the keys' capture, if known (the default render size);
+    ``keys`` the keyframes the path was interpolated through, or ``None`` (a path read from a file).
     """
 
     times: np.ndarray
@@ -32,6 +38,8 @@ class CameraPath:
     raw_extrinsics: np.ndarray | None = None
     key_times: np.ndarray | None = None
     length_scale: float | None = None
+    size: tuple[int, int] | None = None
+    keys: "Keyframes | None" = None
 
     def __len__(self) -> int:
         return len(self.times)

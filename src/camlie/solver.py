@@ -145,7 +145,7 @@ def interpolate(
     fov = None if keys.fov is None else np.interp(motion, plan.knots, np.append(keys.fov, keys.fov[0]) if loop else keys.fov)
     path = CameraPath(times=times, poses=poses, fov=fov, axes="opengl", method=method, curve=curve,
                       raw_extrinsics=raw, key_times=clock.unease(passed, plan.start, plan.end, ease),
-                      length_scale=length_scale)
+                      length_scale=length_scale, size=keys.size, keys=keys)
     return path.to_axes(axes or keys.axes)
 
 

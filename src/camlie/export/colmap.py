@@ -40,7 +40,7 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
         raise InputError(f"cannot write images.txt to '{options.target}': COLMAP needs that name for the cameras; use -o images.txt")
     cv = path.to_axes("opencv")
     n = len(cv)
-    width, height = render_size(options)
+    width, height = render_size(options, cv)
     focal = focal_lengths(vertical_fovs(cv), height)
     varying = bool(np.any(focal != focal[0]))
     x, y, z, w = cv.quaternions.T  # camera-to-world; world-to-camera is the conjugate

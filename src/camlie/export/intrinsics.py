@@ -15,10 +15,11 @@ DEFAULT_SIZE = (1920, 1080)
 """Render ``(width, height)`` in pixels without ``--size``."""
 
 
-def render_size(options: Options) -> tuple[int, int]:
-    """``(width, height)``: ``options.size``, else :data:`DEFAULT_SIZE`."""
+def render_size(options: Options, path: CameraPath) -> tuple[int, int]:
+    """``(width, height)``: ``options.size``, else the size of the keys' images (``path.size``),
+    else :data:`DEFAULT_SIZE`."""
     if options.size is None:
-        return DEFAULT_SIZE
+        return DEFAULT_SIZE if path.size is None else path.size
     width, height = options.size
     if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0 for v in (width, height)):
         raise InputError(f"--size must be two positive whole numbers of pixels, WIDTHxHEIGHT, not {width}x{height}")

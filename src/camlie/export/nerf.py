@@ -37,7 +37,7 @@ from camlie.path import CameraPath
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     gl = path.to_axes("opengl")
-    width, height = render_size(options)
+    width, height = render_size(options, gl)
     focal = focal_lengths(vertical_fovs(gl), height)
     varying = bool(np.any(focal != focal[0]))
     head: dict[str, float] = {"camera_angle_x": 2.0 * math.atan(width / (2.0 * focal[0]))}

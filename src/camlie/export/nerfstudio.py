@@ -39,7 +39,7 @@ DEFAULT_FPS = 30.0
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     gl = path.to_axes("opengl")
-    width, height = render_size(options)
+    width, height = render_size(options, gl)
     n = len(gl)
     span = float(gl.times[-1] - gl.times[0]) if n > 1 else 0.0
     fps = (n - 1) / span if span > 0 else DEFAULT_FPS
