@@ -23,6 +23,22 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
+REALWORLD = Path(os.environ.get("CAMLIE_REALWORLD", ROOT.parent / "shared" / "realworld"))
+"""Real files from public repositories (provenance in its SOURCES.md), beside the repository, not in it."""
+
+
+def realworld_file(relative: str) -> Path:
+    """``REALWORLD / relative``, or skip the test (with the reason) where the corpus is absent."""
+    path = REALWORLD / relative
+    if not path.exists():
+        pytest.skip(f"the real-file corpus is not at {REALWORLD} (set CAMLIE_REALWORLD): {relative} missing")
+    return path
+
+
+@pytest.fixture
+def realworld():
+    """``realworld("tum/V102.txt") -> Path`` into the real-file corpus; skips where it is absent."""
+    return realworld_file
 
 
 @dataclass
