@@ -373,7 +373,7 @@ def report_imports(exe: Path, tmp: Path, full: bool, traces: int = 3) -> bool:
             fastest[module] = (min(old[0], own), min(old[1], cumulative))
     rows = [(*fastest[module], depth, module) for _, _, depth, module in runs[0]]
     packages: dict[str, int] = {}
-    for own, cumulative, depth, module in rows:
+    for own, _cumulative, _depth, module in rows:
         top = module.split(".")[0]
         packages[top] = packages.get(top, 0) + own
     scipy_modules = sorted({m for trace in runs for *_, m in trace if m.split(".")[0] == "scipy"})

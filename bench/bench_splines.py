@@ -24,7 +24,6 @@ import gc
 import io
 import math
 import os
-import platform
 import pstats
 import sys
 import time
@@ -33,14 +32,12 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-import scipy
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_interp import Table, best_of, cpu_busy, fmt_s, machine, verdict  # noqa: E402
+from bench_interp import Table, best_of, fmt_s, machine, verdict  # noqa: E402
 
-import camlie  # noqa: E402
 import camlie.curves.c2 as c2_module
 from camlie.curves.banded import BlockTridiagonal  # noqa: E402
 from camlie.curves import Shape, get_curve  # noqa: E402
@@ -377,7 +374,6 @@ def main() -> int:
     correct = True
     started = time.perf_counter()
     other = OtherWork()
-    notes: list[str] = []
     if "1" in figures:
         table = Table()
         during = OtherWork()

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 import yaml
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from camlie import plain
 from camlie.errors import InputError

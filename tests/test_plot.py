@@ -17,7 +17,6 @@ pytest.importorskip("matplotlib")
 import camlie
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
-from camlie import plot as plot_mod
 from camlie.plot import MISSING, draw_paths, frustum_corners, plot_paths, render_demo
 
 ROOT = Path(__file__).resolve().parent.parent

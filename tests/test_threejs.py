@@ -32,7 +32,7 @@ import pytest
 import camlie
 from camlie.load import parse_keyframes
 from camlie.solver import interpolate
-from tests.test_gltf import INSTALL, JS, ORBIT, SPIN, Z_UP_KEYS, assert_clean, cube_scene, validator  # noqa: F401
+from tests.test_gltf import INSTALL, JS, ORBIT, SPIN, Z_UP_KEYS, assert_clean, cube_scene, validator  # noqa: F401 (validator: a fixture)
 
 SAMPLE = JS / "sample.mjs"
 POSITION_TOLERANCE = 2e-6
@@ -115,7 +115,7 @@ def angles_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def played(tmp_path_factory, three, validator):
+def played(tmp_path_factory, three, validator):  # noqa: F811 (the imported fixture)
     """Every case written as CSV, GLB and glTF (all passing the validator), and its animation
     sampled by three.js at every frame time; and one case added to a user's scene (GLB, and .gltf
     with a .bin file elsewhere)."""

@@ -10,7 +10,6 @@ natural curve to 1e-9 (it is the same curve evaluated at another parameter).
 
 from __future__ import annotations
 
-import warnings
 
 import numpy as np
 import pytest
@@ -21,7 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from camlie import se3, so3
 from camlie import timing as clock
-from camlie.errors import CamlieWarning, InputError
+from camlie.errors import InputError
 from camlie.keyframes import Keyframes
 from camlie.metrics import default_length_scale, path_metrics, relative_twists
 from camlie.solver import interpolate

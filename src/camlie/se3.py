@@ -142,7 +142,7 @@ def q_block(xi: np.ndarray) -> np.ndarray:
     b = np.where(small, so3._series(_Q_B_SERIES, t2), (t * t + 2 * np.cos(t) - 2) / (2 * t**4))
     c = np.where(small, so3._series(_Q_C_SERIES, t2), (2 * t - 3 * np.sin(t) + t * np.cos(t)) / (2 * t**5))
     p, r = so3.hat(xi[..., 3:]), so3.hat(xi[..., :3])
-    pr, rp, pp = p @ r, r @ p, p @ p
+    pr, rp = p @ r, r @ p
     prp = pr @ p
     w = lambda k: k[..., None, None]  # noqa: E731
     return 0.5 * r + w(a) * (pr + rp + prp) + w(b) * (p @ pr + rp @ p - 3 * prp) + w(c) * (prp @ p + p @ prp)

@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 
 from camlie import axes as axes_mod
-from camlie import se3, so3
+from camlie import se3
 from camlie import timing as clock
 from camlie.curves import CURVE_NAMES, Shape, get_curve, smoothness
 from camlie.errors import CamlieWarning, InputError

@@ -29,7 +29,6 @@ from typing import BinaryIO
 import numpy as np
 
 from camlie import se3
-from camlie.errors import InputError
 from camlie.export import Options
 from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
