@@ -23,7 +23,7 @@ CASES = [
     ("not-orthonormal", "keyframes:\n  - " + OK + "\n  - {pose: [1.01, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}", ["keyframe 1", "'pose'", "not orthonormal", "0.02", "--repair"]),
     ("reflection", "keyframes:\n  - {rotation: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]], position: [0, 0, 0]}\n  - " + OK, ["keyframe 0", "'rotation'", "determinant -1", "reflection"]),
     ("zero-quaternion", "keyframes:\n  - {position: [0, 0, 0], quaternion: {x: 0, y: 0, z: 0, w: 0}}\n  - " + OK, ["keyframe 0", "'quaternion'", "zero"]),
-    ("quaternion-field", "keyframes:\n  - {position: [0, 0, 0], quaternion: {x: 0, y: 0, z: 0}}\n  - " + OK, ["keyframe 0", "quaternion.w", "Field required"]),
+    ("quaternion-field", "keyframes:\n  - {position: [0, 0, 0], quaternion: {x: 0, y: 0, z: 0}}\n  - " + OK, ["keyframe 0", "quaternion.w", "is missing", "needs 'x', 'y', 'z' and 'w'"]),
     ("look-at-self", "keyframes:\n  - {position: [1, 2, 3], look_at: [1, 2, 3]}\n  - " + OK, ["keyframe 0", "'look_at'", "camera position itself"]),
     ("look-at-up", "keyframes:\n  - " + OK + "\n  - {position: [0, 0, 0], look_at: [0, 5, 0]}", ["keyframe 1", "'look_at'", "up"]),
     ("look-at-own-up", "keyframes:\n  - " + OK + "\n  - {position: [0, 0, 0], look_at: [5, 0, 0], up: [1, 0, 0]}", ["keyframe 1", "'up'"]),

@@ -67,15 +67,25 @@ def _say(kind: str, message: str) -> None:
     _console().print(f"[{style}]{kind}:[/{style}] {escape(message)}")
 
 
+FLAGS = {
+    "frames": "-n", "format": "-f", "target": "-o", "axes": "--out-axes",
+    "load.format": "--from", "load.axes": "--in-axes",
+}
+"""The library's parameter names (``function.name`` where a name's flag depends on the function)
+whose flags are not ``--`` + the name with ``-`` for ``_`` (``length_scale`` is ``--length-scale``):
+how the library's messages name options while a command runs (:func:`camlie.errors.option`)."""
+
+
 @contextmanager
 def _reporting() -> Iterator[None]:
-    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes."""
-    from camlie.errors import CamlieNotice, CamlieWarning, InputError
+    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes; messages name
+    options by their flags."""
+    from camlie.errors import CamlieNotice, CamlieWarning, InputError, spelled_as_flags
 
     def show(message: Any, category: type, *args: Any, **kwargs: Any) -> None:
         _say("note" if issubclass(category, CamlieNotice) else "warning", str(message))
 
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), spelled_as_flags(FLAGS):
         warnings.simplefilter("always", CamlieWarning)
         warnings.showwarning = show
         try:

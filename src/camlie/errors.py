@@ -1,8 +1,72 @@
-"""What camlie reports to its users: input errors (the CLI's exit code 2) and warnings."""
+"""What camlie reports to its users: input errors (the CLI's exit code 2) and warnings.
+
+Messages name options as the caller spells them (:func:`option`): the library's parameters
+(``speed="constant"``) by default, the command line's flags (``--speed constant``) while the CLI
+runs a command under :func:`spelled_as_flags`. Warnings raised while a file is read start with the
+file's name, as its errors do (:func:`warnings_named`).
+"""
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
+
+_FLAGS: ContextVar[Mapping[str, str] | None] = ContextVar("camlie_flags", default=None)
+"""Library parameter name (or ``"function.name"``) -> command-line flag, while the CLI runs."""
+
+
+def option(name: str, value: object = None, *, where: str | None = None) -> str:
+    """Option ``name`` (a library parameter) with ``value``, as the caller spells it.
+
+    In the library: ``speed="constant"``, ``loop=True``, ``frames=5``, or the bare name when
+    ``value`` is None. Under the CLI (:func:`spelled_as_flags`): its flag, from the CLI's table
+    (``where.name`` first, for a parameter whose flag depends on the function, such as ``axes`` of
+    reading and of writing), else ``--name`` with ``-`` for ``_``; then the value (none for a
+    switch, ``value=True``): ``--speed constant``, ``--loop``, ``-n 5``.
+    """
+    flags = _FLAGS.get()
+    if flags is None:
+        if value is None:
+            return name
+        return f'{name}="{value}"' if isinstance(value, str) else f"{name}={_number(value)}"
+    flag = flags.get(f"{where}.{name}") if where else None
+    flag = flag or flags.get(name) or "--" + name.replace("_", "-")
+    return flag if value is None or value is True else f"{flag} {_number(value)}"
+
+
+def _number(value: object) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@contextmanager
+def spelled_as_flags(flags: Mapping[str, str]) -> Iterator[None]:
+    """Within this block :func:`option` names options by their command-line ``flags``."""
+    token = _FLAGS.set(flags)
+    try:
+        yield
+    finally:
+        _FLAGS.reset(token)
+
+
+@contextmanager
+def warnings_named(source: str, *others: str) -> Iterator[None]:
+    """Within this block, a :class:`CamlieWarning` that does not start with the name of ``source``
+    (or of one of the ``others`` it reads, such as the cameras.txt beside an images.txt) gets
+    ``source`` as a prefix (``keys.yaml: keyframe 3, field 'fov': ...``); other warnings pass
+    unchanged."""
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            yield
+    finally:  # also when an error follows: the warnings came first
+        for item in caught:
+            message = item.message
+            if isinstance(message, CamlieWarning) and not str(message).startswith(tuple(f"{s}:" for s in (source, *others))):
+                message = item.category(f"{source}: {message}")
+            warnings.warn_explicit(message, item.category, item.filename, item.lineno, source=item.source)
 
 
 class CamlieWarning(UserWarning):

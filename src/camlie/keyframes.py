@@ -16,7 +16,7 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem, option
 
 ORTHONORMAL_TOL = 1e-6
 """Largest ``|R^T R - I|_F`` accepted without ``repair``."""
@@ -267,16 +267,16 @@ def check_rotations(
         if det[i] <= 0.0:
             problems.append(Problem(
                 f"rotation part has determinant {det[i]:.3g}: a reflection or a degenerate matrix, not a rotation "
-                "(a flipped axis? check the file's camera 'axes'); --repair cannot fix this", k, name))
+                f"(a flipped axis? check the file's camera 'axes'); {option('repair', True)} cannot fix this", k, name))
         elif repair:
             fixed[i] = so3.project(rotations[i])
             warnings.warn(
                 f"keyframe {k}, field '{name}': rotation part was off orthonormal by {error[i]:.2g} "
-                f"(|R^T R - I|); projected onto the nearest rotation (--repair)", CamlieWarning, stacklevel=2)
+                f"(|R^T R - I|); projected onto the nearest rotation ({option('repair', True)})", CamlieWarning, stacklevel=2)
         else:
             problems.append(Problem(
                 f"rotation part is not orthonormal: |R^T R - I| = {error[i]:.2g}, det = {det[i]:.6g} "
-                f"(tolerance {ORTHONORMAL_TOL:g}); fix the matrix, or pass --repair (repair=True) to project "
+                f"(tolerance {ORTHONORMAL_TOL:g}); fix the matrix, or pass {option('repair', True)} to project "
                 "it onto the nearest rotation", k, name))
     return problems, fixed
 

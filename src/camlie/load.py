@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import IO, Any
 
-from camlie.errors import InputError, Problem
+from camlie.errors import InputError, Problem, option, warnings_named
 from camlie.keyframes import Keyframes
 
 MAX_BYTES = 64 * 1024 * 1024
@@ -37,10 +37,12 @@ def load_keyframes(source: Source, *, repair: bool = False, max_bytes: int | Non
 
 
 def parse_keyframes(text: str, name: str = "<keyframes>", *, repair: bool = False) -> Keyframes:
-    """Parse keyframe-file text (YAML or JSON, detected from ``name`` or the content)."""
+    """Parse keyframe-file text (YAML or JSON, detected from ``name`` or the content); its
+    warnings start with ``name``, as its errors do."""
     document = validate_document(parse_document(text, name), name)
     try:
-        return Keyframes.from_document(document, repair=repair)
+        with warnings_named(name):
+            return Keyframes.from_document(document, repair=repair)
     except InputError as error:
         raise error.with_source(name) from None
 
@@ -88,8 +90,8 @@ def read_text(source: Source, max_bytes: int | None = None) -> tuple[str, str]:
         data = source.read(max_bytes + 1)
     if len(data) > max_bytes:
         raise InputError(
-            f"is larger than the {_size(max_bytes)} limit for keyframe files; pass --max-bytes "
-            "(max_bytes=) to raise it", name)
+            f"is larger than the {_size(max_bytes)} limit for keyframe files; pass {option('max_bytes')} "
+            "to raise it", name)
     if isinstance(data, str):
         return name, data
     try:
@@ -100,18 +102,28 @@ def read_text(source: Source, max_bytes: int | None = None) -> tuple[str, str]:
 
 def parse_document(text: str, name: str) -> Any:
     """The JSON or YAML document in ``text``, with its aliases checked."""
+    if not text.strip():
+        raise InputError(f"is empty; {_HOLDS}", name)
     suffix = Path(name).suffix.lower()
     as_json = suffix == ".json" or (suffix not in (".yaml", ".yml") and text.lstrip()[:1] in ("{", "["))
     try:
         if as_json:
             return json.loads(text)
         return _load_yaml(text, name)
+    except InputError:  # camlie's own verdict (a ValueError too): pass it on as it is
+        raise
     except RecursionError:
-        raise InputError("is nested too deeply to be a keyframe file", name) from None
+        raise InputError(f"is nested too deeply to be a keyframe file; {_HOLDS}", name) from None
     except json.JSONDecodeError as error:
         raise InputError(f"is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}", name) from None
-    except ValueError as error:  # an integer of thousands of digits, past Python's conversion limit
-        raise InputError(f"holds a number camlie cannot read ({error})", name) from None
+    except ValueError as error:  # a value YAML or JSON cannot convert: a huge integer, a bad date
+        if "integer string conversion" in str(error):
+            raise InputError(f"holds an integer of more than {sys.get_int_max_str_digits():,} digits, "
+                             "which is not a number camlie can read", name) from None
+        raise InputError(f"holds a value camlie cannot read ({error})", name) from None
+
+
+_HOLDS = "a keyframe file holds 'keyframes:' with at least 2 keys"
 
 
 def _load_yaml(text: str, name: str) -> Any:
@@ -122,17 +134,30 @@ def _load_yaml(text: str, name: str) -> Any:
     try:
         node = loader.get_single_node()
         if node is None:
-            raise InputError("is empty; a keyframe file holds 'keyframes:' with at least 2 keys", name)
+            raise InputError(f"is empty (comments only); {_HOLDS}", name)
         if "*" in text:  # an alias is written '*name'; without one there is nothing to expand
             _check_aliases(node, name)
         return loader.construct_document(node)
     except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error)
-        raise InputError(f"is not valid YAML: {problem}{where}", name) from None
+        raise InputError(_yaml_problem(error), name) from None
     finally:
         loader.dispose()
+
+
+def _yaml_problem(error: Any) -> str:
+    """PyYAML's own account of a syntax error, with its line and column (from 1)."""
+    problem = getattr(error, "problem", None) or str(error)
+    where = _mark(getattr(error, "problem_mark", None))
+    if "nesting depth" in problem:  # libyaml's limit; the pure-Python parser raises RecursionError
+        return f"is nested too deeply to be a keyframe file (past the YAML parser's limit{where}); {_HOLDS}"
+    context = getattr(error, "context", None)
+    if context:
+        problem += f" ({context}{_mark(getattr(error, 'context_mark', None))})"
+    return f"is not valid YAML{where}: {problem}"
+
+
+def _mark(mark: Any) -> str:
+    return f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
 
 
 def _check_aliases(root: Any, name: str) -> None:
@@ -179,40 +204,127 @@ def _children(node: Any, yaml: Any) -> list[Any]:
 
 
 def validation_problems(error: Any) -> list[Problem]:
-    """Problems, by keyframe and field, from a pydantic ``ValidationError`` on a KeyframeFile."""
-    from camlie.schema import Keyframe, KeyframeFile
-
+    """Problems, by keyframe and field, in camlie's words, from a pydantic ``ValidationError`` on
+    a KeyframeFile: an unknown field gets a "did you mean" from the fields of the object it is in
+    (nested ones too: ``quaternion: {qx: ...}``), and a required field is not reported missing
+    when an unknown one is its likely misspelling."""
+    items = error.errors(include_url=False)
+    suggested = {(item["loc"][:-1], _close_match(str(item["loc"][-1]), list(_fields(item["loc"][:-1]))))
+                 for item in items if item["type"] == "extra_forbidden"}
     problems = []
     seen: set[tuple[Any, ...]] = set()
-    for item in error.errors(include_url=False):
+    for item in items:
         loc = item["loc"]
+        if item["type"] == "missing" and (loc[:-1], loc[-1]) in suggested:
+            continue
         key = loc[1] if len(loc) > 1 and loc[0] == "keyframes" and isinstance(loc[1], int) else None
         rest = [str(x) for x in (loc[2:] if key is not None else loc)]
         field = ".".join(rest) if rest else None
-        message = item["msg"].removeprefix("Value error, ")
-        if item["type"] == "extra_forbidden":
-            fields = Keyframe.model_fields if key is not None and len(rest) == 1 else KeyframeFile.model_fields if key is None and len(rest) == 1 else {}
-            message = "is not a field of " + ("a keyframe" if key is not None else "this object")
-            suggestion = _close_match(rest[-1], list(fields))
-            if suggestion:
-                message += f"; did you mean '{suggestion}'?"
-            elif fields:
-                message += " (known: " + ", ".join(f for f in fields if not f.endswith("_")) + ")"
-        elif item["type"] == "string_pattern_mismatch" and rest[-1:] == ["order"]:
-            message = (f"is {item['input']!r}; give 1 to 3 of the axes x, y, z, all lower case (extrinsic) "
-                       "or all upper case (intrinsic), neighbours different: e.g. 'xyz' or 'ZYX'")
-        elif item["type"] == "model_type":
-            what = "a keyframe" if key is not None else "a keyframe file" if not rest else f"'{rest[-1]}'"
-            message = f"should be a mapping of fields for {what}, not {type(item['input']).__name__} {_short(item['input'])}"
-        elif item["type"] == "missing" and field == "keyframes":
-            message = "is missing; a keyframe file holds 'keyframes:' with at least 2 keys"
-        elif item["type"] == "too_short" and field == "keyframes":
-            message = f"has {len(item['input'])} key(s); a camera path needs at least 2"
+        message = _in_our_words(item, loc, key, rest)
         marker = (key, field, message)
         if marker not in seen:
             seen.add(marker)
             problems.append(Problem(message, key, field))
     return problems
+
+
+def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, rest: list[str]) -> str:
+    """One pydantic error as camlie says it (pydantic's wording only for kinds not foreseen)."""
+    kind, ctx, value = item["type"], item.get("ctx") or {}, item.get("input")
+    name = rest[-1] if rest else None
+    parent = _what(loc[:-1], key)
+    if kind == "value_error":
+        return item["msg"].removeprefix("Value error, ")
+    if kind == "extra_forbidden":
+        fields = _fields(loc[:-1])
+        message = f"is not a field of {parent}"
+        suggestion = _close_match(str(name), list(fields))
+        if suggestion:
+            return message + f"; did you mean '{suggestion}'?"
+        return message + (" (known: " + ", ".join(f for f in fields if not f.endswith("_")) + ")" if fields else "")
+    if kind == "missing":
+        if name == "keyframes" and key is None:
+            return f"is missing; {_HOLDS}"
+        required = [f for f, info in _fields(loc[:-1]).items() if info.is_required()]
+        return f"is missing; {parent} needs {_listed(required)}"
+    if kind == "string_pattern_mismatch" and name == "order":
+        return (f"is {value!r}; give 1 to 3 of the axes x, y, z, all lower case (extrinsic) "
+                "or all upper case (intrinsic), neighbours different: e.g. 'xyz' or 'ZYX'")
+    if kind == "model_type":
+        what = "a keyframe" if key is not None and len(rest) == 0 else "a keyframe file" if not rest else f"'{name}'"
+        return f"should be a mapping of fields for {what}, not {_typed(value)}"
+    if kind == "too_short" and name == "keyframes" and key is None:
+        return f"has {len(value)} key(s); a camera path needs at least 2"
+    if kind in ("too_short", "too_long"):
+        bound = f"at least {ctx['min_length']}" if kind == "too_short" else f"at most {ctx['max_length']}"
+        need = "one angle per axis of 'order'" if name == "angles" else f"{bound} entries"
+        return f"has {ctx.get('actual_length', len(value))} entries; give {need} ({bound})"
+    if kind in _BOUNDS:
+        limit = ctx[_BOUNDS[kind][0]]
+        if name == "fov":
+            return f"is {_g(value)} degrees; a vertical field of view lies between 0 and 180 degrees, both excluded"
+        if name == "hold":
+            return f"is {_g(value)} seconds; a hold is how long the camera rests there, 0 or more"
+        return f"is {_g(value)}; it must be {_BOUNDS[kind][1]} {limit}"
+    if kind == "literal_error":
+        return f"is {_short(value)}; choose {ctx['expected']}"
+    if kind in _TYPES:
+        return f"should be {_TYPES[kind]}, not {_typed(value)}"
+    return f"{item['msg'][:1].lower()}{item['msg'][1:]}"
+
+
+_BOUNDS = {"greater_than": ("gt", "greater than"), "greater_than_equal": ("ge", "at least"),
+           "less_than": ("lt", "less than"), "less_than_equal": ("le", "at most")}
+_TYPES = {"string_type": "text (a string)", "list_type": "a list", "bool_type": "true or false",
+          "bool_parsing": "true or false", "tuple_type": "a list", "dict_type": "a mapping of fields"}
+
+
+def _fields(loc: tuple[Any, ...]) -> dict[str, Any]:
+    """The fields (pydantic ``FieldInfo`` by name) of the object at ``loc`` in a keyframe file;
+    empty where ``loc`` is not an object of the schema."""
+    import typing
+
+    from pydantic import BaseModel
+
+    from camlie.schema import KeyframeFile
+
+    model: Any = KeyframeFile
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        info = model.model_fields.get(part) if model is not None else None
+        if info is None:
+            info = next((f for f in model.model_fields.values() if f.alias == part), None) if model is not None else None
+        model = None
+        pending = [] if info is None else [info.annotation]
+        while pending:
+            candidate = pending.pop()
+            if isinstance(candidate, type) and issubclass(candidate, BaseModel):
+                model = candidate
+                break
+            pending.extend(typing.get_args(candidate))
+    return dict(model.model_fields) if model is not None else {}
+
+
+def _what(loc: tuple[Any, ...], key: int | None) -> str:
+    if not loc:
+        return "a keyframe file"
+    if key is not None and len(loc) == 2:
+        return "a keyframe"
+    return f"'{loc[-1]}'"
+
+
+def _listed(names: list[str]) -> str:
+    quoted = [f"'{n}'" for n in names]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " and " + quoted[-1]
+
+
+def _typed(value: Any) -> str:
+    return f"{type(value).__name__} {_short(value)}"
+
+
+def _g(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, (int, float)) else _short(value)
 
 
 def _short(value: Any) -> str:

@@ -17,7 +17,7 @@ from camlie import axes as axes_mod
 from camlie import se3
 from camlie import timing as clock
 from camlie.curves import CURVE_NAMES, Shape, get_curve, smoothness
-from camlie.errors import CamlieWarning, InputError
+from camlie.errors import CamlieWarning, InputError, option
 from camlie.keyframes import Keyframes, look_at_rotations
 from camlie.methods import Method, get_method
 from camlie.orient import ORIENTS, aim
@@ -92,12 +92,12 @@ def interpolate(
     still = holds > 0
     if loop:
         if np.allclose(keys.poses[-1], keys.poses[0], rtol=0, atol=1e-12):
-            warnings.warn(f"keyframe {count - 1} is keyframe 0 again, and --loop adds a closing leg after it; "
+            warnings.warn(f"keyframe {count - 1} is keyframe 0 again, and {option('loop', True)} adds a closing leg after it; "
                           "drop the last key to close the loop once", CamlieWarning, stacklevel=2)
         points = np.concatenate([points, points[:1]])
         still = np.append(still, still[0])
     if length_scale is not None and not (np.isfinite(length_scale) and length_scale > 0):
-        raise InputError(f"--length-scale must be a positive number of metres per radian, not {length_scale:g}")
+        raise InputError(f"{option('length_scale')} must be a positive number of metres per radian, not {length_scale:g}")
     if length_scale is None and (timing in ("chord", "centripetal") or speed == "constant"):
         from camlie.metrics import default_length_scale
 
@@ -119,7 +119,7 @@ def interpolate(
     if speed == "constant":
         if still.any():
             k = int(np.flatnonzero(still)[0])
-            raise InputError(f"--speed constant keeps the camera moving, so it cannot rest at keyframe {k}'s 'hold'; drop one of the two")
+            raise InputError(f"{option('speed', 'constant')} keeps the camera moving, so it cannot rest at keyframe {k}'s 'hold'; drop one of the two")
         samples = min(4096 * (len(points) - 1), max(ARC_SAMPLES, 16 * (len(points) - 1)))
         motion, shares = clock.arc_length_knots(
             motion, plan.knots,
@@ -181,8 +181,9 @@ def _orientations(orient: str, solver: Method, evaluate, keys: Keyframes, points
         return aim(centres, aims, keys.up, times, "the direction to the target")
     if shape.is_still(len(points)).any():
         k = int(np.flatnonzero(shape.is_still(len(points)))[0])
-        raise InputError(f"--orient path looks along the motion, but the camera rests at keyframe {k} "
-                         "('hold'), where it has no direction; drop the hold or use --orient keys or target")
+        raise InputError(f"{option('orient', 'path')} looks along the motion, but the camera rests at keyframe {k} "
+                         f"('hold'), where it has no direction; drop the hold or use {option('orient', 'keys')} or "
+                         f"{option('orient', 'target')}")
     span = plan.knots[-1] - plan.knots[0]
     step = 1e-6 * span
     if shape.closed:  # round the seam: the same direction at the last frame as at the first
@@ -206,26 +207,26 @@ def _check_orientations(keys: Keyframes, orient: str) -> None:
         raise InputError(
             f"keyframe{'s' if len(missing) > 1 else ''} {', '.join(map(str, missing[:8]))} "
             f"{'have' if len(missing) > 1 else 'has'} a position but no orientation: add one of 'quaternion', "
-            "'euler', 'rotvec', 'rotation' or 'look_at', or let the camera look along its motion with --orient path")
+            f"'euler', 'rotvec', 'rotation' or 'look_at', or let the camera look along its motion with {option('orient', 'path')}")
     if orient == "target":
         missing = np.arange(len(keys)) if keys.targets is None else np.flatnonzero(np.isnan(keys.targets[:, 0]))
         if len(missing):
             raise InputError(
-                f"--orient target aims at the keys' 'look_at' targets, but keyframe{'s' if len(missing) > 1 else ''} "
+                f"{option('orient', 'target')} aims at the keys' 'look_at' targets, but keyframe{'s' if len(missing) > 1 else ''} "
                 f"{', '.join(map(str, missing[:20]))} {'have' if len(missing) > 1 else 'has'} none; give every key a look_at")
         level = look_at_rotations(keys.positions, keys.targets, keys.up, keys.axes)
         rolled = np.flatnonzero(np.abs(level - keys.poses[:, :3, :3]).max(axis=(1, 2)) > 1e-9)
         if len(rolled):
             warnings.warn(
-                f"--orient target keeps the camera level with the world up, so the roll of keyframe"
+                f"{option('orient', 'target')} keeps the camera level with the world up, so the roll of keyframe"
                 f"{'s' if len(rolled) > 1 else ''} {', '.join(map(str, rolled[:20]))} (its own 'up') is not kept",
                 CamlieWarning, stacklevel=3)
     if orient == "path" and (keys.oriented is None or keys.oriented.any()):
-        warnings.warn("--orient path ignores the keys' orientations: the camera looks along its motion",
+        warnings.warn(f"{option('orient', 'path')} ignores the keys' orientations: the camera looks along its motion",
                       CamlieWarning, stacklevel=3)
 
 
 def _check_choice(name: str, value: object, choices: tuple[str, ...], allow_none: bool = False) -> None:
     if (value is None and allow_none) or value in choices:
         return
-    raise InputError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
+    raise InputError(f"unknown {option(name)} {value!r}; choose one of {', '.join(choices)}")

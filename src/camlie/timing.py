@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camlie.errors import InputError
+from camlie.errors import InputError, option
 
 DEFAULT_FPS = 30.0
 MAX_FRAMES = 20_000_000
@@ -36,9 +36,9 @@ def key_times(times: np.ndarray | None, count: int, duration: float | None = Non
     """Times of ``count`` keys: ``times`` if given, else evenly over ``duration``, else ``k`` seconds."""
     if duration is not None:
         if times is not None:
-            raise InputError("--duration spreads the keys evenly, but the keys have their own times; drop one of the two")
+            raise InputError(f"{option('duration')} spreads the keys evenly, but the keys have their own times; drop one of the two")
         if not np.isfinite(duration) or duration <= 0:
-            raise InputError(f"--duration must be a positive number of seconds, not {duration:g}")
+            raise InputError(f"{option('duration')} must be a positive number of seconds, not {duration:g}")
         return np.linspace(0.0, duration, count)
     return np.arange(count, dtype=float) if times is None else np.asarray(times, dtype=float)
 
@@ -47,21 +47,21 @@ def sample_times(keys: np.ndarray, frames: int | None = None, fps: float | None 
     """The frame times over ``[keys[0], keys[-1]]``: ``frames`` evenly, else ``fps`` per second (default 30)."""
     start, end = float(keys[0]), float(keys[-1])
     if frames is not None and fps is not None:
-        raise InputError("give either -n/--frames or --fps, not both")
+        raise InputError(f"give either {option('frames')} or {option('fps')}, not both")
     if frames is not None:
         if frames < 2:
-            raise InputError(f"-n/--frames must be at least 2 (the first and the last key), not {frames}")
+            raise InputError(f"{option('frames')} must be at least 2 (the first and the last key), not {frames}")
         if frames > MAX_FRAMES:
-            raise InputError(f"-n/--frames {frames:,} is more than the {MAX_FRAMES:,} frames camlie makes at once")
+            raise InputError(f"{option('frames', frames)} is more than the {MAX_FRAMES:,} frames camlie makes at once")
         times = np.linspace(start, end, frames)
         times[-1] = end
         return times
     fps = DEFAULT_FPS if fps is None else fps
     if not np.isfinite(fps) or fps <= 0:
-        raise InputError(f"--fps must be a positive number, not {fps:g}")
+        raise InputError(f"{option('fps')} must be a positive number, not {fps:g}")
     steps = (end - start) * fps
     if steps > MAX_FRAMES:
-        raise InputError(f"--fps {fps:g} over {end - start:g} s is {steps:,.0f} frames, more than the {MAX_FRAMES:,} camlie makes at once")
+        raise InputError(f"{option('fps', float(fps))} over {end - start:g} s is {steps:,.0f} frames, more than the {MAX_FRAMES:,} camlie makes at once")
     count = int(np.floor(steps * (1 + 1e-12))) + 1
     times = start + np.arange(count) / fps
     if end - times[-1] > 1e-9 * max(1.0, abs(end)):
@@ -123,12 +123,12 @@ def schedule(
     included). A loop's closing leg lasts ``loop_seconds``, or the mean of the other legs.
     """
     if timing not in TIMINGS:
-        raise InputError(f"unknown timing {timing!r}; choose one of {', '.join(TIMINGS)}")
+        raise InputError(f"unknown {option('timing')} {timing!r}; choose one of {', '.join(TIMINGS)}")
     holds = np.zeros(count) if holds is None else np.asarray(holds, dtype=float)
     start = 0.0 if times is None else float(times[0])
     if times is not None:
         if duration is not None:
-            raise InputError("--duration spreads the keys evenly, but the keys have their own times; drop one of the two")
+            raise InputError(f"{option('duration')} spreads the keys evenly, but the keys have their own times; drop one of the two")
         legs = np.diff(times) - holds[:-1]
         for k in np.flatnonzero(legs <= _TIME_TOL * np.maximum(1.0, np.abs(times[1:]))):
             raise InputError(
@@ -136,24 +136,25 @@ def schedule(
                 f"{k + 1}'s time {times[k + 1]:g}; shorten the hold or move the next key later")
     elif duration is not None:
         if not np.isfinite(duration) or duration <= 0:
-            raise InputError(f"--duration must be a positive number of seconds, not {duration:g}")
+            raise InputError(f"{option('duration')} must be a positive number of seconds, not {duration:g}")
         motion = duration - holds.sum()
         if motion <= _TIME_TOL * max(1.0, duration):
-            raise InputError(f"the holds take {holds.sum():g} s, leaving no time to move in --duration {duration:g}")
+            raise InputError(f"the holds take {holds.sum():g} s, leaving no time to move in {option('duration', float(duration))}")
         legs = np.full(count - 1, motion / (count - 1))
     else:
         legs = np.ones(count - 1)
     if closed:
         if loop_seconds is not None and not (np.isfinite(loop_seconds) and loop_seconds > 0):
-            raise InputError(f"--loop-seconds must be a positive number of seconds, not {loop_seconds:g}")
+            raise InputError(f"{option('loop_seconds')} must be a positive number of seconds, not {loop_seconds:g}")
         closing = np.mean(legs) if loop_seconds is None else loop_seconds
     if timing != "given":
         weights = np.ones(len(legs) + closed) if timing == "uniform" else np.asarray(distances, dtype=float) ** (1.0 if timing == "chord" else 0.5)
         open_weights = weights[: len(legs)]
         for k in np.flatnonzero(open_weights <= 0):
             raise InputError(
-                f"keyframes {k} and {k + 1} are the same pose, so --timing {timing} gives the leg between them no "
-                "time; remove the repeated key (or give it a 'hold'), or use --timing given or uniform")
+                f"keyframes {k} and {k + 1} are the same pose, so {option('timing', timing)} gives the leg between them no "
+                f"time; remove the repeated key (or give it a 'hold'), or use {option('timing', 'given')} or "
+                f"{option('timing', 'uniform')}")
         legs = legs.sum() * open_weights / open_weights.sum()
         if closed and loop_seconds is None:
             closing = legs.mean() if timing == "uniform" else legs.sum() * weights[-1] / open_weights.sum()
@@ -215,8 +216,8 @@ def arc_length_knots(
     lengths = np.concatenate([[0.0], np.cumsum(step_lengths(taus))])
     total, span = lengths[-1], knots[-1] - knots[0]
     if total <= 0 or np.any(np.diff(lengths) <= 0):
-        raise InputError("--speed constant needs a camera that keeps moving, and this path stops "
-                         "(repeated keys?); use --speed natural")
+        raise InputError(f"{option('speed', 'constant')} needs a camera that keeps moving, and this path stops "
+                         f"(repeated keys?); use {option('speed', 'natural')}")
     target = total * np.clip((motion - knots[0]) / span, 0.0, 1.0)
     if smoothness >= 2:
         drift = taus - knots[0] - span * lengths / total

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from camlie.curves import Shape, piecewise
-from camlie.errors import InputError
+from camlie.errors import InputError, option
 from camlie.methods import Method
 from camlie.timing import locate
 
@@ -103,4 +103,4 @@ def _check_legs(method: Method, legs: list[np.ndarray], keys: int = 0) -> None:
         raise InputError(
             f"between keyframes {k} and {following} the spline would turn 180 degrees or more in one step "
             "(the keys are far apart for the speed the neighbouring keys give); add a key in between, "
-            "or use --curve piecewise")
+            f"or use {option('curve', 'piecewise')}")

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
-from camlie.errors import InputError
+from camlie.errors import InputError, option
 from camlie.path import CameraPath
 
 Progress = Callable[[int], None]
@@ -77,8 +77,8 @@ def format_for(target: str | Path | None, format: str | None = None) -> str:
     suffix = Path(target).suffix.lower()
     if suffix not in EXTENSIONS:
         raise InputError(
-            f"cannot tell the format of '{target}' from its extension; pass -f/--format "
-            f"({', '.join(FORMATS)}) or use one of {', '.join(EXTENSIONS)}")
+            f"cannot tell the format of '{target}' from its extension; pass {option('format')} with one of "
+            f"{', '.join(FORMATS)}, or use one of {', '.join(EXTENSIONS)}")
     return EXTENSIONS[suffix]
 
 
@@ -110,7 +110,7 @@ def write(
     if target is None or (isinstance(target, (str, Path)) and str(target) == "-"):
         stream = sys.stdout.buffer
         if binary and stream.isatty():
-            raise InputError(f"format '{fmt}' is binary; write it to a file with -o, or redirect standard output")
+            raise InputError(f"format '{fmt}' is binary; write it to a file ({option('target')}), or redirect standard output")
         writer.write(path, stream, Options(**settings))
         stream.flush()
     elif isinstance(target, (str, Path)):

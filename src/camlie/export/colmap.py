@@ -26,7 +26,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError
+from camlie.errors import CamlieWarning, InputError, option
 from camlie.export import Options, atomic_output
 from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
@@ -37,7 +37,7 @@ CAMERAS = "cameras.txt"
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     if options.target is not None and options.target.name.lower() == CAMERAS:
-        raise InputError(f"cannot write images.txt to '{options.target}': COLMAP needs that name for the cameras; use -o images.txt")
+        raise InputError(f"cannot write images.txt to '{options.target}': COLMAP needs that name for the cameras; use {option('target', 'images.txt')}")
     cv = path.to_axes("opencv")
     n = len(cv)
     width, height = render_size(options, cv)
@@ -61,7 +61,8 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
         ).encode())
         options.advance(stop - start)
     if options.target is None:
-        warnings.warn("COLMAP's cameras.txt is written beside images.txt only with -o; standard output gets images.txt alone", CamlieWarning, stacklevel=2)
+        warnings.warn(f"COLMAP's cameras.txt is written beside images.txt only in a file ({option('target')}); standard output "
+                      "gets images.txt alone", CamlieWarning, stacklevel=2)
         return
     rows = [(1, focal[0])] if not varying else list(zip(range(1, n + 1), focal.tolist()))
     with atomic_output(options.target.with_name(CAMERAS)) as cameras:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie.errors import InputError
+from camlie.errors import InputError, option
 from camlie.export import Options
 from camlie.path import CameraPath
 
@@ -22,7 +22,7 @@ def render_size(options: Options, path: CameraPath) -> tuple[int, int]:
         return DEFAULT_SIZE if path.size is None else path.size
     width, height = options.size
     if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0 for v in (width, height)):
-        raise InputError(f"--size must be two positive whole numbers of pixels, WIDTHxHEIGHT, not {width}x{height}")
+        raise InputError(f"{option('size')} must be two positive whole numbers of pixels, (width, height), not {width}x{height}")
     return int(width), int(height)
 
 

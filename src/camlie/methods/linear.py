@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 
 from camlie import se3, so3
-from camlie.errors import CamlieWarning, InputError
+from camlie.errors import CamlieWarning, InputError, option
 from camlie.methods.base import Method
 
 
@@ -37,7 +37,8 @@ class Linear(Method):
             frame = int(np.flatnonzero(singular)[0])
             raise InputError(
                 f"method 'linear' lerps the matrices through a singular one at frame {frame} (keys half a turn apart), "
-                "so that frame has no camera pose; use --method lie or quaternion, or add a key in between")
+                f"so that frame has no camera pose; use {option('method', 'lie')} or {option('method', 'quaternion')}, "
+                "or add a key in between")
         error = so3.orthonormality_error(points[:, :3, :3])
         worst = int(np.argmax(error))
         if error[worst] > 1e-9:

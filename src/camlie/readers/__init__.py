@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import InputError
+from camlie.errors import InputError, option, warnings_named
 from camlie.export import NAMES  # the file names that say their format, for reading as for writing
 from camlie.keyframes import Keyframes
 from camlie.load import Source, read_text
@@ -76,7 +76,8 @@ def detect(name: str, text: str) -> str:
         raise error.with_source(name) from None
     if found is None:
         raise InputError(
-            f"cannot tell the format from the name or the content; pass --from ({', '.join(READERS)})", name)
+            f"cannot tell the format from the name or the content; pass {option('format', where='load')} "
+            f"with one of {', '.join(READERS)}", name)
     return found
 
 
@@ -163,11 +164,12 @@ def load(
         beside = Path(source).with_name("cameras.txt")
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
-    keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
-    try:
-        return subsample(keys, every=every, select=select)
-    except InputError as error:
-        raise error.with_source(name) from None
+    with warnings_named(name, cameras_name):
+        keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
+        try:
+            return subsample(keys, every=every, select=select)
+        except InputError as error:
+            raise error.with_source(name) from None
 
 
 def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str | None = None) -> Keyframes:
@@ -180,10 +182,10 @@ def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str 
     if select is not None:
         index = index[_slice(select)]
         if len(index) < 2:
-            raise InputError(f"--select {_shown(select)} keeps {len(index)} of the {n} poses (numbered from 0); a camera path needs at least 2")
+            raise InputError(f"{option('select', _shown(select))} keeps {len(index)} of the {n} poses (numbered from 0); a camera path needs at least 2")
     if every is not None:
         if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-            raise InputError(f"--every must be a whole number of at least 1, not {every!r}")
+            raise InputError(f"{option('every')} must be a whole number of at least 1, not {every!r}")
         picked = index[:: int(every)]
         index = picked if picked[-1] == index[-1] else np.append(picked, index[-1])
     return keys if len(index) == n else keys.select(index)
@@ -192,11 +194,11 @@ def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str 
 def _slice(select: slice | str) -> slice:
     if isinstance(select, slice):
         if select.step is not None and select.step <= 0:
-            raise InputError(f"--select must keep the poses in order (a positive step), not {_shown(select)}")
+            raise InputError(f"{option('select')} must keep the poses in order (a positive step), not {_shown(select)}")
         return select
     match = re.fullmatch(r"\s*([-+]?\d{1,18})?\s*:\s*([-+]?\d{1,18})?\s*", select) if isinstance(select, str) else None
     if match is None:
-        raise InputError(f"--select takes START:STOP (keys numbered from 0; e.g. 100:500, :500, -200:), not {select!r}")
+        raise InputError(f"{option('select')} takes START:STOP (keys numbered from 0; e.g. 100:500, :500, -200:), not {select!r}")
     start, stop = (None if g is None else int(g) for g in match.groups())
     return slice(start, stop)
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem, option
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
 
 
@@ -107,7 +107,7 @@ def check_axes(axes: str | None, format: str, own: str) -> None:
     """Formats with a camera-axes convention of their own refuse another one."""
     if axes is not None and axes != own:
         raise InputError(
-            f"a {format} file is in {own} camera axes, not {axes}; --in-axes is only for formats "
+            f"a {format} file is in {own} camera axes, not {axes}; {option('axes', where='load')} is only for formats "
             "that do not say (tum, csv)")
 
 

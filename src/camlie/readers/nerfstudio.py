@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
 from camlie.readers._common import check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, plain_array, rigid
 
@@ -60,7 +60,7 @@ def from_document(document: Any, *, repair: bool = False, part: str = "camera_pa
     items = top.get(part)
     if not isinstance(items, list) or len(items) < 2:
         have = f"{len(items)} item(s)" if isinstance(items, list) else f"no '{part}' list"
-        hint = " (--from nerfstudio-keyframes reads the keyframes instead)" if part == "camera_path" and isinstance(top.get("keyframes"), list) else ""
+        hint = f" ({option('format', 'nerfstudio-keyframes', where='load')} reads the keyframes instead)" if part == "camera_path" and isinstance(top.get("keyframes"), list) else ""
         raise InputError([Problem(f"has {have}; a camera path needs at least 2{hint}", field=part)])
     field = "camera_to_world" if part == "camera_path" else "matrix"
     plain = part == "camera_path" and all(isinstance(item, dict) for item in items)
