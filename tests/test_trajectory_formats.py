@@ -253,7 +253,7 @@ def test_colmap_varying_fov_gives_a_camera_per_image(tmp_path):
 
 
 def test_colmap_to_a_stream_or_stdout_warns_that_cameras_need_a_file(tmp_path, capfdbinary):
-    with pytest.warns(CamlieWarning, match="cameras.txt is written beside images.txt only with -o"):
+    with pytest.warns(CamlieWarning, match=r"cameras.txt is written beside images.txt only in a file \(target\)"):
         write(simple_path(), io.BytesIO(), format="colmap")
     with pytest.warns(CamlieWarning, match="cameras.txt"):
         write(simple_path(), "-", format="colmap")
@@ -268,7 +268,7 @@ def test_default_fov_and_size(tmp_path):
     document = json.loads((tmp_path / "camera_path.json").read_text())
     assert (document["render_width"], document["render_height"]) == (1920, 1080)
     assert {c["fov"] for c in document["camera_path"]} == {50.0}
-    with pytest.raises(InputError, match="--size must be two positive whole numbers"):
+    with pytest.raises(InputError, match="size must be two positive whole numbers"):
         write(simple_path(), tmp_path / "camera_path.json", size=(0, 480))
 
 

@@ -226,7 +226,7 @@ def interp(
     max_bytes: MaxBytesOpt = None,
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
-    from camlie.errors import InputError
+    from camlie.errors import InputError, warnings_named
     from camlie.export import format_for, write
     from camlie.solver import interpolate
 
@@ -245,13 +245,15 @@ def interp(
         _say("warning", f"{reason}; ignored here")
     dimensions = _size(size)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
+    source = "<stdin>" if keys == "-" else keys
     try:
-        path = interpolate(
-            keyframes, frames, fps=fps, duration=duration, method=method, curve=curve, timing=timing,
-            length_scale=length_scale, speed=speed, ease=ease, loop=loop, loop_seconds=loop_seconds,
-            open_seam=open_seam, orient=orient, tension=tension, continuity=continuity, bias=bias, ends=ends)
+        with warnings_named(source):  # as its errors do, the path's warnings name the keys' file
+            path = interpolate(
+                keyframes, frames, fps=fps, duration=duration, method=method, curve=curve, timing=timing,
+                length_scale=length_scale, speed=speed, ease=ease, loop=loop, loop_seconds=loop_seconds,
+                open_seam=open_seam, orient=orient, tension=tension, continuity=continuity, bias=bias, ends=ends)
     except InputError as error:
-        raise error.with_source("<stdin>" if keys == "-" else keys) from None
+        raise error.with_source(source) from None
     with _progress(len(path), output, fmt) as advance:
         write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene)
     if output not in (None, "-") and sys.stderr.isatty():

@@ -15,7 +15,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from camlie import axes as axes_mod
-from camlie import se3, so3
+from camlie import mistakes, se3, so3
 from camlie.errors import CamlieWarning, InputError, Problem, option
 
 ORTHONORMAL_TOL = 1e-6
@@ -384,9 +384,11 @@ def _from_document(doc: Any, repair: bool) -> Keyframes:
     if problems:
         raise InputError(sorted(problems, key=lambda p: -1 if p.key is None else p.key))
     column = lambda name: None if getattr(keys[0], name) is None else np.array([getattr(k, name) for k in keys])  # noqa: E731
+    times, fov = column("time"), column("fov")
+    mistakes.warn(keys, groups, poses, times, fov)
     holds = np.array([k.hold or 0.0 for k in keys]) if any(k.hold for k in keys) else None
     return Keyframes(
-        poses=poses, times=column("time"), fov=column("fov"), axes=doc.axes, up=world_up,
+        poses=poses, times=times, fov=fov, axes=doc.axes, up=world_up,
         targets=targets if "look_at" in groups else None, holds=holds,
         oriented=np.array([k.position is None or any(getattr(k, o) is not None for o in _KINDS[2:]) for k in keys]) if "position" in groups else None,
     )

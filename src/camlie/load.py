@@ -252,7 +252,7 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
                 "or all upper case (intrinsic), neighbours different: e.g. 'xyz' or 'ZYX'")
     if kind == "model_type":
         what = "a keyframe" if key is not None and len(rest) == 0 else "a keyframe file" if not rest else f"'{name}'"
-        return f"should be a mapping of fields for {what}, not {_typed(value)}"
+        return f"should be a mapping of fields for {what}, not {_typed(value)}{_EXAMPLES.get(str(name), '')}"
     if kind == "too_short" and name == "keyframes" and key is None:
         return f"has {len(value)} key(s); a camera path needs at least 2"
     if kind in ("too_short", "too_long"):
@@ -273,6 +273,8 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
     return f"{item['msg'][:1].lower()}{item['msg'][1:]}"
 
 
+_EXAMPLES = {"quaternion": "; write it by component, {x: 0, y: 0, z: 0, w: 1}, so that no one has to guess the order",
+             "euler": "; e.g. {angles: [0, 90, 0], order: xyz}"}
 _BOUNDS = {"greater_than": ("gt", "greater than"), "greater_than_equal": ("ge", "at least"),
            "less_than": ("lt", "less than"), "less_than_equal": ("le", "at most")}
 _TYPES = {"string_type": "text (a string)", "list_type": "a list", "bool_type": "true or false",

@@ -21,6 +21,8 @@ ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
 
 
 def _number(value: Any, where: str) -> float:
+    if isinstance(value, str):
+        raise ValueError(f"{where} is {value!r}, text in quotes, not a number; write numbers without quotes")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{where} is {value!r}, not a number")
     if not math.isfinite(value):
