@@ -254,11 +254,11 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
         what = "a keyframe" if key is not None and len(rest) == 0 else "a keyframe file" if not rest else f"'{name}'"
         return f"should be a mapping of fields for {what}, not {_typed(value)}{_EXAMPLES.get(str(name), '')}"
     if kind == "too_short" and name == "keyframes" and key is None:
-        return f"has {len(value)} key(s); a camera path needs at least 2"
+        return f"has {ctx.get('actual_length', 'fewer than 2')} key(s); a camera path needs at least 2"
     if kind in ("too_short", "too_long"):
         bound = f"at least {ctx['min_length']}" if kind == "too_short" else f"at most {ctx['max_length']}"
         need = "one angle per axis of 'order'" if name == "angles" else f"{bound} entries"
-        return f"has {ctx.get('actual_length', len(value))} entries; give {need} ({bound})"
+        return f"has {ctx['actual_length']} entries; give {need} ({bound})"
     if kind in _BOUNDS:
         limit = ctx[_BOUNDS[kind][0]]
         if name == "fov":

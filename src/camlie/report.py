@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from camlie.errors import option
 from camlie.keyframes import Keyframes
 from camlie.methods.turns import relative_rotvecs, turn_note
 from camlie.timing import key_times
@@ -40,7 +41,7 @@ def print_report(keys: Keyframes, name: str) -> None:
         table.add_column(column, justify="left" if column in ("position", "looking towards") else "right")
     for k in range(len(keys)):
         row = [str(k), f"{times[k]:g}"] + ([f"{keys.holds[k]:g}"] if keys.holds is not None else [])
-        row += [_vector(keys.positions[k]), _vector(view[k]) if oriented[k] else "(none: --orient path)"]
+        row += [_vector(keys.positions[k]), _vector(view[k]) if oriented[k] else f"(none: {option('orient', 'path')})"]
         if keys.fov is not None:
             row.append(f"{keys.fov[k]:g}")
         table.add_row(*row)

@@ -165,8 +165,8 @@ def load(
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
     with warnings_named(name, cameras_name):
-        keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
-        try:
+        try:  # every error names the file, also those of checks that do not know its name
+            keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
             return subsample(keys, every=every, select=select)
         except InputError as error:
             raise error.with_source(name) from None
