@@ -57,7 +57,9 @@ def test_kitti_poses_file():
 
 
 def test_colmap_model_with_cameras():
-    keys = readers.load(DATA / "colmap" / "images.txt")
+    with pytest.warns(CamlieWarning, match=r"cameras have 2 sizes, 3072x2304 \(2 images\), 1920x1080 \(1 image\); .* the most common, 3072x2304"):
+        keys = readers.load(DATA / "colmap" / "images.txt")
+    assert keys.size == (3072, 2304)
     # IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME, in the file's order (ids 3, 1, 2)
     images = {
         "frame_010.jpg": ([0.851773, 0.0165051, 0.503764, -0.142941], [-0.737434, 1.02973, 3.74354], 1),
@@ -358,7 +360,7 @@ def test_colmap_bad_lines_name_the_line(tmp_path):
     assert "line 2: has 9 values, not 10" in message
     (tmp_path / "cameras.txt").write_text("# cameras\n1 PINHOLE 640 480 500 500 320\n")
     (tmp_path / "images.txt").write_text(head + "1 1 0 0 0 0 0 0 1 a.png\n\n2 1 0 0 0 1 0 0 1 b.png\n\n")
-    with pytest.raises(InputError, match=r"cameras\.txt: line 2: a PINHOLE camera has 4 parameters, not 3"):
+    with pytest.raises(InputError, match=r"cameras\.txt: line 2: a PINHOLE camera has 4 parameters \(fx fy cx cy\), not 3"):
         readers.load(tmp_path / "images.txt")
 
 

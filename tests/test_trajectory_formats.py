@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 import pytest
 
+import camlie
 from camlie import readers, se3
 from camlie.errors import CamlieWarning, InputError
 from camlie.export import format_for, write
@@ -222,7 +223,8 @@ def test_colmap_model_files(tmp_path):
     lines = (tmp_path / "images.txt").read_text().split("\n")
     assert lines[0] == "# Image list with two lines of data per image:"
     assert lines[3] == "# Number of images: 3, mean observations per image: 0"
-    body = lines[4:]
+    assert lines[4] == f"# written by camlie {camlie.__version__}"
+    body = lines[5:]
     assert body[1] == body[3] == body[5] == ""  # the 2D points of each image: none
     fields = [line.split() for line in body[0:6:2]]
     assert [f[0] for f in fields] == ["1", "2", "3"] and [f[8] for f in fields] == ["1", "1", "1"]
@@ -237,11 +239,11 @@ def test_colmap_model_files(tmp_path):
         np.testing.assert_allclose(-world_to_camera.T @ [tx, ty, tz], pose[:3, 3], atol=1e-14)  # centre = -R^T t
     cameras = (tmp_path / "cameras.txt").read_text().splitlines()
     assert cameras[0] == "# Camera list with one line of data per camera:" and cameras[2] == "# Number of cameras: 1"
-    camera = cameras[3].split()
+    camera = cameras[4].split()
     assert camera[:4] == ["1", "PINHOLE", "640", "480"]
     fx, fy, cx, cy = map(float, camera[4:])
     assert fx == fy == pytest.approx(240 / math.tan(math.radians(20)), rel=1e-15) and (cx, cy) == (320, 240)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["cameras.txt", "images.txt"]  # no temporary files left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cameras.txt", "frames.txt", "images.txt", "points3D.txt", "rigs.txt"]  # no temporary files left
 
 
 def test_colmap_varying_fov_gives_a_camera_per_image(tmp_path):
@@ -253,14 +255,15 @@ def test_colmap_varying_fov_gives_a_camera_per_image(tmp_path):
 
 
 def test_colmap_to_a_stream_or_stdout_warns_that_cameras_need_a_file(tmp_path, capfdbinary):
-    with pytest.warns(CamlieWarning, match="cameras.txt is written beside images.txt only with -o"):
+    with pytest.warns(CamlieWarning, match="cameras.txt, points3D.txt, rigs.txt, frames.txt are written beside images.txt only with -o"):
         write(simple_path(), io.BytesIO(), format="colmap")
     with pytest.warns(CamlieWarning, match="cameras.txt"):
         write(simple_path(), "-", format="colmap")
     assert capfdbinary.readouterr().out.startswith(b"# Image list")
-    with pytest.raises(InputError, match="COLMAP needs that name"):
-        write(simple_path(), tmp_path / "cameras.txt", format="colmap")
-    assert not (tmp_path / "cameras.txt").exists()
+    for side in ("cameras.txt", "Points3D.txt", "rigs.txt", "frames.txt"):
+        with pytest.raises(InputError, match="colmap writes a side file of that name beside its output"):
+            write(simple_path(), tmp_path / side, format="colmap")
+    assert not list(tmp_path.iterdir())
 
 
 def test_default_fov_and_size(tmp_path):

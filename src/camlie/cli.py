@@ -207,11 +207,15 @@ def interp(
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
         help="Camera axes of the output poses (csv, json, tum, npy). \\[default: the keyframe file's]")] = None,
     size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
-        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). \\[default: 1920x1080]")] = None,
+        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). "
+             "\\[default: the input's image size (COLMAP cameras, transforms.json), else 1920x1080]")] = None,
     world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,
         help="glTF: the world's up axis; z turns a Z-up world (Blender, nerfstudio) to glTF's Y-up.")] = "y",
     scene: Annotated[Optional[str], typer.Option("--scene", metavar="SCENE.glb", rich_help_panel=OUT,
         help="glTF: add the animated camera to this existing glTF/GLB scene.")] = None,
+    force: Annotated[bool, typer.Option("--force", rich_help_panel=OUT,
+        help="Replace the side files written beside -o (colmap: cameras.txt, points3D.txt, rigs.txt, frames.txt) "
+             "even where they exist and camlie did not write them.")] = False,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
 ) -> None:
@@ -243,7 +247,7 @@ def interp(
     except InputError as error:
         raise error.with_source("<stdin>" if keys == "-" else keys) from None
     with _progress(len(path), output, fmt) as advance:
-        write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene)
+        write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene, force=force)
     if output not in (None, "-") and sys.stderr.isatty():
         _say("note", f"wrote {len(path):,} frames ({method}, {curve}, {fmt}) to {output}")
 

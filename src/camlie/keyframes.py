@@ -40,7 +40,9 @@ class Keyframes:
     rotation is the identity, a placeholder that only ``orient="path"`` may ignore), or ``None``;
     ``size`` the ``(width, height)`` in pixels of the images the poses were captured with (read
     from COLMAP's cameras, a transforms.json or a camera path), or ``None``: the default render
-    size of the outputs with intrinsics.
+    size of the outputs with intrinsics; ``dropped`` notes, set by readers, on what the capture's
+    cameras have that the ideal pinhole camera of camlie's outputs cannot keep (distortion, a
+    principal point off the centre, ``fx != fy``), said once by each output with intrinsics.
     """
 
     poses: np.ndarray
@@ -52,6 +54,7 @@ class Keyframes:
     holds: np.ndarray | None = None
     oriented: np.ndarray | None = None
     size: tuple[int, int] | None = None
+    dropped: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         poses = np.array(self.poses, dtype=float)
@@ -85,6 +88,7 @@ class Keyframes:
                 object.__setattr__(self, "size", (int(size[0]), int(size[1])))
         if problems:
             raise InputError(problems)
+        object.__setattr__(self, "dropped", tuple(str(note) for note in self.dropped))
         values = dict(poses=poses, times=times, fov=fov, up=up, targets=targets, holds=holds, oriented=oriented)
         for name, value in values.items():
             if value is not None:

@@ -4,6 +4,13 @@
 path to the requested camera axes, and writes atomically: into a temporary file beside the target,
 renamed over it only when complete, so a failure leaves no partial file and never clobbers an
 existing one. Adding a format means adding a module and a line in ``FORMATS``.
+
+Side files: a format that writes companions beside its output (COLMAP's ``cameras.txt`` ...) names
+them in its module's ``SIDE_FILES`` and opens each with ``options.side(name)``. The user named only
+the output, so before anything is written each side file that exists is checked: one that camlie
+wrote (its leading comment lines hold :data:`MARK`, which every side file camlie writes carries) may
+be replaced; any other is refused (``force=True``, ``--force``, replaces it). Every file of one
+output is written to its temporary file first, then all are renamed, companions before the output.
 """
 
 from __future__ import annotations
@@ -17,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
-from camlie.errors import InputError
+from camlie.errors import InputError, Problem
 from camlie.path import CameraPath
 
 Progress = Callable[[int], None]
@@ -31,7 +38,9 @@ class Options:
     ``progress`` is called with frames written; ``target`` is the output file (for formats that
     write a companion file beside it); ``size`` the render ``(width, height)`` in pixels for
     formats with intrinsics; ``world_up`` ``"y"`` or ``"z"``, the world's up axis, for glTF (whose
-    world is Y-up); ``scene`` an existing glTF/GLB scene to add the camera to.
+    world is Y-up); ``scene`` an existing glTF/GLB scene to add the camera to; ``side(name)``
+    opens the side file ``name`` (one of the format's ``SIDE_FILES``) beside the target, written
+    and renamed together with it, or is ``None`` when the output is a stream.
     """
 
     progress: Progress | None = None
@@ -39,6 +48,7 @@ class Options:
     size: tuple[int, int] | None = None
     world_up: str = "y"
     scene: Path | None = None
+    side: Callable[[str], BinaryIO] | None = None
 
     def advance(self, frames: int) -> None:
         if self.progress is not None:
@@ -61,6 +71,49 @@ FORMATS: dict[str, tuple[str, bool]] = {
 EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb", ".kitti": "kitti"}
 NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
 """File names that say their format, ahead of the extension (``images.txt`` is not TUM)."""
+
+MARK = "written by camlie"
+"""The comment every side file camlie writes holds in its header (``# written by camlie 0.3.0``)."""
+
+
+def mark() -> str:
+    """The header comment line that tells a file camlie wrote: ``# written by camlie VERSION``."""
+    from camlie._version import __version__
+
+    return f"# {MARK} {__version__}\n"
+
+
+def written_by_camlie(path: Path) -> bool:
+    """Whether ``path`` is a file whose leading ``#`` comment lines hold :data:`MARK`."""
+    try:
+        with open(path, "rb") as stream:
+            head = stream.read(4096).decode("utf-8", "replace")
+    except OSError:
+        return False
+    for line in head.splitlines():
+        line = line.strip()
+        if not line.startswith("#"):
+            return False
+        if line.lstrip("#").strip().startswith(MARK):
+            return True
+    return False
+
+
+def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: bool = False) -> None:
+    """Check the side files ``names`` beside ``target`` before anything is written: the target must
+    not be named as one of them, and each that exists must be a file camlie wrote, unless
+    ``force``. Raises :class:`InputError` naming every side file refused."""
+    if target.name.lower() in {name.lower() for name in names}:
+        raise InputError(f"cannot write {fmt} to '{target}': {fmt} writes a side file of that name beside its output; "
+                         "give the output another name")
+    paths = [target.with_name(name) for name in names]
+    problems = [Problem(f"'{p}' is a directory; {fmt} writes a side file of that name beside '{target}'") for p in paths if p.is_dir()]
+    problems += [
+        Problem(f"'{p}' exists and was not written by camlie; writing '{target}' would replace it: write the "
+                "output into another folder, or pass --force (library: force=True) to replace it")
+        for p in paths if not force and p.exists() and not p.is_dir() and not written_by_camlie(p)]
+    if problems:
+        raise InputError(problems)
 
 
 def format_for(target: str | Path | None, format: str | None = None) -> str:
@@ -92,10 +145,12 @@ def write(
     size: tuple[int, int] | None = None,
     world_up: str = "y",
     scene: str | Path | None = None,
+    force: bool = False,
 ) -> str:
     """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
     stream) in ``format``, with poses in camera ``axes`` (default: the path's). ``progress``,
-    ``size``, ``world_up`` and ``scene`` are as in :class:`Options`. Returns the format."""
+    ``size``, ``world_up`` and ``scene`` are as in :class:`Options`; ``force`` replaces side files
+    that camlie did not write (see the module docstring). Returns the format."""
     name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
     fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
     module_name, binary = FORMATS[fmt]
@@ -114,42 +169,66 @@ def write(
         writer.write(path, stream, Options(**settings))
         stream.flush()
     elif isinstance(target, (str, Path)):
-        with atomic_output(Path(target)) as stream:
-            writer.write(path, stream, Options(target=Path(target), **settings))
+        names = getattr(writer, "SIDE_FILES", ())
+        check_side_files(Path(target), names, fmt, force=force)
+        output = atomic_output(Path(target))
+        with output as stream:
+            writer.write(path, stream, Options(target=Path(target), side=output.open_side if names else None, **settings))
     else:
         writer.write(path, target, Options(**settings))
     return fmt
 
 
 class atomic_output:
-    """A binary file that appears at ``target`` only once it is completely written."""
+    """A binary file that appears at ``target`` only once it is completely written, with any side
+    files added by :meth:`open`: each goes to a temporary file beside its target; when the block
+    ends without error all are renamed over their targets (the side files first), else all are
+    removed."""
 
     def __init__(self, target: Path) -> None:
         self.target = target
+        self.files: list[tuple[Path, str, BinaryIO]] = []
 
     def __enter__(self) -> BinaryIO:
-        directory = self.target.parent if str(self.target.parent) else Path(".")
+        return self.open(self.target)
+
+    def open(self, target: Path) -> BinaryIO:
+        """The stream of one more file of this output, at ``target``."""
+        directory = target.parent if str(target.parent) else Path(".")
         if not directory.is_dir():
-            raise InputError(f"cannot write '{self.target}': no such directory '{directory}'")
+            raise InputError(f"cannot write '{target}': no such directory '{directory}'")
         try:
-            fd, self.temp = tempfile.mkstemp(dir=directory, prefix=f".{self.target.name}.", suffix=".part")
+            fd, temp = tempfile.mkstemp(dir=directory, prefix=f".{target.name}.", suffix=".part")
         except OSError as error:
-            raise InputError(f"cannot write '{self.target}': {error.strerror}") from None
-        self.stream = os.fdopen(fd, "wb")
-        return self.stream
+            raise InputError(f"cannot write '{target}': {error.strerror}") from None
+        stream = os.fdopen(fd, "wb")
+        self.files.append((target, temp, stream))
+        return stream
+
+    def open_side(self, name: str) -> BinaryIO:
+        """:meth:`open` the side file ``name`` beside the target."""
+        return self.open(self.target.with_name(name))
 
     def __exit__(self, kind: object, error: object, trace: object) -> None:
-        self.stream.close()
-        if error is not None:
-            os.unlink(self.temp)
-            return
+        current = self.target  # the file an OSError is about
         try:
-            mode = self.target.stat().st_mode & 0o777 if self.target.exists() else 0o666 & ~_umask()
-            os.chmod(self.temp, mode)
-            os.replace(self.temp, self.target)
+            for target, _, stream in self.files:
+                current = target
+                stream.close()
+            if error is not None:
+                return
+            for target, temp, _ in self.files:
+                current = target
+                os.chmod(temp, target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~_umask())
+            for target, temp, _ in self.files[1:] + self.files[:1]:
+                current = target
+                os.replace(temp, target)
         except OSError as error_:
-            os.unlink(self.temp)
-            raise InputError(f"cannot write '{self.target}': {error_.strerror}") from None
+            raise InputError(f"cannot write '{current}': {error_.strerror}") from None
+        finally:
+            for _, temp, _ in self.files:
+                if os.path.exists(temp):
+                    os.unlink(temp)
 
 
 def _umask() -> int:

@@ -1,4 +1,5 @@
-"""``colmap``: a COLMAP text model's ``images.txt``, and the ``cameras.txt`` beside it.
+"""``colmap``: a COLMAP text model: ``images.txt``, and beside it ``cameras.txt``, ``points3D.txt``,
+``rigs.txt`` and ``frames.txt``, so that COLMAP and pycolmap load the folder as a model.
 
 - ``images.txt``: COLMAP's header comments, then per frame ``IMAGE_ID QW QX QY QZ TX TY TZ
   CAMERA_ID NAME`` and an empty line of 2D points. World-to-camera: ``q`` (scalar **first**) and
@@ -9,35 +10,48 @@
   frame to frame. A path that is not rigid (``linear``) is written with each frame's nearest
   rotation. No times: COLMAP has none.
 - ``cameras.txt``: ``PINHOLE`` cameras, ``WIDTH HEIGHT fx fy cx cy``, from the vertical ``fov``
-  (50 degrees when the path has none) and the render size (``--size``, default 1920x1080), with
-  square pixels and the principal point at the centre. One camera (``CAMERA_ID`` 1) for all
-  frames when the fov is constant; one per frame (``CAMERA_ID`` = ``IMAGE_ID``) when it varies,
-  so that a zoom survives.
+  (50 degrees when the path has none) and the render size (``--size``, else the size of the keys'
+  images, else 1920x1080), with square pixels and the principal point at the centre. One camera
+  (``CAMERA_ID`` 1) for all frames when the fov is constant; one per frame (``CAMERA_ID`` =
+  ``IMAGE_ID``) when it varies, so that a zoom survives.
+- ``points3D.txt``: COLMAP's header and no points (a camera path has none; COLMAP and pycolmap
+  refuse a text model without the file).
+- ``rigs.txt`` and ``frames.txt`` (COLMAP >= 3.12): the trivial rig of each camera (that camera
+  alone) and one frame per image, ``FRAME_ID`` = ``IMAGE_ID``, whose ``RIG_FROM_WORLD`` is the
+  image's pose. COLMAP before 3.12 ignores them; COLMAP 3.12 and pycolmap 4 make the same rigs and
+  frames when the files are absent, but read them when present: a ``frames.txt`` left beside the
+  new ``images.txt`` by an earlier model would make the folder an inconsistent model, so camlie
+  writes both.
+- Every file carries ``# written by camlie VERSION`` after COLMAP's header. The side files are
+  checked before anything is written (:mod:`camlie.export`): one that exists and was not written
+  by camlie is refused unless ``force``.
 - The format cannot be told from an extension (``images.txt`` is ``.txt``): ``-o images.txt``
-  picks it by name, any other name needs ``-f colmap``. ``cameras.txt`` is written into the
-  directory of the output file, atomically like it; written to standard output (or a stream)
-  only ``images.txt`` is written, with a :class:`~camlie.errors.CamlieWarning`.
+  picks it by name, any other name needs ``-f colmap``. The side files go into the directory of
+  the output file, atomically with it; written to standard output (or a stream) only
+  ``images.txt`` is written, with a :class:`~camlie.errors.CamlieWarning`.
 """
 
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Iterable
+from itertools import islice
 from typing import BinaryIO
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError
-from camlie.export import Options, atomic_output
+from camlie.errors import CamlieWarning
+from camlie.export import Options, mark
 from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
 from camlie.path import CameraPath
 
-CAMERAS = "cameras.txt"
+CAMERAS, POINTS, RIGS, FRAMES = "cameras.txt", "points3D.txt", "rigs.txt", "frames.txt"
+SIDE_FILES = (CAMERAS, POINTS, RIGS, FRAMES)
+"""The files written beside ``images.txt``."""
 
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
-    if options.target is not None and options.target.name.lower() == CAMERAS:
-        raise InputError(f"cannot write images.txt to '{options.target}': COLMAP needs that name for the cameras; use -o images.txt")
     cv = path.to_axes("opencv")
     n = len(cv)
     width, height = render_size(options, cv)
@@ -46,30 +60,45 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     x, y, z, w = cv.quaternions.T  # camera-to-world; world-to-camera is the conjugate
     q = np.stack([w, -x, -y, -z], -1)
     t = -np.einsum("nji,nj->ni", cv.rotations, cv.positions)  # -R^T C
-    columns = np.hstack([q, t]) + 0.0
+    poses = (np.hstack([q, t]) + 0.0).tolist()
+    ids = range(1, n + 1)
+    cameras = list(ids) if varying else [1] * n
     names = frame_names(n)
-    stream.write(
+    stream.write((
         "# Image list with two lines of data per image:\n"
         "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
         "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
-        f"# Number of images: {n}, mean observations per image: 0\n".encode())
-    for start in range(0, n, CHUNK):
-        stop = min(start + CHUNK, n)
-        stream.write("".join(
-            "%d %r %r %r %r %r %r %r %d %s\n\n" % (i + 1, *row, i + 1 if varying else 1, names[i])
-            for i, row in zip(range(start, stop), columns[start:stop].tolist())
-        ).encode())
-        options.advance(stop - start)
-    if options.target is None:
-        warnings.warn("COLMAP's cameras.txt is written beside images.txt only with -o; standard output gets images.txt alone", CamlieWarning, stacklevel=2)
+        f"# Number of images: {n}, mean observations per image: 0\n" + mark()).encode())
+    _lines(stream, "%d %r %r %r %r %r %r %r %d %s\n\n", ((i, *p, c, m) for i, p, c, m in zip(ids, poses, cameras, names)), options.advance)
+    if options.side is None:
+        warnings.warn(f"COLMAP's {', '.join(SIDE_FILES)} are written beside images.txt only with -o; "
+                      "standard output gets images.txt alone", CamlieWarning, stacklevel=2)
         return
-    rows = [(1, focal[0])] if not varying else list(zip(range(1, n + 1), focal.tolist()))
-    with atomic_output(options.target.with_name(CAMERAS)) as cameras:
-        cameras.write(
-            "# Camera list with one line of data per camera:\n"
-            "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
-            f"# Number of cameras: {len(rows)}\n".encode())
-        cameras.write("".join(
-            "%d PINHOLE %d %d %r %r %r %r\n" % (camera_id, width, height, float(f), float(f), width / 2.0, height / 2.0)
-            for camera_id, f in rows
-        ).encode())
+    used = sorted(set(cameras))
+    with_focal = list(zip(used, focal[np.array(used) - 1].tolist()))
+    _file(options.side(CAMERAS), "Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+          f"# Number of cameras: {len(used)}",
+          "%d PINHOLE %d %d %r %r %r %r\n", [(c, width, height, f, f, width / 2.0, height / 2.0) for c, f in with_focal])
+    _file(options.side(POINTS), "3D point list with one line of data per point:\n"
+          "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n# Number of points: 0, mean track length: 0",
+          "", [])
+    _file(options.side(RIGS), "Rig calib list with one line of data per calib:\n#   RIG_ID, NUM_SENSORS, REF_SENSOR_TYPE, REF_SENSOR_ID, "
+          f"SENSORS[] as (SENSOR_TYPE, SENSOR_ID, HAS_POSE, [QW, QX, QY, QZ, TX, TY, TZ])\n# Number of rigs: {len(used)}",
+          "%d 1 CAMERA %d\n", [(c, c) for c in used])
+    _file(options.side(FRAMES), "Frame list with one line of data per frame:\n#   FRAME_ID, RIG_ID, RIG_FROM_WORLD[QW, QX, QY, QZ, TX, TY, TZ], "
+          f"NUM_DATA_IDS, DATA_IDS[] as (SENSOR_TYPE, SENSOR_ID, DATA_ID)\n# Number of frames: {n}",
+          "%d %d %r %r %r %r %r %r %r 1 CAMERA %d %d\n", ((i, c, *p, c, i) for i, p, c in zip(ids, poses, cameras)))
+
+
+def _file(stream: BinaryIO, header: str, line: str, rows: Iterable[tuple[object, ...]]) -> None:
+    """A side file: COLMAP's ``header`` comments, camlie's mark, then ``line % row`` per row."""
+    stream.write(("# " + header + "\n" + mark()).encode())
+    _lines(stream, line, rows, lambda count: None)
+
+
+def _lines(stream: BinaryIO, line: str, rows: Iterable[tuple[object, ...]], advance: Callable[[int], None]) -> None:
+    """Write ``line % row`` for each row, in chunks of :data:`CHUNK` rows."""
+    rows = iter(rows)
+    while chunk := list(islice(rows, CHUNK)):
+        stream.write("".join([line % row for row in chunk]).encode())
+        advance(len(chunk))

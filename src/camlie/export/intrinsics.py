@@ -1,11 +1,18 @@
 """The pinhole camera behind the formats that carry intrinsics (COLMAP, NeRF, nerfstudio, glTF):
-its default field of view and render size, its focal lengths, and the names of its frames."""
+its default field of view and render size, its focal lengths, and the names of its frames.
+
+The camera is ideal: square pixels, the principal point at the centre, no distortion. What the
+input's cameras had beyond that (``Keyframes.dropped``, set by the readers) is said once per output
+in a :class:`~camlie.errors.CamlieNotice`, by :func:`render_size`, which every writer of a format
+with intrinsics calls once."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from camlie.errors import InputError
+from camlie.errors import CamlieNotice, InputError
 from camlie.export import Options
 from camlie.path import CameraPath
 
@@ -13,17 +20,31 @@ DEFAULT_FOV = 50.0
 """Vertical field of view (degrees) of a path without one."""
 DEFAULT_SIZE = (1920, 1080)
 """Render ``(width, height)`` in pixels without ``--size``."""
+SHOWN_DROPPED = 3
+"""Cameras named in the notice of what the output drops; more are counted."""
 
 
 def render_size(options: Options, path: CameraPath) -> tuple[int, int]:
     """``(width, height)``: ``options.size``, else the size of the keys' images (``path.size``),
-    else :data:`DEFAULT_SIZE`."""
+    else :data:`DEFAULT_SIZE`. Says what the output's ideal pinhole drops (:func:`note_dropped`)."""
+    note_dropped(path)
     if options.size is None:
         return DEFAULT_SIZE if path.size is None else path.size
     width, height = options.size
     if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0 for v in (width, height)):
         raise InputError(f"--size must be two positive whole numbers of pixels, WIDTHxHEIGHT, not {width}x{height}")
     return int(width), int(height)
+
+
+def note_dropped(path: CameraPath) -> None:
+    """A :class:`~camlie.errors.CamlieNotice` listing ``path.keys.dropped``, if any: what the input's
+    cameras had that the output's ideal pinhole cameras do not keep."""
+    dropped = () if path.keys is None else path.keys.dropped
+    if dropped:
+        more = len(dropped) - SHOWN_DROPPED
+        shown = list(dropped[:SHOWN_DROPPED]) + ([f"and {more} more camera{'s' * (more > 1)}"] if more > 0 else [])
+        warnings.warn("the output's ideal pinhole cameras (square pixels, the principal point at the centre, no distortion) "
+                      "keep the input's vertical field of view and drop: " + "; ".join(shown), CamlieNotice, stacklevel=3)
 
 
 def vertical_fovs(path: CameraPath) -> np.ndarray:

@@ -12,8 +12,13 @@
 - Field of view: from ``cameras.txt`` when it is given (:func:`camlie.readers.load` reads the one
   beside ``images.txt``): the vertical fov ``2 atan(HEIGHT / (2 fy))`` of each image's camera, for
   the pinhole-projection models (``SIMPLE_PINHOLE``, ``PINHOLE``, ``SIMPLE_RADIAL``, ``RADIAL``,
-  ``OPENCV``, ``FULL_OPENCV``; distortion ignored). Fisheye models, unknown models or cameras
-  missing from the file give no fov, with a warning.
+  ``OPENCV``, ``FULL_OPENCV``). Fisheye models, unknown models or cameras missing from the file
+  give no fov, with a warning.
+- Image size: ``Keyframes.size`` is the ``WIDTH HEIGHT`` of the images' cameras (the most common,
+  with a warning, when they differ), the default size of the outputs with intrinsics.
+- What an ideal pinhole drops: per camera, its distortion parameters, a principal point off the
+  image centre and ``fx != fy``, in ``Keyframes.dropped``; the outputs with intrinsics say so in a
+  notice (:func:`camlie.export.intrinsics.render_size`).
 - The world up is taken as ``-y`` (COLMAP's world starts as a camera frame, y down); it only breaks
   the tie of an exact half turn between two keys.
 """
@@ -23,6 +28,8 @@ from __future__ import annotations
 import math
 import re
 import warnings
+from collections import Counter
+from typing import NamedTuple
 
 import numpy as np
 
@@ -36,9 +43,28 @@ UP = (0.0, -1.0, 0.0)
 IMAGE_FIELDS = ["IMAGE_ID", "QW", "QX", "QY", "QZ", "TX", "TY", "TZ", "CAMERA_ID"]
 IMAGE_LINE = "an images.txt image line is 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME'"
 CAMERA_LINE = "a cameras.txt line is 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]'"
-FY_INDEX = {"SIMPLE_PINHOLE": 0, "PINHOLE": 1, "SIMPLE_RADIAL": 0, "RADIAL": 0, "OPENCV": 1, "FULL_OPENCV": 1}
-"""Pinhole-projection camera models -> index of ``fy`` (or of the single ``f``) in their params."""
-PARAM_COUNT = {"SIMPLE_PINHOLE": 3, "PINHOLE": 4, "SIMPLE_RADIAL": 4, "RADIAL": 5, "OPENCV": 8, "FULL_OPENCV": 12}
+PARAMS = {
+    "SIMPLE_PINHOLE": ("f", "cx", "cy"),
+    "PINHOLE": ("fx", "fy", "cx", "cy"),
+    "SIMPLE_RADIAL": ("f", "cx", "cy", "k"),
+    "RADIAL": ("f", "cx", "cy", "k1", "k2"),
+    "OPENCV": ("fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2"),
+    "FULL_OPENCV": ("fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"),
+}
+"""Pinhole-projection camera models (COLMAP's ``models.h``) -> the names of their params; those
+other than ``f``, ``fx``, ``fy``, ``cx``, ``cy`` are distortion."""
+CENTRE_TOL = 0.01
+"""Pixels a principal point may lie off the image centre before the notes say it is dropped."""
+
+
+class Camera(NamedTuple):
+    """A ``cameras.txt`` line."""
+
+    model: str
+    width: int
+    height: int
+    params: list[float]
+    line: int
 
 
 def parse(
@@ -61,11 +87,15 @@ def parse(
         extrinsics = np.tile(np.eye(4), (len(images), 1, 1))
         extrinsics[:, :3, :3] = so3.matrix_from_quat(q)
         extrinsics[:, :3, 3] = values[:, 5:8]
-        fov = None
+        fov, size, dropped = None, None, ()
         if cameras is not None:
+            ids = [int(image[1][8]) for image in images]
             with keyed_by_lines(cameras_name):
-                fov = _fov(_cameras(cameras), [int(image[1][8]) for image in images], cameras_name)
-        return Keyframes.from_extrinsics(extrinsics, axes=AXES, fov=fov, up=np.array(UP))
+                table = _cameras(cameras)
+                fov = _fov(table, ids, cameras_name)
+            size = _size(table, ids, cameras_name)
+            dropped = _dropped(table, ids, cameras_name)
+        return Keyframes.from_extrinsics(extrinsics, axes=AXES, fov=fov, up=np.array(UP), size=size, dropped=dropped)
 
 
 def _images(text: str) -> list[tuple[int, list[float], int, str]]:
@@ -101,8 +131,8 @@ def _images(text: str) -> list[tuple[int, list[float], int, str]]:
     return images
 
 
-def _cameras(text: str) -> dict[int, tuple[str, int, list[float], int]]:
-    """``CAMERA_ID -> (MODEL, HEIGHT, PARAMS, line number)``."""
+def _cameras(text: str) -> dict[int, Camera]:
+    """``CAMERA_ID -> Camera``."""
     cameras = {}
     problems: list[Problem] = []
     for number, line in enumerate(text.splitlines(), 1):
@@ -113,37 +143,71 @@ def _cameras(text: str) -> dict[int, tuple[str, int, list[float], int]]:
         try:
             if len(parts) < 4:
                 raise ValueError(f"has {len(parts)} values")
-            camera_id, model, _width, height = int(parts[0]), parts[1].upper(), int(parts[2]), int(parts[3])
+            camera_id, model, width, height = int(parts[0]), parts[1].upper(), int(parts[2]), int(parts[3])
             params = [float(x) for x in parts[4:]]
         except ValueError as error:
             reason = str(error) if str(error).startswith("has ") else "has a value that is not a number"
             problems.append(Problem(f"line {number}: {reason}; {CAMERA_LINE}"))
             continue
-        cameras[camera_id] = (model, height, params, number)
+        cameras[camera_id] = Camera(model, width, height, params, number)
     if problems:
         raise InputError(problems)
     return cameras
 
 
-def _fov(cameras: dict[int, tuple[str, int, list[float], int]], ids: list[int], cameras_name: str) -> np.ndarray | None:
+def _fov(cameras: dict[int, Camera], ids: list[int], cameras_name: str) -> np.ndarray | None:
     fov = []
     for camera_id in ids:
         if camera_id not in cameras:
             warnings.warn(f"{cameras_name}: has no camera {camera_id}; the keys get no field of view", CamlieWarning, stacklevel=4)
             return None
-        model, height, params, number = cameras[camera_id]
-        if model not in FY_INDEX:
+        model, width, height, params, number = cameras[camera_id]
+        if model not in PARAMS:
             warnings.warn(
                 f"{cameras_name}: line {number}: camera model {model} is not a pinhole projection; "
                 "the keys get no field of view", CamlieWarning, stacklevel=4)
             return None
-        if len(params) != PARAM_COUNT[model]:
-            raise InputError([Problem(f"line {number}: a {model} camera has {PARAM_COUNT[model]} parameters, not {len(params)}; {CAMERA_LINE}")])
-        fy = params[FY_INDEX[model]]
-        if not (height > 0 and fy > 0 and math.isfinite(fy)):
-            raise InputError([Problem(f"line {number}: HEIGHT ({height}) and the focal length ({fy:g}) must be positive")])
+        names = PARAMS[model]
+        if len(params) != len(names):
+            raise InputError([Problem(f"line {number}: a {model} camera has {len(names)} parameters ({' '.join(names)}), not {len(params)}; {CAMERA_LINE}")])
+        fy = params[names.index("fy" if "fy" in names else "f")]
+        if not (width > 0 and height > 0 and fy > 0 and math.isfinite(fy)):
+            raise InputError([Problem(f"line {number}: WIDTH ({width}), HEIGHT ({height}) and the focal length ({fy:g}) must be positive")])
         fov.append(math.degrees(2.0 * math.atan(height / (2.0 * fy))))
     return np.array(fov)
+
+
+def _size(cameras: dict[int, Camera], ids: list[int], cameras_name: str) -> tuple[int, int] | None:
+    """The ``(WIDTH, HEIGHT)`` of the images' cameras; the most common, with a warning, when they differ."""
+    counts = Counter((cameras[i].width, cameras[i].height) for i in ids if i in cameras and cameras[i].width > 0 and cameras[i].height > 0)
+    if not counts:
+        return None
+    (size, count), *others = counts.most_common()
+    if others:
+        sizes = ", ".join(f"{w}x{h} ({c} image{'s' * (c != 1)})" for (w, h), c in counts.most_common())
+        warnings.warn(f"{cameras_name}: the images' cameras have {len(counts)} sizes, {sizes}; the outputs with intrinsics "
+                      f"default to the most common, {size[0]}x{size[1]} (--size sets another)", CamlieWarning, stacklevel=4)
+    return size
+
+
+def _dropped(cameras: dict[int, Camera], ids: list[int], cameras_name: str) -> tuple[str, ...]:
+    """Per camera the images use, what an ideal pinhole camera (square pixels, principal point at the
+    centre, no distortion) does not keep of it."""
+    notes = []
+    for camera_id in sorted(set(ids) & set(cameras)):
+        model, width, height, params, number = cameras[camera_id]
+        if model not in PARAMS or len(params) != len(PARAMS[model]):
+            continue
+        value = dict(zip(PARAMS[model], params))
+        lost = [f"distortion {' '.join(f'{k}={v:.6g}' for k, v in value.items() if k[0] in 'kp')}"] if any(
+            v != 0 for k, v in value.items() if k[0] in "kp") else []
+        if max(abs(value["cx"] - width / 2), abs(value["cy"] - height / 2)) >= CENTRE_TOL:
+            lost.append(f"principal point ({value['cx']:.6g}, {value['cy']:.6g}), not the image centre ({width / 2:g}, {height / 2:g})")
+        if "fx" in value and value["fx"] != value["fy"]:
+            lost.append(f"fx {value['fx']:.6g} unlike fy {value['fy']:.6g} (square pixels kept from fy)")
+        if lost:
+            notes.append(f"{cameras_name}: camera {camera_id} ({model} {width}x{height}): {'; '.join(lost)}")
+    return tuple(notes)
 
 
 def _natural(name: str) -> tuple[tuple[int, int, str], ...]:
