@@ -20,7 +20,7 @@ import os
 import sys
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import BinaryIO
 
@@ -161,21 +161,21 @@ def write(
         if axes not in AXES:
             raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
         path = path.to_axes(axes)
-    settings = dict(progress=progress, size=size, world_up=world_up, scene=None if scene is None else Path(scene))
+    options = Options(progress=progress, size=size, world_up=world_up, scene=None if scene is None else Path(scene))
     if target is None or (isinstance(target, (str, Path)) and str(target) == "-"):
         stream = sys.stdout.buffer
         if binary and stream.isatty():
             raise InputError(f"format '{fmt}' is binary; write it to a file with -o, or redirect standard output")
-        writer.write(path, stream, Options(**settings))
+        writer.write(path, stream, options)
         stream.flush()
     elif isinstance(target, (str, Path)):
         names = getattr(writer, "SIDE_FILES", ())
         check_side_files(Path(target), names, fmt, force=force)
         output = atomic_output(Path(target))
         with output as stream:
-            writer.write(path, stream, Options(target=Path(target), side=output.open_side if names else None, **settings))
+            writer.write(path, stream, replace(options, target=Path(target), side=output.open_side if names else None))
     else:
-        writer.write(path, target, Options(**settings))
+        writer.write(path, target, options)
     return fmt
 
 

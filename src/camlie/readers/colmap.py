@@ -87,7 +87,8 @@ def parse(
         extrinsics = np.tile(np.eye(4), (len(images), 1, 1))
         extrinsics[:, :3, :3] = so3.matrix_from_quat(q)
         extrinsics[:, :3, 3] = values[:, 5:8]
-        fov, size, dropped = None, None, ()
+        fov, size = None, None
+        dropped: tuple[str, ...] = ()
         if cameras is not None:
             ids = [int(image[1][8]) for image in images]
             with keyed_by_lines(cameras_name):
