@@ -108,10 +108,12 @@ def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: b
                          "give the output another name")
     paths = [target.with_name(name) for name in names]
     problems = [Problem(f"'{p}' is a directory; {fmt} writes a side file of that name beside '{target}'") for p in paths if p.is_dir()]
-    problems += [
-        Problem(f"'{p}' exists and was not written by camlie; writing '{target}' would replace it: write the "
-                "output into another folder, or pass --force (library: force=True) to replace it")
-        for p in paths if not force and p.exists() and not p.is_dir() and not written_by_camlie(p)]
+    foreign = [f"'{p}'" for p in paths if not force and p.exists() and not p.is_dir() and not written_by_camlie(p)]
+    if foreign:
+        them = f"{', '.join(foreign[:-1])} and {foreign[-1]} exist and were" if len(foreign) > 1 else f"{foreign[0]} exists and was"
+        it = "them" if len(foreign) > 1 else "it"
+        problems.append(Problem(f"{them} not written by camlie; writing '{target}' would replace {it}: write the output "
+                                f"into another folder, or pass --force (library: force=True) to replace {it}"))
     if problems:
         raise InputError(problems)
 
