@@ -199,7 +199,9 @@ POINTER = "KHR_animation_pointer"
 
 def camera_animation(document: dict, buffers: list[bytes], name: str = "camera path") -> dict:
     """The camlie animation ``name`` of a document: its node and camera index, times,
-    translations, rotations and (when animated) yfov, with every structural rule checked."""
+    translations, rotations and (when animated) yfov, with every structural rule checked; and the
+    camera's parent node (``parent``), the path's ``origin`` it holds (float64, from the JSON) and
+    the camera centres a glTF client computes, ``world = origin + translation`` (in float64)."""
     (anim,) = [a for a in document["animations"] if a.get("name") == name]
     by_path, nodes, pointers = {}, set(), []
     for channel in anim["channels"]:
@@ -232,6 +234,18 @@ def camera_animation(document: dict, buffers: list[bytes], name: str = "camera p
         "translation": values("translation"),
         "rotation": values("rotation"),
     }
+    # the camera's parent: a root of the default scene holding the origin, a translation only
+    (parent,) = [i for i, other in enumerate(document["nodes"]) if node in other.get("children", [])]
+    holder = document["nodes"][parent]
+    assert holder["name"] == "camera origin" and holder["children"] == [node]
+    assert set(holder) == {"name", "translation", "children"}  # no rotation, scale or matrix
+    roots = document["scenes"][document["scene"]]["nodes"]
+    assert parent in roots and node not in roots
+    assert not any(parent in other.get("children", []) for other in document["nodes"])
+    assert anim["extras"]["camlie"]["origin"] == holder["translation"]
+    result["parent"] = parent
+    result["origin"] = np.array(holder["translation"], dtype=np.float64)
+    result["world"] = result["origin"] + result["translation"].astype(np.float64)
     if "yfov" in by_path:
         assert pointers == [f"/cameras/{camera}/perspective/yfov"]  # resolves to the node's camera
         assert document["accessors"][by_path["yfov"]["output"]]["type"] == "SCALAR"
@@ -244,7 +258,7 @@ def animation(file: Path) -> dict:
     """times, translations, rotations (and yfov) and the document of a camlie glTF file."""
     document, binary = read_gltf(file)
     result = camera_animation(document, [binary])
-    assert result["node"] == 0 and result["camera"] == 0
+    assert result["node"] == 0 and result["camera"] == 0 and result["parent"] == 1
     if "yfov" in result:
         assert document["extensionsUsed"] == [POINTER] and "extensionsRequired" not in document
     else:
@@ -327,15 +341,18 @@ def test_round_trip(written, name):
     decoded = [animation(file) for file in files[name]]
     for got in decoded:
         np.testing.assert_allclose(got["times"], gl.times - gl.times[0], rtol=1e-6, atol=1e-6)
-        np.testing.assert_allclose(got["translation"], gl.positions, rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(got["world"], gl.positions, rtol=1e-6, atol=1e-6)
         np.testing.assert_allclose(got["rotation"], gl.quaternions, rtol=1e-6, atol=1e-6)
         document = got["document"]
         assert document["asset"] == {"version": "2.0", "generator": f"camlie {camlie.__version__}"}
-        (node,) = document["nodes"]
+        node, parent = document["nodes"]
         assert node["name"] == "camera" and node["camera"] == 0 and "matrix" not in node
         assert node["translation"] == got["translation"][0].tolist()
         assert node["rotation"] == got["rotation"][0].tolist()
-        assert document["scenes"] == [{"nodes": [0]}] and document["scene"] == 0
+        # every path here is near the world's origin: no offset, the file it was without one
+        assert parent == {"name": "camera origin", "translation": [0.0, 0.0, 0.0], "children": [0]}
+        assert np.array_equal(got["translation"], gl.positions.astype(np.float32))
+        assert document["scenes"] == [{"nodes": [1]}] and document["scene"] == 0
         assert document["animations"][0]["name"] == "camera path"
         assert document["animations"][0]["extras"]["camlie"]["start_time"] == path.times[0]
         (camera,) = document["cameras"]
@@ -774,7 +791,7 @@ def test_merged_scene_keeps_the_scene_and_adds_the_camera(merged, layout, place,
             assert after[key][:len(value)] == value, key
         else:
             assert after[key] == value, key
-    assert after["scenes"][0]["nodes"] == [0, 2, 3]
+    assert after["scenes"][0]["nodes"] == [0, 2, 4]  # camlie's root: the camera's parent
     views = len(before["bufferViews"])
     if fmt == "glb" and layout == "gltf-two-buffers":  # buffer 1 moved into the BIN chunk, after buffer 0
         for old, new in zip(before["bufferViews"], after["bufferViews"][:views]):
@@ -803,9 +820,9 @@ def test_merged_scene_keeps_the_scene_and_adds_the_camera(merged, layout, place,
         assert uris[0] == expected + "cube%20data.bin"
     else:
         assert after["images"] == before["images"]
-    # camlie's camera: node 3 (a root node of the default scene), camera 1, animation 1
+    # camlie's camera: node 3 (a child of node 4, a root node of the default scene), camera 1, animation 1
     got = camera_animation(after, after_buffers)
-    assert got["node"] == 3 and got["camera"] == 1
+    assert got["node"] == 3 and got["camera"] == 1 and got["parent"] == 4
     assert after["nodes"][3]["name"] == "camera" and after["animations"][1]["name"] == "camera path"
     gl = path.to_axes("opengl")
     np.testing.assert_array_equal(got["translation"], gl.positions.astype(np.float32))
@@ -835,7 +852,7 @@ def test_a_scene_without_buffers_or_scenes(tmp_path, validator):
     assert_clean(reports)
     for file in files:
         document, buffers = parse_asset(file.read_bytes())
-        assert document["scene"] == 0 and document["scenes"] == [{"nodes": [0]}]
+        assert document["scene"] == 0 and document["scenes"] == [{"nodes": [1]}]
         assert camera_animation(document, buffers)["camera"] == 0 and "extensionsUsed" not in document
 
 
@@ -850,7 +867,7 @@ def test_a_scene_without_a_default_scene_gets_scene_0(tmp_path, validator):
     camlie.write(two_key_path(fov=None, frames=5), out, scene=scene)
     assert_clean(validator([out]))
     after, _ = parse_asset(out.read_bytes())
-    assert after["scene"] == 0 and after["scenes"][0]["nodes"] == [0, 3] and after["scenes"][1]["nodes"] == [2]
+    assert after["scene"] == 0 and after["scenes"][0]["nodes"] == [0, 4] and after["scenes"][1]["nodes"] == [2]
 
 
 def test_a_scene_with_files_goes_to_a_stream_only_as_glb(tmp_path, validator):

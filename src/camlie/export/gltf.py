@@ -1,8 +1,9 @@
 """``gltf``: a glTF 2.0 scene with one animated perspective camera, buffers embedded as base64.
 
-One scene, one node ``camera`` holding camera 0, and one animation ``camera path`` with LINEAR
-channels on that node, ``translation`` (camera centres) and ``rotation`` (camera-to-world
-quaternions, ``x, y, z, w``), sharing one time accessor. :func:`build` makes the JSON document and
+One scene whose root is node 1, ``camera origin`` (a ``translation`` only: the path's origin,
+below), whose child is node 0, ``camera``, holding camera 0; and one animation ``camera path``
+with LINEAR channels on node 0, ``translation`` (camera centres relative to the origin) and
+``rotation`` (camera-to-world quaternions, ``x, y, z, w``), sharing one time accessor. :func:`build` makes the JSON document and
 its binary buffer; this module embeds the buffer as a ``data:`` URI, :mod:`camlie.export.glb` puts
 the same two in a GLB container.
 
@@ -17,9 +18,24 @@ the same two in a GLB container.
   axes (and so what it sees of the world) are unchanged. ``extras.camlie.world_up`` records it.
 - Times start at 0 (glTF requires ``t >= 0``): the file holds ``t - t[0]``, and the animation's
   ``extras.camlie.start_time`` keeps ``t[0]`` so the original times can be recovered.
-- Precision: glTF stores every value as float32 (about 7 significant digits). Positions, times,
-  quaternions and fields of view are rounded once, from float64; quaternions are re-normalised in
-  float64 first and keep their frame-to-frame sign continuity. Times must stay strictly
+- Origin: accessors are float32 (about 7 significant digits), which would put a georeferenced path
+  (UTM or ECEF coordinates, millions of metres) off by decimetres. So the camera's parent node
+  holds an offset, the origin ``o``, as JSON numbers (float64 in every JSON parser, and in the
+  float64 matrices of three.js), and the animated translations are ``p - o`` (computed in float64,
+  then rounded to float32 once). A client's world position ``o + (p - o)`` is then off by at most
+  float32's rounding of ``p - o``, about ``6e-8 * max(E, 1)`` with ``E`` the largest side of the
+  path's bounding box (under 1 mm for any path up to 16 km across), not ``6e-8 * |p|``. Each
+  coordinate of ``o`` is the roundest number within ``max(E, 1)`` of every frame's coordinate: 0
+  when that is near enough (every path around the world's origin: its file is what it would be
+  without an origin, bit for bit), else a multiple of the largest power of ten that is (for
+  ``tum/georeferenced.tum``, ``[458000, 5429300, 0]``). It is in glTF's world, after
+  ``world_up``'s turn, and ``extras.camlie.origin`` of the animation records it as well.
+- Precision: glTF stores every value as float32. Relative positions, times, quaternions and fields
+  of view are rounded once, from float64; quaternions are re-normalised in float64 first and keep
+  their frame-to-frame sign continuity (a float32 quaternion's orientation is within about 2e-7
+  rad of the float64 one). Times are relative to the start, so a path at Unix times (1.7e9 s)
+  keeps float32's resolution of its duration (6e-5 s at the end of a 20-minute path), not of the
+  epoch. Times must stay strictly
   increasing after rounding, so a path with more frames than float32 can tell apart over its
   duration (frames closer than about ``duration * 1e-7`` seconds) is refused with
   :class:`~camlie.errors.InputError`.
@@ -44,6 +60,7 @@ from __future__ import annotations
 import base64
 import json
 import math
+from fractions import Fraction
 from typing import Any, BinaryIO
 
 import numpy as np
@@ -81,8 +98,9 @@ def build(path: CameraPath, *, world_up: str = "y") -> tuple[dict[str, Any], byt
         positions, quats = z_up_to_y_up(positions, quats)
 
     with np.errstate(over="ignore"):
+        origin = origin_of(positions)
         t32 = (times - times[0]).astype("<f4")
-        p32 = positions.astype("<f4")
+        p32 = (positions - origin).astype("<f4")
     if not np.all(np.isfinite(t32)) or not np.all(np.isfinite(p32)):
         raise InputError("cannot write glTF: a time or camera position is beyond float32's range (about 3.4e38)")
     _check_increasing(t32, times)
@@ -113,7 +131,8 @@ def build(path: CameraPath, *, world_up: str = "y") -> tuple[dict[str, Any], byt
         samplers.append({"input": 0, "output": 3, "interpolation": "LINEAR"})
         channels.append({"sampler": 2, "target": {"path": "pointer", "extensions": {POINTER: {"pointer": fov_pointer(0)}}}})
     yfov = float(yfov32[0]) if animated_fov else math.radians(_first_fov(path))
-    extras: dict[str, Any] = {"start_time": float(times[0]), "method": path.method, "curve": path.curve}
+    extras: dict[str, Any] = {"start_time": float(times[0]), "origin": origin.tolist(), "method": path.method,
+                              "curve": path.curve}
     if world_up != "y":
         extras["world_up"] = world_up
 
@@ -122,12 +141,16 @@ def build(path: CameraPath, *, world_up: str = "y") -> tuple[dict[str, Any], byt
         document["extensionsUsed"] = [POINTER]
     document |= {
         "scene": 0,
-        "scenes": [{"nodes": [0]}],
+        "scenes": [{"nodes": [1]}],
         "nodes": [{
             "name": "camera",
             "camera": 0,
             "translation": p32[0].tolist(),
             "rotation": q32[0].tolist(),
+        }, {
+            "name": "camera origin",
+            "translation": origin.tolist(),
+            "children": [0],
         }],
         "cameras": [{
             "name": "camera",
@@ -145,6 +168,31 @@ def build(path: CameraPath, *, world_up: str = "y") -> tuple[dict[str, Any], byt
         "buffers": [{"byteLength": len(binary)}],
     }
     return document, binary
+
+
+def origin_of(positions: np.ndarray) -> np.ndarray:
+    """The offset of the camera's parent node for camera centres ``(N, 3)``: per coordinate, the
+    roundest number within ``B = max(E, 1)`` of every centre's (``E`` the largest side of their
+    bounding box), so that ``|p - o| <= B``: 0 when that is, else a multiple of the largest power
+    of ten that is, else the box's centre rounded to an integer (always within ``E/2 + 1/2 <= B``)."""
+    columns = [positions[:, i] for i in range(3)]  # (a column's reduction is faster than axis=0's)
+    low, high = np.array([c.min() for c in columns]), np.array([c.max() for c in columns])
+    bound = max(float(np.max(high - low)), 1.0)
+    return np.array([_roundest(float(hi) - bound, float(lo) + bound, (float(lo) + float(hi)) / 2)
+                     for lo, hi in zip(low, high)])
+
+
+def _roundest(a: float, b: float, centre: float) -> float:
+    """0 if it is in ``[a, b]``, else the multiple of the largest power of ten ``10^k`` (``k >= 1``)
+    in ``[a, b]``, else ``round(centre)``; exact integer arithmetic, so the test is exact."""
+    if a <= 0.0 <= b:
+        return 0.0
+    for k in range(int(math.log10(max(abs(a), abs(b)))) + 1, 0, -1):
+        step = 10**k
+        multiple = -((-Fraction(a)) // step) * step  # the smallest multiple of step >= a
+        if multiple <= b:
+            return float(multiple)
+    return float(round(centre))
 
 
 def fov_pointer(camera: int) -> str:

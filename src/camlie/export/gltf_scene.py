@@ -9,9 +9,10 @@ beside it. Anything else (glTF 1.0, a file that is not glTF, a missing ``.bin`` 
 
 :func:`add_camera` appends camlie's node, camera, animation, accessors and buffer views to the
 scene's arrays, so every index the scene already uses keeps its meaning (and its content: the
-scene's buffers are copied byte for byte). The camera's node becomes a root node of the default
-scene (``scene``; scene 0, made the default, when the asset names none; a new scene when it has
-none). ``KHR_animation_pointer`` joins ``extensionsUsed`` when the field of view is animated;
+scene's buffers are copied byte for byte). camlie's root node (``camera origin``, the parent of
+the camera's node, holding the path's origin: see :mod:`camlie.export.gltf`) becomes a root node
+of the default scene (``scene``; scene 0, made the default, when the asset names none; a new scene
+when it has none), so the camera keeps its world positions in the user's scene. ``KHR_animation_pointer`` joins ``extensionsUsed`` when the field of view is animated;
 the scene's own ``extensionsUsed`` and ``extensionsRequired`` are kept as they are, and so is its
 ``asset`` object.
 
@@ -120,7 +121,12 @@ def add_camera(scene: Scene, camera: dict[str, Any], binary: bytes, *, container
     for camera_def in camera["cameras"]:
         document["cameras"].append(camera_def)
     for node in camera["nodes"]:
-        document["nodes"].append(node | {"camera": node["camera"] + bases["cameras"]})
+        node = dict(node)
+        if "camera" in node:
+            node["camera"] += bases["cameras"]
+        if "children" in node:
+            node["children"] = [child + bases["nodes"] for child in node["children"]]
+        document["nodes"].append(node)
     for animation in camera["animations"]:
         animation = copy.deepcopy(animation)
         for sampler in animation["samplers"]:
@@ -139,7 +145,8 @@ def add_camera(scene: Scene, camera: dict[str, Any], binary: bytes, *, container
         if not scenes:
             scenes.append({"nodes": []})
         document["scene"] = 0
-    scenes[document["scene"]].setdefault("nodes", []).append(bases["nodes"])
+    roots = scenes[document["scene"]].setdefault("nodes", [])
+    roots += [root + bases["nodes"] for root in camera["scenes"][0]["nodes"]]
 
     used = document.get("extensionsUsed", [])
     for name in camera.get("extensionsUsed", []):
