@@ -175,8 +175,7 @@ def origin_of(positions: np.ndarray) -> np.ndarray:
     roundest number within ``B = max(E, 1)`` of every centre's (``E`` the largest side of their
     bounding box), so that ``|p - o| <= B``: 0 when that is, else a multiple of the largest power
     of ten that is, else the box's centre rounded to an integer (always within ``E/2 + 1/2 <= B``)."""
-    columns = [positions[:, i] for i in range(3)]  # (a column's reduction is faster than axis=0's)
-    low, high = np.array([c.min() for c in columns]), np.array([c.max() for c in columns])
+    low, high = _extremes(positions)
     bound = max(float(np.max(high - low)), 1.0)
     return np.array([_roundest(float(hi) - bound, float(lo) + bound, (float(lo) + float(hi)) / 2)
                      for lo, hi in zip(low, high)])
@@ -251,14 +250,22 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
 def _accessor(view: int, count: int, kind: str, values: np.ndarray) -> dict[str, Any]:
     """An accessor of float32 ``values`` ``(count, k)``, with ``min``/``max`` taken from exactly the
     float32 numbers written (a float32 converts to a Python float, and back, exactly)."""
+    low, high = _extremes(values)
     return {
         "bufferView": view,
         "componentType": FLOAT,
         "count": count,
         "type": kind,
-        "min": values.min(axis=0).astype(np.float64).tolist(),
-        "max": values.max(axis=0).astype(np.float64).tolist(),
+        "min": low.astype(np.float64).tolist(),
+        "max": high.astype(np.float64).tolist(),
     }
+
+
+def _extremes(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The minimum and maximum of each column of ``values`` ``(count, k)``, a column at a time
+    (several times faster than numpy's ``min(axis=0)`` over a narrow array)."""
+    columns = [values[:, i] for i in range(values.shape[1])]
+    return np.array([c.min() for c in columns]), np.array([c.max() for c in columns])
 
 
 def _check_increasing(t32: np.ndarray, times: np.ndarray) -> None:
