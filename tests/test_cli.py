@@ -21,7 +21,10 @@ keyframes:
 
 
 def rows(text: str) -> list[dict[str, str]]:
-    return list(csv.DictReader(io.StringIO(text)))
+    """camlie's CSV: the line that records the camera axes, then the table."""
+    first, _, table = text.partition("\n")
+    assert first.startswith("# camlie ") and ", camera axes " in first, first
+    return list(csv.DictReader(io.StringIO(table)))
 
 
 def test_version(cli, sh):
@@ -91,7 +94,7 @@ def test_format_from_extension(cli, write_keys, tmp_path, suffix, fmt):
     out = tmp_path / f"path{suffix}"
     assert cli("interp", str(write_keys(TWO_KEYS)), "-n", "4", "-o", str(out)).exit_code == 0
     data = out.read_bytes()
-    signatures = {"csv": b"frame,time", "json": b'{"camlie"', "tum": b"# camlie", "npy": b"\x93NUMPY", "glb": b"glTF", "gltf": b'{"asset"'}
+    signatures = {"csv": b"# camlie", "json": b'{"camlie"', "tum": b"# camlie", "npy": b"\x93NUMPY", "glb": b"glTF", "gltf": b'{"asset"'}
     assert data.startswith(signatures[fmt]) or (fmt == "gltf" and b'"asset"' in data[:200])
 
 

@@ -34,7 +34,7 @@ def test_example_runs_through_the_cli(cli, tmp_path, example, method):
     out = tmp_path / "path.csv"
     result = cli("interp", str(example), "-n", "400", "-m", method, "-o", str(out))
     assert result.exit_code == 0, result.stderr
-    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    rows = list(csv.DictReader(line for line in out.read_text().splitlines() if not line.startswith("#")))
     assert len(rows) == 400
     keys = load_keyframes(example)
     for row, k in ((rows[0], 0), (rows[-1], -1)):
@@ -105,9 +105,9 @@ def test_readme_quick_start_runs_and_prints_what_it_says(workdir):
         proc = subprocess.run(command, shell=True, cwd=workdir, capture_output=True, text=True)
         assert proc.returncode == 0, (command, proc.stderr)
         outputs.append(proc.stdout)
-    printed = re.findall(r"```\n(frame,time.*?)```", quick, flags=re.S)[0]
-    expected = np.loadtxt(io.StringIO(printed), delimiter=",", skiprows=1)
-    got = np.loadtxt(io.StringIO(outputs[3]), delimiter=",", skiprows=1)
+    printed = re.findall(r"```\n((?:# camlie .*?\n)?frame,time.*?)```", quick, flags=re.S)[0]
+    expected = np.loadtxt(io.StringIO(printed), delimiter=",", comments="#", skiprows=1 + printed.startswith("#"))
+    got = np.loadtxt(io.StringIO(outputs[3]), delimiter=",", comments="#", skiprows=2)  # the axes line, the header
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
     assert (workdir / "camlie-keyframes.schema.json").stat().st_size > 1000
     assert (workdir / "flythrough.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -40,7 +40,9 @@ class _nothing:
 
 
 def read_csv(text: str) -> tuple[list[str], np.ndarray]:
-    table = list(csv.reader(io.StringIO(text)))
+    first, _, rest = text.partition("\n")
+    assert first.startswith("# camlie ") and ", camera axes " in first, first
+    table = list(csv.reader(io.StringIO(rest)))
     return table[0], np.array([[float(x) for x in row] for row in table[1:]])
 
 
@@ -152,7 +154,7 @@ def test_write_to_a_stream_and_stdout(tmp_path, capfdbinary):
     assert write(path, buffer, format="tum") == "tum"
     assert buffer.getvalue().startswith(b"# camlie")
     assert write(path) == "csv"
-    assert capfdbinary.readouterr().out.startswith(b"frame,time")
+    assert capfdbinary.readouterr().out.startswith(b"# camlie")
 
 
 def test_unknown_format_is_an_input_error(tmp_path):

@@ -6,7 +6,6 @@ Never a traceback, never an internal error (exit 1), whatever the document.
 from __future__ import annotations
 
 import csv
-import io
 import json
 
 import yaml
@@ -25,7 +24,7 @@ def check(text: str, name: str, args: list[str]) -> None:
     event(f"exit {result.exit_code}")
     assert "Traceback" not in result.stderr
     if result.exit_code == 0:
-        rows = list(csv.reader(io.StringIO(result.stdout)))
+        rows = list(csv.reader(line for line in result.stdout.splitlines() if not line.startswith("#")))
         assert rows[0][:2] == ["frame", "time"] and len(rows) == 8
         assert all(float(x) == float(x) for row in rows[1:] for x in row)  # no NaN in the output
     else:

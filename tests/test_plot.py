@@ -169,7 +169,7 @@ def test_trajectory_is_the_csv_positions(tmp_path, three):
     paths, plot = three
     for col, path in enumerate(paths):
         camlie.write(path, tmp_path / f"{path.method}.csv")
-        table = np.loadtxt(tmp_path / f"{path.method}.csv", delimiter=",", skiprows=1)
+        table = np.loadtxt(tmp_path / f"{path.method}.csv", delimiter=",", skiprows=2)  # the axes line, the header
         xyz = table[:, 2:5]
         (line,) = lines(plot, col, "3d", "trajectory")
         assert np.array_equal(np.column_stack(line.get_data_3d()), xyz)

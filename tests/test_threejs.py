@@ -76,7 +76,7 @@ def three():
 
 def read_csv(file: Path) -> dict[str, np.ndarray]:
     with file.open(newline="") as stream:
-        rows = list(csv.DictReader(stream))
+        rows = list(csv.DictReader(line for line in stream if not line.startswith("#")))  # the axes line
     column = lambda *names: np.array([[float(row[n]) for n in names] for row in rows])  # noqa: E731
     result = {"times": column("time")[:, 0], "positions": column("x", "y", "z"), "quaternions": column("qx", "qy", "qz", "qw")}
     if "fov" in rows[0]:

@@ -29,12 +29,7 @@ NAMES = {
 }
 KEEPS_TIMES = {"tum", "nerf", "nerfstudio", "csv", "json"}
 KEEPS_FOV = {"colmap", "nerf", "nerfstudio", "csv", "json"}
-OWN_AXES = {"kitti": "opencv", "colmap": "opencv", "nerf": "opengl", "nerfstudio": "opengl"}
-
-
-def read_back(fmt: str, target, axes: str) -> Keyframes:
-    """camlie's CSV does not record its axes: say them, as --in-axes would."""
-    return readers.load(target, fmt if fmt != "csv" else None, axes=axes if fmt == "csv" else None)
+OWN_AXES = {"tum": "opencv", "kitti": "opencv", "colmap": "opencv", "nerf": "opengl", "nerfstudio": "opengl"}
 
 
 @pytest.fixture(params=[("lie", "opengl"), ("quaternion", "opencv"), ("lie", "opencv")], ids=lambda p: "-".join(p))
@@ -50,7 +45,7 @@ def path(request):
 def test_round_trip(tmp_path, path, fmt):
     target = tmp_path / NAMES[fmt]
     write(path, target, format=fmt)
-    keys = read_back(fmt, target, path.axes)
+    keys = readers.load(target, fmt)
     assert keys.axes == OWN_AXES.get(fmt, path.axes)
     expected = path.to_axes(keys.axes)
     np.testing.assert_allclose(keys.poses, expected.poses, rtol=0, atol=1e-12)
@@ -74,7 +69,7 @@ def test_a_non_rigid_path_is_written_with_its_nearest_rotations(tmp_path, fmt):
     write(path, tmp_path / NAMES[fmt], format=fmt)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CamlieWarning)  # json: "the path is not rigid"
-        back = read_back(fmt, tmp_path / NAMES[fmt], path.axes)
+        back = readers.load(tmp_path / NAMES[fmt], fmt)
     nearest = path.to_axes(back.axes)
     np.testing.assert_allclose(back.poses, se3.compose(nearest.rotations, nearest.positions), atol=1e-12)
 
@@ -130,13 +125,13 @@ def test_look_at_survives_every_format_and_every_pair(tmp_path):
     first: dict[str, Keyframes] = {}
     for fmt in NAMES:
         write(fixture_path(original), tmp_path / NAMES[fmt], format=fmt)
-        first[fmt] = read_back(fmt, tmp_path / NAMES[fmt], "opengl")
+        first[fmt] = readers.load(tmp_path / NAMES[fmt], fmt)
     for src, keys in first.items():
         for dst in NAMES:
             folder = tmp_path / f"{src}-{dst}"
             folder.mkdir()
             write(fixture_path(keys), folder / NAMES[dst], format=dst)
-            back = read_back(dst, folder / NAMES[dst], keys.axes)
+            back = readers.load(folder / NAMES[dst], dst)
             view, up = view_and_up(back)
             towards = TARGET - back.positions
             towards /= np.linalg.norm(towards, axis=1, keepdims=True)
@@ -151,7 +146,7 @@ def test_look_at_in_each_camera_convention(tmp_path, axes):
     keys = aimed_keys(axes)
     for fmt in NAMES:
         write(fixture_path(keys), tmp_path / NAMES[fmt], format=fmt)
-        back = read_back(fmt, tmp_path / NAMES[fmt], axes)
+        back = readers.load(tmp_path / NAMES[fmt], fmt)
         view, _ = view_and_up(back)
         towards = (TARGET - back.positions) / np.linalg.norm(TARGET - back.positions, axis=1, keepdims=True)
         np.testing.assert_allclose(view, towards, atol=1e-12, err_msg=fmt)

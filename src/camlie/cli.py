@@ -29,7 +29,7 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 Method = Literal["lie", "quaternion", "linear"]
 CurveName = Literal["catmull-rom", "c2", "piecewise"]
 Format = Literal["csv", "json", "tum", "npy", "gltf", "glb", "kitti", "colmap", "nerf", "nerfstudio"]
-Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "csv", "json"]
+Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "euroc", "csv", "json"]
 WorldUp = Literal["y", "z"]
 Axes = Literal["opengl", "opencv"]
 Timing = Literal["given", "uniform", "chord", "centripetal"]
@@ -128,7 +128,7 @@ def _main(
 
 
 KeysArg = Annotated[str, typer.Argument(metavar="KEYS",
-    help="Keyframes: a camlie keyframe file (YAML or JSON), a trajectory (TUM, KITTI, COLMAP images.txt, NeRF "
+    help="Keyframes: a camlie keyframe file (YAML or JSON), a trajectory (TUM, KITTI, EuRoC CSV, COLMAP images.txt, NeRF "
          "transforms.json, nerfstudio camera_path.json, camlie CSV/JSON), or '-' for standard input.")]
 IN = "Input"
 FromOpt = Annotated[Optional[Source], typer.Option("--from", rich_help_panel=IN,
@@ -138,7 +138,8 @@ EveryOpt = Annotated[Optional[int], typer.Option("--every", min=1, rich_help_pan
 SelectOpt = Annotated[Optional[str], typer.Option("--select", metavar="START:STOP", rich_help_panel=IN,
     help="Use the poses START to STOP (numbered from 0, STOP excluded, negative from the end), before --every.")]
 InAxesOpt = Annotated[Optional[Axes], typer.Option("--in-axes", rich_help_panel=IN,
-    help="Camera axes of KEYS when its format does not say (TUM, camlie CSV). \\[default: opencv for TUM, opengl for CSV]")]
+    help="Camera axes of KEYS when its format does not say (TUM, EuRoC, camlie CSV); overrides the axes "
+         "line of a TUM or CSV file camlie wrote. \\[default: that line, else opencv for TUM and EuRoC, opengl for CSV]")]
 RepairOpt = Annotated[
     bool, typer.Option("--repair", rich_help_panel=IN, help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
 ]
@@ -205,7 +206,8 @@ def interp(
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
         help="Output format. \\[default: from -o's extension; csv on standard output]")] = None,
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
-        help="Camera axes of the output poses (csv, json, tum, npy). \\[default: the keyframe file's]")] = None,
+        help="Camera axes of the output poses (csv, json, tum, npy); csv and tum record them in their first line. "
+             "\\[default: opencv for tum, the optical frame as TUM RGB-D defines it; the input's for csv, json, npy]")] = None,
     size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
         help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). \\[default: 1920x1080]")] = None,
     world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,

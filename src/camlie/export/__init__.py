@@ -1,9 +1,10 @@
 """Writers: one module per output format, each with ``write(path, stream, options)``.
 
 :func:`write` picks the format (``format=``, else the file's extension, else ``csv``), converts the
-path to the requested camera axes, and writes atomically: into a temporary file beside the target,
-renamed over it only when complete, so a failure leaves no partial file and never clobbers an
-existing one. Adding a format means adding a module and a line in ``FORMATS``.
+path to the requested camera axes (by default the format's own, :data:`DEFAULT_AXES`, else the
+path's), and writes atomically: into a temporary file beside the target, renamed over it only when
+complete, so a failure leaves no partial file and never clobbers an existing one. Adding a format
+means adding a module and a line in ``FORMATS``.
 """
 
 from __future__ import annotations
@@ -58,6 +59,13 @@ FORMATS: dict[str, tuple[str, bool]] = {
 }
 """Format name -> (module, binary?)."""
 
+DEFAULT_AXES: dict[str, str] = {"tum": "opencv", "kitti": "opencv"}
+"""Formats whose poses are in given camera axes unless the caller asks for others: TUM and KITTI
+poses are of the camera's optical frame (OpenCV axes), as the TUM RGB-D and KITTI datasets define
+them, whatever the path's axes (KITTI is always OpenCV; its writer ignores ``axes``). The other
+formats keep the path's axes (csv, json, npy) or have fixed axes of their own (gltf, glb, colmap,
+nerf, nerfstudio)."""
+
 EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb", ".kitti": "kitti"}
 NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
 """File names that say their format, ahead of the extension (``images.txt`` is not TUM)."""
@@ -94,12 +102,14 @@ def write(
     scene: str | Path | None = None,
 ) -> str:
     """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
-    stream) in ``format``, with poses in camera ``axes`` (default: the path's). ``progress``,
-    ``size``, ``world_up`` and ``scene`` are as in :class:`Options`. Returns the format."""
+    stream) in ``format``, with poses in camera ``axes`` (default: the format's
+    :data:`DEFAULT_AXES`, else the path's). ``progress``, ``size``, ``world_up`` and ``scene`` are
+    as in :class:`Options`. Returns the format."""
     name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
     fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
     module_name, binary = FORMATS[fmt]
     writer = importlib.import_module(module_name)
+    axes = DEFAULT_AXES.get(fmt) if axes is None else axes
     if axes is not None:
         from camlie.axes import AXES
 

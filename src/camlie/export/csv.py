@@ -1,7 +1,11 @@
-"""``csv``: ``frame,time,x,y,z,qx,qy,qz,qw`` (plus ``fov``), one frame a row.
+"""``csv``: a comment line, then ``frame,time,x,y,z,qx,qy,qz,qw`` (plus ``fov``), one frame a row.
 
-Camera centre and camera-to-world quaternion (scalar last, sign-continuous), at full float64
-precision: every value reads back to the same double.
+- The first line, ``# camlie VERSION METHOD path, camera axes AXES``, records the camera axes of the
+  poses (``opengl`` or ``opencv``: the path's, or ``--out-axes``); camlie's CSV reader honours it,
+  so the file reads back as the same cameras. ``pandas.read_csv(path, comment="#")`` skips it and
+  reads the table.
+- Camera centre and camera-to-world quaternion (scalar last, sign-continuous), at full float64
+  precision: every value reads back to the same double.
 """
 
 from __future__ import annotations
@@ -10,8 +14,8 @@ from typing import BinaryIO
 
 import numpy as np
 
-from camlie.export.text import write_rows
 from camlie.export import Options
+from camlie.export.text import header_comment, write_rows
 from camlie.path import CameraPath
 
 HEADER = ["frame", "time", "x", "y", "z", "qx", "qy", "qz", "qw"]
@@ -19,7 +23,7 @@ HEADER = ["frame", "time", "x", "y", "z", "qx", "qy", "qz", "qw"]
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     header = HEADER + (["fov"] if path.fov is not None else [])
-    stream.write((",".join(header) + "\n").encode())
+    stream.write(header_comment(path) + (",".join(header) + "\n").encode())
     parts = [np.arange(len(path), dtype=float)[:, None], path.times[:, None], path.positions, path.quaternions]
     if path.fov is not None:
         parts.append(path.fov[:, None])

@@ -1,7 +1,11 @@
 """``tum``: the TUM RGB-D trajectory format, ``timestamp tx ty tz qx qy qz qw`` per line.
 
 Camera-to-world, scalar-last quaternion, space separated, ``#`` comments: what evo and the TUM
-benchmark tools read.
+benchmark tools read. The poses are of the camera's optical frame (OpenCV axes: x right, y down,
+z forward), as the TUM RGB-D and the SLAM systems that write TUM files define them, whatever the
+path's axes, unless the caller asks for others (``axes=``, ``--out-axes``; see
+:data:`camlie.export.DEFAULT_AXES`). The first line, ``# camlie VERSION METHOD path, camera axes
+AXES``, records the axes written; camlie's TUM reader honours it.
 """
 
 from __future__ import annotations
@@ -10,11 +14,11 @@ from typing import BinaryIO
 
 import numpy as np
 
-from camlie.export.text import write_rows
 from camlie.export import Options
+from camlie.export.text import header_comment, write_rows
 from camlie.path import CameraPath
 
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
-    stream.write(f"# camlie {path.method} path, camera axes {path.axes}\n# timestamp tx ty tz qx qy qz qw\n".encode())
+    stream.write(header_comment(path) + b"# timestamp tx ty tz qx qy qz qw\n")
     write_rows(stream, np.hstack([path.times[:, None], path.positions, path.quaternions]), " ", options.advance)

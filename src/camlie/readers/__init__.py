@@ -16,12 +16,13 @@ name                      file                                                  
 ``nerf``                  NeRF / instant-ngp / nerfstudio ``transforms.json``   opengl
 ``nerfstudio``            nerfstudio ``camera_path.json``, its ``camera_path``  opengl
 ``nerfstudio-keyframes``  nerfstudio ``camera_path.json``, its ``keyframes``    opengl
+``euroc``                 EuRoC / ASL pose CSV (``#timestamp, p_RS_R_x, ...``)  opencv [1]
 ``csv``                   camlie's CSV output                                   opengl [1]
 ``json``                  camlie's JSON output                                  its own
 ========================  ====================================================  ==========
 
-[1] The format does not say; ``axes=`` (``--in-axes``) overrides the default (and a camlie TUM
-file's header, which says).
+[1] The format does not say; ``axes=`` (``--in-axes``) overrides the default, and the header of
+a TUM or CSV file that camlie wrote (``# camlie ... camera axes opencv``), which says.
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ READERS: dict[str, tuple[str, str]] = {
     "nerf": ("camlie.readers.nerf", "parse"),
     "nerfstudio": ("camlie.readers.nerfstudio", "parse"),
     "nerfstudio-keyframes": ("camlie.readers.nerfstudio", "parse_keyframes"),
+    "euroc": ("camlie.readers.euroc", "parse"),
     "csv": ("camlie.readers.csv", "parse"),
     "json": ("camlie.readers.json", "parse"),
 }
@@ -60,8 +62,8 @@ _INTEGER = re.compile(r"^[-+]?\d+$")
 
 def detect(name: str, text: str) -> str:
     """The reader for a file: from its name where that is unambiguous (:data:`NAMES`,
-    ``transforms_*.json``, :data:`SUFFIXES`), else from its content. Raises :class:`InputError`
-    when neither tells."""
+    ``transforms_*.json``, :data:`SUFFIXES`; a ``.csv`` with an EuRoC header is ``euroc``), else
+    from its content. Raises :class:`InputError` when neither tells."""
     path = Path(name)
     lower = path.name.lower()
     if lower in NAMES:
@@ -69,7 +71,8 @@ def detect(name: str, text: str) -> str:
     if lower.startswith("transforms_") and lower.endswith(".json"):
         return "nerf"  # the NeRF synthetic scenes' transforms_train.json, _val, _test
     if path.suffix.lower() in SUFFIXES:
-        return SUFFIXES[path.suffix.lower()]
+        named = SUFFIXES[path.suffix.lower()]
+        return "euroc" if named == "csv" and _is_euroc(text) else named
     try:
         found = _from_content(text)
     except InputError as error:
@@ -93,6 +96,8 @@ def _from_content(text: str) -> str | None:
             return "keys"
         return None
     head = text[:4096]
+    if _is_euroc(head):
+        return "euroc"
     if "Image list with two lines of data per image" in head or "IMAGE_ID, QW, QX, QY, QZ" in head:
         return "colmap"
     if "Camera list with one line of data per camera" in head:
@@ -112,6 +117,12 @@ def _from_content(text: str) -> str | None:
     if re.search(r"^keyframes\s*:", text, re.MULTILINE):
         return "keys"
     return None
+
+
+def _is_euroc(text: str) -> bool:
+    from camlie.readers.euroc import is_euroc  # imported here: most inputs are not CSV
+
+    return is_euroc(text)
 
 
 def parse(

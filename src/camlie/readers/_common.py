@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -109,6 +110,16 @@ def check_axes(axes: str | None, format: str, own: str) -> None:
         raise InputError(
             f"a {format} file is in {own} camera axes, not {axes}; --in-axes is only for formats "
             "that do not say (tum, csv)")
+
+
+_DECLARED = re.compile(r"^#.*\bcamera axes (opengl|opencv)\b", re.MULTILINE)
+
+
+def declared_axes(text: str) -> str | None:
+    """The camera axes a comment near the top of ``text`` declares (camlie's CSV and TUM outputs
+    start with ``# camlie VERSION METHOD path, camera axes AXES``), or ``None``."""
+    found = _DECLARED.search(text[:4096])
+    return found.group(1) if found else None
 
 
 def rigid(matrices: np.ndarray, field: str, repair: bool) -> np.ndarray:

@@ -3,9 +3,11 @@
 
 - Camera-to-world: the camera centre ``x, y, z`` and the camera-to-world quaternion, scalar last.
 - Times: the ``time`` column; fov: the ``fov`` column (vertical degrees) when there is one.
-- Camera axes: the CSV does not record them. It holds the path in the axes it was written in
-  (``--out-axes``, by default the keyframe file's); camlie's default is **opengl**, which is what is
-  assumed. ``axes=`` (``--in-axes``) says otherwise.
+- Camera axes: camlie writes them in the first line, ``# camlie VERSION METHOD path, camera axes
+  AXES``; that is honoured, so a camlie CSV reads back as the same cameras. A CSV without that line
+  (written by camlie before 0.3, or by hand) is taken as **opengl**, camlie's default.
+  ``axes=`` (``--in-axes``) overrides both.
+- ``#`` lines are comments (``pandas.read_csv(path, comment="#")`` reads the same table).
 - Columns are found by their header names, so extra columns are ignored.
 """
 
@@ -15,7 +17,7 @@ import numpy as np
 
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.readers._common import data_lines, keyed_by_lines, numeric_rows, unit_quaternions
+from camlie.readers._common import data_lines, declared_axes, keyed_by_lines, numeric_rows, unit_quaternions
 
 REQUIRED = ["time", "x", "y", "z", "qx", "qy", "qz", "qw"]
 DEFAULT_AXES = "opengl"
@@ -43,4 +45,4 @@ def parse(text: str, name: str = "<csv>", *, repair: bool = False, axes: str | N
         q = unit_quaternions(np.stack([column[c] for c in ("qx", "qy", "qz", "qw")], -1), "qx qy qz qw", lambda k: f"line {numbers[k]}", name)
         positions = np.stack([column[c] for c in "xyz"], -1)
         return Keyframes.from_positions(
-            positions, quaternions=q, axes=axes or DEFAULT_AXES, times=column["time"], fov=column.get("fov"))
+            positions, quaternions=q, axes=axes or declared_axes(text) or DEFAULT_AXES, times=column["time"], fov=column.get("fov"))

@@ -6,24 +6,21 @@
 - Camera axes: the format has no camera-axes convention of its own. The TUM RGB-D benchmark's
   poses are of the camera's optical frame (x right, y down, z forward), and so are the poses of
   the SLAM systems that write TUM files (ORB-SLAM, DSO, ...): **opencv**. A file that camlie wrote
-  says its axes in its header (``# camlie lie path, camera axes opengl``); that is honoured, so a
-  camlie TUM file reads back as it was written. ``axes=`` (``--in-axes``) overrides both.
+  says its axes in its header (``# camlie 0.3.0 lie path, camera axes opencv``); that is honoured,
+  so a camlie TUM file reads back as it was written. ``axes=`` (``--in-axes``) overrides both.
 - Quaternions are normalised; one whose norm is off 1 by more than 0.01 gives a warning, a zero
   one is an error naming its line.
 """
 
 from __future__ import annotations
 
-import re
-
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.readers._common import data_lines, keyed_by_lines, numeric_rows, unit_quaternions
+from camlie.readers._common import data_lines, declared_axes, keyed_by_lines, numeric_rows, unit_quaternions
 
 FIELDS = ["timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
 LINE = "a TUM line is 'timestamp tx ty tz qx qy qz qw' (8 numbers)"
 DEFAULT_AXES = "opencv"
-_DECLARED = re.compile(r"^#.*\bcamera axes (opengl|opencv)\b", re.MULTILINE)
 
 
 def parse(text: str, name: str = "<tum>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
@@ -34,8 +31,7 @@ def parse(text: str, name: str = "<tum>", *, repair: bool = False, axes: str | N
         raise InputError(f"has no poses; {LINE}", name)
     with keyed_by_lines(name):
         values, numbers = numeric_rows(lines, FIELDS, LINE)
-    declared = _DECLARED.search(text[:4096])
-    camera_axes = axes or (declared.group(1) if declared else DEFAULT_AXES)
+    camera_axes = axes or declared_axes(text) or DEFAULT_AXES
     with keyed_by_lines(name, numbers):
         q = unit_quaternions(values[:, 4:8], "qx qy qz qw", lambda k: f"line {numbers[k]}", name)
         return Keyframes.from_positions(values[:, 1:4], quaternions=q, axes=camera_axes, times=values[:, 0])

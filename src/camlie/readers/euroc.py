@@ -1,0 +1,81 @@
+"""``euroc``: the EuRoC MAV / ASL CSV of poses, such as ``state_groundtruth_estimate0/data.csv``.
+
+- A ``#timestamp [ns], p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [],
+  q_RS_z [], ...`` header line (found by its ``p_RS_R_x`` and ``q_RS_w`` columns; further columns,
+  such as velocities and biases, are ignored), then comma-separated numbers.
+- Body-to-world: ``p_RS_R`` is the body frame's origin in the world ``R``, ``q_RS`` the
+  body-to-world rotation, **scalar first** (``w, x, y, z``), as evo's ``read_euroc_csv_trajectory``
+  reads them.
+- Times: the integer nanosecond timestamps, in seconds (the whole seconds and the nanoseconds
+  apart, so each time is the nearest double to the nanosecond stamp).
+- Camera axes: the body frame (EuRoC's IMU) is not a camera. camlie treats it as a TUM pose, as
+  evo does when it converts EuRoC to TUM: **opencv**, so this file and its TUM conversion give the
+  same cameras (a camera looking down the body's +z). ``axes=`` (``--in-axes``) says otherwise. The
+  view of a real camera of the rig needs its ``T_BS`` from ``sensor.yaml``, which is not applied.
+- The world up is +z (EuRoC's world is gravity-aligned, z up), which only breaks the tie of an
+  exact half turn between two keys.
+- Quaternions are normalised (a warning where the norm is off 1 by more than 0.01; a zero one is
+  an error naming its line). Reading is vectorised: 28,000 rows take about a tenth of a second.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from camlie.errors import InputError
+from camlie.keyframes import Keyframes
+from camlie.readers._common import data_lines, keyed_by_lines, numeric_rows, unit_quaternions
+
+POSITION = ["p_RS_R_x", "p_RS_R_y", "p_RS_R_z"]
+QUATERNION = ["q_RS_x", "q_RS_y", "q_RS_z", "q_RS_w"]
+"""The columns read, by name (in the file, ``q_RS_w`` comes first)."""
+DEFAULT_AXES = "opencv"
+UP = (0.0, 0.0, 1.0)
+HEADER = re.compile(r"^\s*#\s*timestamp\b.*\bp_RS_R_x\b.*\bq_RS_w\b.*$", re.MULTILINE)
+"""The header that tells an EuRoC / ASL pose CSV (:func:`camlie.readers.detect`)."""
+
+
+def is_euroc(text: str) -> bool:
+    """Whether ``text`` starts (within its first lines) with an EuRoC pose header."""
+    return HEADER.search(text[:4096]) is not None
+
+
+def parse(text: str, name: str = "<euroc>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+    """Keys from the text of an EuRoC / ASL pose CSV (see the module docstring for the conventions)."""
+    del repair  # quaternions are always rotations; nothing to repair
+    found = HEADER.search(text[:4096])
+    if found is None:
+        raise InputError(
+            "has no EuRoC header; an EuRoC pose CSV starts with '#timestamp [ns], p_RS_R_x [m], p_RS_R_y [m], "
+            "p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z []'", name)
+    header = [re.sub(r"\[.*?\]", "", column).strip().lstrip("#").strip() for column in found.group(0).split(",")]
+    missing = [c for c in POSITION + QUATERNION if c not in header]
+    if missing:
+        raise InputError(f"the EuRoC header lacks the column(s) {', '.join(missing)}", name)
+    lines = list(data_lines(text))  # the header is a '#' comment
+    if len(lines) < 2:
+        raise InputError(f"has {len(lines)} pose(s) after its header; a camera path needs at least 2", name)
+    what = f"an EuRoC row has {len(header)} comma-separated numbers, one per header column"
+    with keyed_by_lines(name):
+        values, numbers = numeric_rows(lines, header, what, separator=",")
+    times = _seconds([line.split(",", 1)[0] for _, line in lines], values[:, 0])
+    column = {c: values[:, header.index(c)] for c in POSITION + QUATERNION}
+    with keyed_by_lines(name, numbers):
+        q = unit_quaternions(np.stack([column[c] for c in QUATERNION], -1), "q_RS_x q_RS_y q_RS_z q_RS_w",
+                             lambda k: f"line {numbers[k]}", name)
+        return Keyframes.from_positions(
+            np.stack([column[c] for c in POSITION], -1), quaternions=q, axes=axes or DEFAULT_AXES, up=UP,
+            times=times)
+
+
+def _seconds(stamps: list[str], approximate: np.ndarray) -> np.ndarray:
+    """Nanosecond stamps in seconds: exact integers split into whole seconds and nanoseconds, so
+    each is the nearest double; stamps that are not integers (some tools write ``1.4e18``) are
+    taken as the floats already read, divided by 1e9."""
+    try:
+        ns = np.array(stamps, dtype=np.int64)
+    except (ValueError, OverflowError):
+        return approximate / 1e9
+    return (ns // 10**9).astype(float) + (ns % 10**9).astype(float) * 1e-9
