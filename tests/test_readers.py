@@ -142,7 +142,7 @@ def test_nerfstudio_legacy_keyframes_are_column_major_strings(tmp_path):
     b = c2w(Rotation.from_rotvec([0.3, -0.5, 0.2]).as_matrix(), [-1, 0, 2])
     keyframes = [
         {"matrix": json.dumps(m.T.reshape(-1).tolist()), "fov": 50, "aspect": 1, "properties": json.dumps([["FOV", 50], ["NAME", f"Camera {i}"], ["TIME", t]])}
-        for i, (m, t) in enumerate([(a, 0.0), (b, 1.5)])
+        for i, (m, t) in enumerate([(a, 0.0), (b, 0.75)])  # TIME: a fraction of seconds
     ]
     document = {"keyframes": keyframes, "camera_path": [], "render_height": 480, "render_width": 640, "seconds": 2}
     (tmp_path / "camera_path.json").write_text(json.dumps(document))

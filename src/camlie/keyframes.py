@@ -41,6 +41,13 @@ class Keyframes:
     ``size`` the ``(width, height)`` in pixels of the images the poses were captured with (read
     from COLMAP's cameras, a transforms.json or a camera path), or ``None``: the default render
     size of the outputs with intrinsics.
+
+    What a file says about its own path (a nerfstudio camera path): ``loop`` true when the keys
+    close a loop back to the first (``interpolate``'s default ``loop``), ``loop_seconds`` the
+    closing leg's duration, ``fps`` the frame rate the file renders at (``interpolate``'s default
+    sampling). ``lens``: what the capture's lens has that camlie's ideal pinhole outputs drop
+    (distortion, principal point offset, unequal focal lengths), a sentence naming the file, which
+    the writers with intrinsics say once as a :class:`~camlie.errors.CamlieNotice`.
     """
 
     poses: np.ndarray
@@ -52,6 +59,10 @@ class Keyframes:
     holds: np.ndarray | None = None
     oriented: np.ndarray | None = None
     size: tuple[int, int] | None = None
+    loop: bool = False
+    loop_seconds: float | None = None
+    fps: float | None = None
+    lens: str | None = None
 
     def __post_init__(self) -> None:
         poses = np.array(self.poses, dtype=float)
@@ -83,6 +94,10 @@ class Keyframes:
                 problems.append(Problem(f"must be (width, height), two positive whole numbers of pixels, not {self.size!r}", field="size"))
             else:
                 object.__setattr__(self, "size", (int(size[0]), int(size[1])))
+        for name in ("loop_seconds", "fps"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, (int, float, np.floating)) and np.isfinite(value) and value > 0):
+                problems.append(Problem(f"must be a positive number of {'seconds' if name == 'loop_seconds' else 'frames per second'}, not {value!r}", field=name))
         if problems:
             raise InputError(problems)
         values = dict(poses=poses, times=times, fov=fov, up=up, targets=targets, holds=holds, oriented=oriented)

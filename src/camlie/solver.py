@@ -44,7 +44,7 @@ def interpolate(
     length_scale: float | None = None,
     speed: str = "natural",
     ease: str = "none",
-    loop: bool = False,
+    loop: bool | None = None,
     loop_seconds: float | None = None,
     open_seam: bool = False,
     orient: str = "keys",
@@ -57,15 +57,18 @@ def interpolate(
     """Interpolate ``keys`` into a dense path.
 
     Frames: ``frames`` evenly spaced from the path's start to its end (both exactly), or ``fps``
-    per second (default 30), or the clock ``times`` given. ``duration`` spreads keys without times
-    evenly over that many seconds.
+    per second (default 30), or the clock ``times`` given. With none of these and keys that carry
+    their file's frame rate (``keys.fps``, a nerfstudio camera path), the frames are the file's
+    own: ``fps`` per second from the start, ``ceil(duration * fps)`` of them, the end (a loop's
+    seam) one step after the last, as nerfstudio renders a path. ``duration`` spreads keys without
+    times evenly over that many seconds.
 
     Shape: ``method`` ``lie`` (SE(3), the paper's), ``quaternion`` (slerp + lerp) or ``linear``
     (matrix lerp, not rigid); ``curve`` ``catmull-rom`` (C1, the default), ``c2`` (C2) or
     ``piecewise`` (the paper's C0 chaining), with Kochanek-Bartels ``tension``, ``continuity``,
     ``bias`` and ``c2``'s ``ends`` (``natural`` or ``chord``). ``loop`` closes the path back to the
-    first key (a closing leg of ``loop_seconds``, else the mean leg); ``open_seam`` leaves out the
-    repeated last frame.
+    first key (default ``keys.loop``; a closing leg of ``loop_seconds``, else the keys' own
+    ``keys.loop_seconds``, else the mean leg); ``open_seam`` leaves out the repeated last frame.
 
     Timing: ``timing`` ``given``, ``uniform``, ``chord`` or ``centripetal`` (legs in
     proportion to 1, ``d`` or ``sqrt d`` with ``d^2 = L^2 |phi|^2 + |t|^2``, ``L = length_scale``
@@ -86,6 +89,10 @@ def interpolate(
     evaluate = get_curve(curve)
     _check_orientations(keys, orient)
 
+    if loop is None:
+        loop = keys.loop
+    if loop and loop_seconds is None and timing == "given":
+        loop_seconds = keys.loop_seconds
     count = len(keys)
     points = solver.encode(axes_mod.convert_poses(keys.poses, keys.axes, "opengl"))
     holds = np.zeros(count) if keys.holds is None else np.asarray(keys.holds, dtype=float)
@@ -105,7 +112,10 @@ def interpolate(
     distances = step_lengths(solver, points[:-1], points[1:], length_scale) if timing in ("chord", "centripetal") else None
     plan = clock.schedule(keys.times, holds, count, duration=duration, timing=timing, distances=distances,
                            loop_seconds=loop_seconds, closed=loop)
-    if times is None:
+    if times is None and frames is None and fps is None and keys.fps is not None:  # the file's own frames
+        steps = max(2, int(np.ceil((plan.end - plan.start) * keys.fps * (1 - 1e-12))))
+        times = clock.sample_times(np.array([plan.start, plan.end]), fps=keys.fps)[:steps]
+    elif times is None:
         if loop and open_seam and frames is not None:  # n frames, the seam's step after the last
             times = clock.sample_times(np.array([plan.start, plan.end]), frames + 1, None)[:-1]
         else:

@@ -14,22 +14,33 @@ the tie of an exact half turn between two keys. Two parts of the file can be rea
   list from the viser viewer (nerfstudio >= 1.0) is **row-major**; a string holding a list, from
   the legacy three.js viewer and the Blender add-on (three.js ``Matrix4.toArray()``), is
   **column-major**. A matrix whose bottom row is not ``0 0 0 1`` in its expected order but is in
-  the other is read in the other order. Times: the viser viewer's transitions
-  (``default_transition_sec``, or a keyframe's ``override_transition_sec`` when
-  ``override_transition_enabled``: the time from the previous keyframe to this one), else the
-  legacy ``properties``' ``TIME``, else none. A looping path (``is_cycle``) is read without its
-  closing segment, with a warning.
+  the other is read in the other order. Times, as each viewer plays them:
+
+  - the viser viewer's transitions: ``default_transition_sec``, or a keyframe's
+    ``override_transition_sec`` when ``override_transition_enabled``, is the time from the
+    previous keyframe to this one (keyframe 0's is a loop's closing leg);
+  - else the legacy viewer's ``properties`` ``TIME``: a fraction ``0..1`` of ``seconds`` (read as
+    seconds without it); with ``is_cycle`` the viewer plays keyframe ``k`` of ``n`` at
+    ``TIME * (n - 1) / n`` of ``seconds`` and the first again at ``seconds``, so the keys are
+    ``TIME * seconds * (n - 1) / n`` and the closing leg ends at ``seconds``;
+  - else none.
+
+  ``is_cycle`` makes the keys a loop (:attr:`Keyframes.loop`, with the closing leg's
+  :attr:`Keyframes.loop_seconds`), and ``fps`` is :attr:`Keyframes.fps`, so that
+  :func:`camlie.interpolate` by default renders the frames the viewer rendered: ``fps`` per
+  second over the path, the end (a loop's seam) one step after the last frame.
+
+Both parts: ``render_width`` x ``render_height`` is :attr:`Keyframes.size`, the default render size.
 """
 
 from __future__ import annotations
 
 import json
-import warnings
 from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import InputError, Problem
 from camlie.keyframes import Keyframes
 from camlie.readers._common import check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, plain_array, rigid
 
@@ -69,8 +80,13 @@ def from_document(document: Any, *, repair: bool = False, part: str = "camera_pa
     if poses is None or fov is None:
         poses, fov = _items(items, part, field)
     poses = rigid(poses.reshape(-1, 4, 4), field, repair)
-    times = _path_times(top, len(items)) if part == "camera_path" else _key_times(top, items, name)
-    return Keyframes(poses=poses, times=times, fov=fov, axes=AXES, up=np.array(UP))
+    size = _size(top)
+    if part == "camera_path":
+        return Keyframes(poses=poses, times=_path_times(top, len(items)), fov=fov, axes=AXES, up=np.array(UP), size=size)
+    times, loop_seconds = _key_times(top, items)
+    fps = number(top["fps"], "", None, "fps", positive=True) if top.get("fps") is not None else None
+    return Keyframes(poses=poses, times=times, fov=fov, axes=AXES, up=np.array(UP), size=size,
+                     loop=top.get("is_cycle") is True, loop_seconds=loop_seconds, fps=fps)
 
 
 def _items(items: list[Any], part: str, field: str) -> tuple[np.ndarray, np.ndarray]:
@@ -115,9 +131,17 @@ def _path_times(top: dict[str, Any], n: int) -> np.ndarray | None:
     return None
 
 
-def _key_times(top: dict[str, Any], items: list[dict[str, Any]], name: str) -> np.ndarray | None:
-    if top.get("is_cycle") is True:
-        warnings.warn(f"{name}: the camera path loops (is_cycle); its closing segment back to the first keyframe is not read", CamlieWarning, stacklevel=4)
+def _size(top: dict[str, Any]) -> tuple[int, int] | None:
+    """``(render_width, render_height)`` when both are whole numbers of pixels."""
+    width, height = top.get("render_width"), top.get("render_height")
+    if all(is_number(v) and float(v).is_integer() and 0 < v < 1e6 for v in (width, height)):
+        return int(width), int(height)
+    return None
+
+
+def _key_times(top: dict[str, Any], items: list[dict[str, Any]]) -> tuple[np.ndarray | None, float | None]:
+    """The keyframes' times, and a loop's closing leg (see the module docstring)."""
+    cycle = top.get("is_cycle") is True
     if top.get("default_transition_sec") is not None:
         default = number(top["default_transition_sec"], "", None, "default_transition_sec", positive=True)
         steps = [
@@ -125,11 +149,18 @@ def _key_times(top: dict[str, Any], items: list[dict[str, Any]], name: str) -> n
             if item.get("override_transition_enabled") is True and item.get("override_transition_sec") is not None else default
             for k, item in enumerate(items)
         ]
-        return np.concatenate([[0.0], np.cumsum(steps[1:])])
-    times = [_legacy_time(item.get("properties")) for item in items]
-    if all(t is not None for t in times):
-        return np.array(times, dtype=float)
-    return None
+        return np.concatenate([[0.0], np.cumsum(steps[1:])]), (steps[0] if cycle else None)
+    fractions = [_legacy_time(item.get("properties")) for item in items]
+    if not all(t is not None for t in fractions):
+        return None, None
+    seconds = number(top["seconds"], "", None, "seconds", positive=True) if top.get("seconds") is not None else 1.0
+    share = (len(items) - 1) / len(items) if cycle else 1.0
+    times = np.array(fractions, dtype=float) * (seconds * share)
+    closing = seconds - times[-1] if cycle else None
+    if closing is not None and not closing > 0:
+        raise InputError([Problem(f"the last keyframe's TIME plays at {times[-1]:g} s, not before the end of the loop at "
+                                  f"{seconds:g} s ('seconds'), so the loop has no closing leg", len(items) - 1, "properties")])
+    return times, closing
 
 
 def _legacy_time(properties: Any) -> float | None:
