@@ -28,12 +28,13 @@ from __future__ import annotations
 
 import importlib
 import re
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from camlie.errors import InputError
+from camlie.errors import CamlieWarning, InputError
 from camlie.export import NAMES  # the file names that say their format, for reading as for writing
 from camlie.keyframes import Keyframes
 from camlie.load import Source, read_text
@@ -116,11 +117,12 @@ def _from_content(text: str) -> str | None:
 
 def parse(
     text: str, name: str = "<keys>", format: str | None = None, *, repair: bool = False,
-    axes: str | None = None, cameras: str | None = None, cameras_name: str = "cameras.txt",
+    axes: str | None = None, cameras: str | None = None, cameras_name: str = "cameras.txt", order: str = "name",
 ) -> Keyframes:
     """Keys from the text of a file in ``format`` (default: :func:`detect`). ``axes`` gives the
     camera axes of a format that does not say (tum, csv); ``cameras`` is the text of a COLMAP
-    ``cameras.txt``, for the field of view."""
+    ``cameras.txt``, for the field of view; ``order="file"`` keeps a transforms.json's frames in
+    file order rather than sorted by ``file_path`` (see :mod:`camlie.readers.nerf`)."""
     fmt = detect(name, text) if format is None else format
     if fmt not in READERS:
         raise InputError(f"unknown format {fmt!r} to read; choose one of {', '.join(READERS)}")
@@ -133,6 +135,11 @@ def parse(
     reader = getattr(importlib.import_module(module_name), function)
     if fmt == "colmap":
         return reader(text, name, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
+    if fmt == "nerf":
+        return reader(text, name, repair=repair, axes=axes, order=order)
+    if order != "name":
+        warnings.warn(f"{name}: order={order!r} (--file-order) is for a transforms.json's frames; a {fmt} file is read in its own order",
+                      CamlieWarning, stacklevel=3)
     return reader(text, name, repair=repair, axes=axes)
 
 
@@ -145,6 +152,9 @@ def load(
     every: int | None = None,
     select: slice | str | None = None,
     axes: str | None = None,
+    order: str = "name",
+    dataparser: str | Path | tuple[Any, float] | None = None,
+    dataparser_inverse: bool = False,
 ) -> Keyframes:
     """Read keys from ``source`` (a path, ``"-"`` for standard input, or an open file) in ``format``
     (a name in :data:`READERS`; default: :func:`detect`), then keep ``select`` and every ``every``-th
@@ -153,7 +163,9 @@ def load(
     A COLMAP ``images.txt`` read from a path takes the field of view from the ``cameras.txt``
     beside it, if there is one. ``repair`` projects near-rotations onto SO(3) with a warning;
     ``max_bytes`` limits the size of the file (default :data:`camlie.load.MAX_BYTES`); ``axes``
-    is as in :func:`parse`. Every problem is an :class:`InputError` naming the file, and the line
+    and ``order`` are as in :func:`parse`. ``dataparser`` (a nerfstudio ``dataparser_transforms.json``,
+    or its ``(4x4 transform, scale)``) moves the keys into the world nerfstudio trained and renders
+    in, or with ``dataparser_inverse`` back out of it (:mod:`camlie.readers.dataparser`). Every problem is an :class:`InputError` naming the file, and the line
     or key and the field.
     """
     name, text = read_text(source, max_bytes)
@@ -163,11 +175,19 @@ def load(
         beside = Path(source).with_name("cameras.txt")
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
-    keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
+    keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, order=order)
     try:
-        return subsample(keys, every=every, select=select)
+        keys = subsample(keys, every=every, select=select)
     except InputError as error:
         raise error.with_source(name) from None
+    if dataparser is None:
+        if dataparser_inverse:
+            raise InputError("--dataparser-inverse undoes a --dataparser-transforms FILE; give the file too")
+        return keys
+    from camlie.readers import dataparser as world
+
+    transform = world.read(dataparser) if isinstance(dataparser, (str, Path)) else world.checked(dataparser)
+    return world.apply(keys, transform, inverse=dataparser_inverse)
 
 
 def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str | None = None) -> Keyframes:

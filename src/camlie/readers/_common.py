@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -142,6 +143,13 @@ def plain_array(values: list[Any], shape: tuple[int, ...]) -> np.ndarray | None:
     if array.dtype.kind not in "fi" or array.shape != (len(values), *shape):
         return None
     return array.astype(float)
+
+
+def natural_key(name: str) -> tuple[tuple[int, int, str], ...]:
+    """Sort key comparing digit runs as numbers (``frame_2`` < ``frame_10``): by their length
+    without leading zeros, then digit by digit."""
+    parts = re.split(r"([0-9]+)", name)  # odd items are the digit runs
+    return tuple((0, len(part.lstrip("0")), part.lstrip("0")) if i % 2 else (1, 0, part) for i, part in enumerate(parts) if part)
 
 
 def is_number(value: Any) -> bool:

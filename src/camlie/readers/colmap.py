@@ -21,7 +21,6 @@
 from __future__ import annotations
 
 import math
-import re
 import warnings
 
 import numpy as np
@@ -29,7 +28,7 @@ import numpy as np
 from camlie import so3
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import check_axes, keyed_by_lines, unit_quaternions
+from camlie.readers._common import check_axes, keyed_by_lines, natural_key, unit_quaternions
 
 AXES = "opencv"
 UP = (0.0, -1.0, 0.0)
@@ -53,7 +52,7 @@ def parse(
         images = _images(text)
     if not images:
         raise InputError(f"has no images; {IMAGE_LINE}, followed by a line of 2D points", name)
-    images.sort(key=lambda image: (_natural(image[3]), image[1][0]))
+    images.sort(key=lambda image: (natural_key(image[3]), image[1][0]))
     numbers = np.array([image[0] for image in images])
     values = np.array([image[1] for image in images])
     with keyed_by_lines(name, numbers):
@@ -145,9 +144,3 @@ def _fov(cameras: dict[int, tuple[str, int, list[float], int]], ids: list[int], 
         fov.append(math.degrees(2.0 * math.atan(height / (2.0 * fy))))
     return np.array(fov)
 
-
-def _natural(name: str) -> tuple[tuple[int, int, str], ...]:
-    """Sort key comparing digit runs as numbers (``frame_2`` < ``frame_10``): by their length
-    without leading zeros, then digit by digit."""
-    parts = re.split(r"([0-9]+)", name)  # odd items are the digit runs
-    return tuple((0, len(part.lstrip("0")), part.lstrip("0")) if i % 2 else (1, 0, part) for i, part in enumerate(parts) if part)

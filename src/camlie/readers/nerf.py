@@ -2,9 +2,13 @@
 
 - ``frames[].transform_matrix``: camera-to-world 4x4 (rows; 3 rows with the bottom row implied are
   accepted too), in OpenGL camera axes (x right, y up, looking down -z): **opengl**.
-- Order: the frames in file order (not sorted by ``file_path``): the order the file lists them in
-  is the order its writer meant, and sorting names is a guess that :mod:`camlie.readers.colmap`
-  needs but this format does not.
+- Order: the frames sorted by ``file_path`` in natural order (``frame_2`` before ``frame_10``), as
+  nerfstudio's dataparser sorts them (by path; the same order for zero-padded names) and as camlie's
+  COLMAP reader does: ns-process-data and instant-ngp's colmap2nerf list frames in COLMAP's
+  registration order, which zig-zags through the capture. A
+  :class:`~camlie.errors.CamlieNotice` says when this changed the order. Frames whose ``time``
+  values increase strictly in file order (camlie's own output), frames without a ``file_path``
+  each, and ``order="file"`` keep the file order.
 - Times: a ``time`` on every frame, in seconds, when they increase strictly (camlie's nerf writer
   puts them there); otherwise none, with a warning if they were there but out of order (D-NeRF's
   normalised times of shuffled frames). Without times key ``k`` is at ``k`` seconds.
@@ -14,6 +18,11 @@
   (radians); ``camera_angle_x`` (radians) with ``w`` and ``h`` (``2 atan(tan(x / 2) h / w)``), or
   alone, assuming square images as the NeRF synthetic scenes have, with a warning; ``fl_x`` with
   ``h`` (square pixels). No intrinsics: no fov.
+- Image size: ``w`` x ``h`` (a frame's own overriding the top level) is
+  :attr:`~camlie.keyframes.Keyframes.size`, the default render size (the first frame's, with a
+  notice, when the frames differ). What camlie's ideal pinhole outputs drop of the lens (distortion
+  ``k1 k2 k3 k4 p1 p2``, the principal point ``cx cy`` off the image centre, ``fl_x != fl_y``,
+  fisheye) is :attr:`~camlie.keyframes.Keyframes.lens`, which those writers say once.
 - The world up is ``+z`` (nerfstudio's and the NeRF synthetic scenes'); it only breaks the tie of
   an exact half turn between two keys.
 """
@@ -26,25 +35,32 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, plain_array, rigid
+from camlie.readers._common import (check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number, parse_json,
+                                    plain_array, rigid)
 
 AXES = "opengl"
 UP = (0.0, 0.0, 1.0)
 INTRINSICS = {"w", "h", "fl_x", "fl_y", "camera_angle_x", "camera_angle_y"}
 """The intrinsics that decide the fov, at the top level or on a frame."""
+DISTORTION = ("k1", "k2", "k3", "k4", "p1", "p2")
+"""Lens distortion coefficients of a transforms.json (OpenCV's and instant-ngp's names)."""
+ORDERS = ("name", "file")
 
 
-def parse(text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
-    """Keys from the text of a ``transforms.json`` (see the module docstring for the conventions)."""
+def parse(text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None, order: str = "name") -> Keyframes:
+    """Keys from the text of a ``transforms.json`` (see the module docstring for the conventions);
+    ``order`` ``"name"`` (natural ``file_path`` order) or ``"file"``."""
     check_axes(axes, "nerf", AXES)
+    if order not in ORDERS:
+        raise InputError(f"unknown order {order!r}; choose one of {', '.join(ORDERS)}")
     document = parse_json(text, name)
     with keyed_by_lines(name):
-        return from_document(document, repair=repair, name=name)
+        return from_document(document, repair=repair, name=name, order=order)
 
 
-def from_document(document: Any, *, repair: bool = False, name: str = "<transforms.json>") -> Keyframes:
+def from_document(document: Any, *, repair: bool = False, name: str = "<transforms.json>", order: str = "name") -> Keyframes:
     """Keys from a parsed ``transforms.json``."""
     top = mapping(document, "a transforms.json document")
     frames = top.get("frames")
@@ -66,7 +82,64 @@ def from_document(document: Any, *, repair: bool = False, name: str = "<transfor
     if 0 < len(have) < len(fov):
         warnings.warn(f"{name}: only some frames have intrinsics (frame {have[0]} does, frame {fov.index(None)} does not); the keys get no field of view", CamlieWarning, stacklevel=3)
     fovs = np.array(fov, dtype=float) if len(have) == len(fov) else None
-    return Keyframes(poses=poses, times=_times(frames, name), fov=fovs, axes=AXES, up=np.array(UP))
+    times = _times(frames, name)
+    index = _name_order(frames, name) if order == "name" and times is None else None
+    keys = Keyframes(poses=poses, times=times, fov=fovs, axes=AXES, up=np.array(UP), size=_size(frames, top, name),
+                     lens=_lens(frames, top, name))
+    return keys if index is None else keys.select(index)
+
+
+def _name_order(frames: list[Any], name: str) -> np.ndarray | None:
+    """The frames' indices in natural ``file_path`` order, or ``None`` when that is file order
+    (or some frame has no ``file_path``); a notice when it is not."""
+    paths = [frame.get("file_path") if isinstance(frame, dict) else None for frame in frames]
+    if not all(isinstance(p, str) for p in paths):
+        return None
+    index = np.array(sorted(range(len(paths)), key=lambda k: natural_key(paths[k])))
+    if np.array_equal(index, np.arange(len(paths))):
+        return None
+    moved = int(np.count_nonzero(index != np.arange(len(paths))))
+    warnings.warn(
+        f"{name}: frames re-ordered by file_path ({moved} of {len(paths)} moved; the first is now {paths[index[0]]!r}), as "
+        "nerfstudio's dataparser does; keep file order with --file-order / order='file'", CamlieNotice, stacklevel=4)
+    return index
+
+
+def _size(frames: list[Any], top: dict[str, Any], name: str) -> tuple[int, int] | None:
+    """The images' ``(w, h)``: a frame's own or the top level's; the first frame's when they differ."""
+    sizes = {(frame.get("w", top.get("w")), frame.get("h", top.get("h"))) if isinstance(frame, dict) else (None, None) for frame in frames}
+    usable = [s for s in sizes if all(is_number(v) and float(v).is_integer() and 0 < v < 1e6 for v in s)]
+    if len(usable) != len(sizes) or not usable:
+        return None
+    first = frames[0]
+    size = (int(first.get("w", top.get("w"))), int(first.get("h", top.get("h"))))
+    if len(usable) > 1:
+        warnings.warn(f"{name}: the frames have {len(usable)} image sizes; outputs default to the first frame's, "
+                      f"{size[0]}x{size[1]} (--size to choose)", CamlieNotice, stacklevel=4)
+    return size
+
+
+def _lens(frames: list[Any], top: dict[str, Any], name: str) -> str | None:
+    """What camlie's ideal pinhole outputs drop of this capture's lens, as a sentence naming the file."""
+    found: dict[str, None] = {}
+    for frame in frames if isinstance(frames, list) else []:
+        if not isinstance(frame, dict):
+            continue
+        get = lambda key: frame.get(key, top.get(key))  # noqa: E731
+        value = lambda key: float(get(key)) if is_number(get(key)) and math.isfinite(get(key)) else None  # noqa: E731
+        coefficients = [key for key in DISTORTION if value(key) not in (None, 0.0)]
+        if coefficients:
+            found["distortion " + " ".join(coefficients)] = None
+        if get("is_fisheye") is True or str(get("camera_model")).upper().startswith(("OPENCV_FISHEYE", "FISHEYE")):
+            found["a fisheye projection"] = None
+        w, h, cx, cy, fx, fy = (value(key) for key in ("w", "h", "cx", "cy", "fl_x", "fl_y"))
+        if None not in (w, cx) and abs(cx - w / 2) > 1e-6 * w or None not in (h, cy) and abs(cy - h / 2) > 1e-6 * h:
+            found["the principal point off the image centre"] = None
+        if None not in (fx, fy) and abs(fx - fy) > 1e-9 * fy:
+            found["fl_x != fl_y (non-square pixels)"] = None
+    if not found:
+        return None
+    return f"{name}: camlie writes ideal pinhole cameras (square pixels, centred), which drop this capture's {', '.join(found)}"
 
 
 def _frames(frames: list[Any], top: dict[str, Any]) -> tuple[np.ndarray, list[float | None], bool]:
