@@ -145,6 +145,16 @@ RepairOpt = Annotated[
 MaxBytesOpt = Annotated[
     Optional[int], typer.Option("--max-bytes", min=1, rich_help_panel=IN, help="Refuse keyframe files larger than this many bytes. \\[default: 64 MiB]")
 ]
+DataparserOpt = Annotated[Optional[str], typer.Option("--dataparser-transforms", metavar="FILE", rich_help_panel=IN,
+    help="Move the poses into the world nerfstudio trained and renders in: apply its dataparser_transforms.json "
+         "(transform, then scale) to them.")]
+DataparserInverseOpt = Annotated[bool, typer.Option("--dataparser-inverse", rich_help_panel=IN,
+    help="With --dataparser-transforms, go back instead: from nerfstudio's render world to the dataset's.")]
+FileOrderOpt = Annotated[bool, typer.Option("--file-order", rich_help_panel=IN,
+    help="Keep a transforms.json's frames in file order. \\[default: sorted by file_path, as nerfstudio does]")]
+LoopOpt = Annotated[Optional[bool], typer.Option("--loop/--no-loop", rich_help_panel="Shape of the path",
+    help="Close the path smoothly back to the first key (the last frame is the first key again), or not. "
+         "\\[default: as the keys' file says (a nerfstudio is_cycle path loops), else not]")]
 SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
 
 
@@ -191,8 +201,7 @@ def interp(
     bias: Annotated[float, typer.Option("--bias", rich_help_panel=SHAPE, help="Kochanek-Bartels bias (catmull-rom).")] = 0.0,
     ends: Annotated[Ends, typer.Option("--ends", rich_help_panel=SHAPE,
         help="c2's end conditions: natural (no acceleration) or chord (the first and last chord's rates).")] = "natural",
-    loop: Annotated[bool, typer.Option("--loop", rich_help_panel=SHAPE,
-        help="Close the path smoothly back to the first key; the last frame is the first key again.")] = False,
+    loop: LoopOpt = None,
     loop_seconds: Annotated[Optional[float], typer.Option("--loop-seconds", rich_help_panel=SHAPE,
         help="Duration of the closing leg. \\[default: the mean of the other legs]")] = None,
     open_seam: Annotated[bool, typer.Option("--open-seam", rich_help_panel=SHAPE,
@@ -214,6 +223,9 @@ def interp(
         help="glTF: add the animated camera to this existing glTF/GLB scene.")] = None,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.errors import InputError
@@ -222,7 +234,7 @@ def interp(
 
     fmt = format_for(output, format)
     ignored = [
-        (loop_seconds is not None or open_seam) and not loop and "--loop-seconds and --open-seam shape a --loop",
+        (loop_seconds is not None or open_seam) and loop is False and "--loop-seconds and --open-seam shape a --loop",
         (tension or continuity or bias) and curve != "catmull-rom" and "--tension, --continuity and --bias shape --curve catmull-rom",
         ends != "natural" and curve != "c2" and "--ends shapes --curve c2",
         length_scale is not None and timing not in ("chord", "centripetal") and speed != "constant"
@@ -234,7 +246,13 @@ def interp(
     for reason in filter(None, ignored):
         _say("warning", f"{reason}; ignored here")
     dimensions = _size(size)
-    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
+    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
+    if (loop_seconds is not None or open_seam) and loop is None and not keyframes.loop:
+        _say("warning", "--loop-seconds and --open-seam shape a --loop; ignored here")
+    if fmt == "nerfstudio" and dataparser is None and _format_of(keys, from_, max_bytes) == "nerf":
+        _say("warning", f"{keys} is a dataset's transforms.json, but nerfstudio renders a camera_path.json in the world of "
+                        "its dataparser (re-oriented, centred and scaled); pass the model's --dataparser-transforms "
+                        "dataparser_transforms.json, or the path lands off the scene")
     try:
         path = interpolate(
             keyframes, frames, fps=fps, duration=duration, method=method, curve=curve, timing=timing,
@@ -254,10 +272,22 @@ FIXED_AXES = {"gltf": "glTF's (OpenGL)", "glb": "glTF's (OpenGL)", "kitti": "Ope
 
 
 def _keys(keys: str, from_: str | None, every: int | None, select: str | None, in_axes: str | None,
-          repair: bool, max_bytes: int | None) -> Any:
+          repair: bool, max_bytes: int | None, file_order: bool = False, dataparser: str | None = None,
+          dataparser_inverse: bool = False) -> Any:
     from camlie.readers import load
 
-    return load(keys, from_, repair=repair, max_bytes=max_bytes, every=every, select=select, axes=in_axes)
+    return load(keys, from_, repair=repair, max_bytes=max_bytes, every=every, select=select, axes=in_axes,
+                order="file" if file_order else "name", dataparser=dataparser, dataparser_inverse=dataparser_inverse)
+
+
+def _format_of(keys: str, from_: str | None, max_bytes: int | None) -> str | None:
+    """The input's format (``None`` for standard input, already read)."""
+    if from_ is not None or keys == "-":
+        return from_
+    from camlie.load import read_text
+    from camlie.readers import detect
+
+    return detect(*read_text(keys, max_bytes))
 
 
 def _size(size: str | None) -> tuple[int, int] | None:
@@ -287,11 +317,13 @@ def _progress(total: int, output: str | None, fmt: str) -> Iterator[Callable[[in
 @app.command(epilog="Example:\n\n  camlie validate examples/orbit.yaml")
 @_reported
 def validate(keys: KeysArg, from_: FromOpt = None, every: EveryOpt = None, select: SelectOpt = None,
-             in_axes: InAxesOpt = None, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None) -> None:
+             in_axes: InAxesOpt = None, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None,
+             dataparser: DataparserOpt = None, dataparser_inverse: DataparserInverseOpt = False,
+             file_order: FileOrderOpt = False) -> None:
     """Check keyframes and print their keys and segments; exit 0 if valid, 2 if not."""
     from camlie.report import print_report
 
-    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes), keys)
+    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse), keys)
 
 
 @app.command(epilog="Examples:\n\n  camlie compare examples/flythrough.yaml\n\n  camlie compare examples/flythrough.yaml -n 2000 --json > compare.json")
@@ -302,7 +334,8 @@ def compare(
     json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
     length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
         help="Metres per radian in the screw metric. \\[default: from the keys]")] = None,
-    loop: Annotated[bool, typer.Option("--loop", help="Compare the closed loops.")] = False,
+    loop: Annotated[Optional[bool], typer.Option("--loop/--no-loop",
+        help="Compare the closed loops, or the open paths. \\[default: as the keys' file says, else open]")] = None,
     timing: Annotated[Timing, typer.Option("--timing", help="Leg durations, as for interp.")] = "given",
     speed: Annotated[Speed, typer.Option("--speed", help="natural, or constant (re-timed by length), as for interp.")] = "natural",
     from_: FromOpt = None,
@@ -311,11 +344,15 @@ def compare(
     in_axes: InAxesOpt = None,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Measure every method and curve on the same keys, side by side (rigidity, length, speed, jerk, jumps at keys)."""
     from camlie.compare import compare as run
 
-    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, length_scale=length_scale,
+    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse),
+                  frames, length_scale=length_scale,
                   loop=loop, timing=timing, speed=speed)
     _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
 
@@ -332,6 +369,9 @@ def metrics(
     from_: Annotated[Optional[Source], typer.Option("--from", help="Format of PATH. \\[default: from the file name, else the content]")] = None,
     in_axes: InAxesOpt = None,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Measure an existing dense camera path (rigidity, length, speed uniformity, acceleration, jerk)."""
     import numpy as np
@@ -339,7 +379,7 @@ def metrics(
     from camlie import metrics as measure
     from camlie.errors import InputError
 
-    frames = _keys(path, from_, None, None, in_axes, False, max_bytes)
+    frames = _keys(path, from_, None, None, in_axes, False, max_bytes, file_order, dataparser, dataparser_inverse)
     times = frames.times
     if times is None:
         if fps is None:
@@ -414,20 +454,24 @@ def plot(
     frustum_every: Annotated[Optional[int], typer.Option("--frustum-every", min=0,
         help="Draw a camera every K frames (0: none). \\[default: about 12 per path]")] = None,
     title: Annotated[Optional[str], typer.Option("--title", help="Title of the picture.")] = None,
-    loop: Annotated[bool, typer.Option("--loop", help="Close the paths back to the first key.")] = False,
+    loop: Annotated[Optional[bool], typer.Option("--loop/--no-loop",
+        help="Close the paths back to the first key, or not. \\[default: as the keys' file says, else not]")] = None,
     from_: FromOpt = None,
     every: EveryOpt = None,
     select: SelectOpt = None,
     in_axes: InAxesOpt = None,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Draw camera paths in 3D, side by side for several methods or curves (needs camlie\\[plot])."""
     from camlie.plot import format_for, plot_paths
     from camlie.solver import interpolate
 
     format_for(output)
-    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
+    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
         paths = [interpolate(keyframes, frames, method=m.strip(), curve=c.strip(), loop=loop)

@@ -45,6 +45,6 @@ def compare(
                 numbers = metrics.path_metrics(path.times, path.poses, length_scale)
                 jumps = metrics.classify_jumps(
                     lambda t: interpolate(keys, times=t, **settings).poses, path.key_times,
-                    length_scale=length_scale, mean_speed=numbers, closed=bool(options.get("loop")))
+                    length_scale=length_scale, mean_speed=numbers, closed=keys.loop if options.get("loop") is None else bool(options["loop"]))
             results[f"{method} {curve}"] = metrics.as_json(numbers | metrics.jump_summary(jumps) | {"keys": jumps["keys"]})
     return results
