@@ -155,6 +155,13 @@ def plain_array(values: list[Any], shape: tuple[int, ...]) -> np.ndarray | None:
     return array.astype(float)
 
 
+def natural_key(name: str) -> tuple[tuple[int, int, str], ...]:
+    """Sort key comparing digit runs as numbers (``frame_2`` < ``frame_10``): by their length
+    without leading zeros, then digit by digit."""
+    parts = re.split(r"([0-9]+)", name)  # odd items are the digit runs
+    return tuple((0, len(part.lstrip("0")), part.lstrip("0")) if i % 2 else (1, 0, part) for i, part in enumerate(parts) if part)
+
+
 def is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
