@@ -40,7 +40,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from camlie.errors import CamlieWarning
+from camlie.errors import CamlieWarning, option
 from camlie.export import Options, mark
 from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
@@ -71,7 +71,7 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
         f"# Number of images: {n}, mean observations per image: 0\n" + mark()).encode())
     _lines(stream, "%d %r %r %r %r %r %r %r %d %s\n\n", ((i, *p, c, m) for i, p, c, m in zip(ids, poses, cameras, names)), options.advance)
     if options.side is None:
-        warnings.warn(f"COLMAP's {', '.join(SIDE_FILES)} are written beside images.txt only with -o; "
+        warnings.warn(f"COLMAP's {', '.join(SIDE_FILES)} are written beside images.txt only in a file ({option('target')}); "
                       "standard output gets images.txt alone", CamlieWarning, stacklevel=2)
         return
     used = sorted(set(cameras))
