@@ -25,13 +25,17 @@ def option(name: str, value: object = None, *, where: str | None = None) -> str:
     ``value`` is None. Under the CLI (:func:`spelled_as_flags`): its flag, from the CLI's table
     (``where.name`` first, for a parameter whose flag depends on the function, such as ``axes`` of
     reading and of writing), else ``--name`` with ``-`` for ``_``; then the value (none for a
-    switch, ``value=True``): ``--speed constant``, ``--loop``, ``-n 5``.
+    switch, ``value=True``): ``--speed constant``, ``--loop``, ``-n 5``. A table entry
+    ``name=value`` is a switch that sets that value (``order=file`` -> ``--file-order``).
     """
     flags = _FLAGS.get()
     if flags is None:
         if value is None:
             return name
         return f'{name}="{value}"' if isinstance(value, str) else f"{name}={_number(value)}"
+    switch = flags.get(f"{name}={value}")
+    if switch:
+        return switch
     flag = flags.get(f"{where}.{name}") if where else None
     flag = flag or flags.get(name) or "--" + name.replace("_", "-")
     return flag if value is None or value is True else f"{flag} {_number(value)}"
