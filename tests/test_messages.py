@@ -131,6 +131,10 @@ def test_option_spelling():
         assert option("loop", True) == "--loop" and option("length_scale") == "--length-scale"
         assert option("frames", 5) == "-n 5"
         assert option("axes", where="load") == "--in-axes" and option("axes", "opencv") == "--out-axes opencv"
+    with spelled_as_flags({"order=file": "--file-order"}):
+        assert option("order", "file") == "--file-order" and option("order", "name") == "--order name"
+    assert option("order", "file") == 'order="file"'
+
     assert option("speed", "constant") == 'speed="constant"'  # the block is over
 
 

@@ -4,6 +4,11 @@ Hostile input is refused before it costs time or memory: a file over ``max_bytes
 past the limit; YAML aliases that would expand the document far beyond its own size (an alias
 "bomb") and recursive aliases are refused before validation walks them; nesting deeper than the
 parsers allow is an error, not a crash.
+
+Each failure is reported as what it is: a YAML or JSON syntax error with its line and column (and
+PyYAML's own account of it), an empty file, an alias bomb, a document nested too deeply, a value the
+parsers cannot convert; and a schema problem in camlie's words (not pydantic's), naming the keyframe
+and the field, with a "did you mean" for an unknown field at any depth.
 """
 
 from __future__ import annotations
