@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from camlie import se3, so3
-from camlie.errors import InputError
+from camlie.errors import InputError, option
 
 EPS = float(np.finfo(float).eps)
 
@@ -256,7 +256,7 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
     else:
         scale = float(length_scale)
     if not (np.isfinite(scale) and scale > 0):
-        raise InputError(f"the length scale must be a positive number of units per radian, not {length_scale}")
+        raise InputError(f"{option('length_scale')} must be a positive number of units per radian, not {length_scale}")
     duration = float(times[-1] - times[0])
     mid = 0.5 * (times[1:] + times[:-1])
 
