@@ -673,8 +673,8 @@ def test_loop_ends_on_the_first_key_and_open_seam_drops_it(method, curve):
 
 
 def _frames(text):
-    lines = [line for line in text.splitlines() if line.strip()]
-    return len(lines) - 1  # header
+    lines = [line for line in text.splitlines() if line.strip() and not line.startswith("#")]
+    return len(lines) - 1  # header (the axes comment skipped)
 
 
 @pytest.mark.parametrize("args,frames", [

@@ -136,7 +136,7 @@ keyframes:
   - {time: 3, position: [0, 1, 5], euler: {angles: [0, 10, 0], order: xyz}}
 """
     keys = parse_keyframes(text, "keys.yaml")
-    with pytest.raises(InputError, match=r"--orient target .*keyframes 1, 3 have none"):
+    with pytest.raises(InputError, match=r'orient="target" .*keyframes 1, 3 have none'):
         interpolate(keys, frames=10, orient="target")
     interpolate(keys, frames=10)  # the keys' own orientations are fine
     one = parse_keyframes(text.replace("euler: {angles: [0, 10, 0], order: xyz}", "look_at: [0, 0, 0]"), "keys.yaml")
@@ -207,7 +207,7 @@ def test_path_is_level_with_any_world_up(up, method):
 
 def test_path_ignores_and_warns_about_the_keys_orientations():
     keys = _orbit(5)
-    with pytest.warns(CamlieWarning, match="--orient path ignores the keys' orientations"):
+    with pytest.warns(CamlieWarning, match="orient=\"path\" ignores the keys' orientations"):
         path = interpolate(keys, frames=50, orient="path")
     positions_only = Keyframes.from_positions(keys.positions)
     with warnings.catch_warnings():
@@ -220,7 +220,7 @@ def test_path_ignores_and_warns_about_the_keys_orientations():
 def test_keys_without_orientation_need_orient_path():
     positions = _wander().positions
     bare = Keyframes.from_positions(positions)
-    with pytest.raises(InputError, match=r"keyframes 0, 1, 2, 3, 4 have a position but no orientation.*--orient path"):
+    with pytest.raises(InputError, match=r'keyframes 0, 1, 2, 3, 4 have a position but no orientation.*orient="path"'):
         interpolate(bare, frames=10)
     text = """
 keyframes:
@@ -300,7 +300,8 @@ keyframes:
 
 
 def _table(text):
-    return np.array([[float(v) for v in line.split(",")] for line in text.strip().splitlines()[1:]])
+    lines = [line for line in text.strip().splitlines() if not line.startswith("#")]  # the axes comment
+    return np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
 
 
 def _csv_view(table):

@@ -156,7 +156,7 @@ def test_nerfstudio_legacy_keyframes_are_column_major_strings(tmp_path):
     (tmp_path / "camera_path.json").write_text(json.dumps({"keyframes": keyframes}))
     np.testing.assert_array_equal(readers.load(tmp_path / "camera_path.json", "nerfstudio-keyframes").poses, [a, b])
     # and the dense part is the default: empty here, with a hint
-    with pytest.raises(InputError, match="nerfstudio-keyframes reads the keyframes"):
+    with pytest.raises(InputError, match=r'nerfstudio-keyframes" reads the keyframes'):
         readers.load(tmp_path / "camera_path.json")
 
 
@@ -213,7 +213,7 @@ def test_detect_foreign_text_by_content():
 
 @pytest.mark.parametrize("text", ["", "hello world\n", "1 2 3\n", '{"a": 1}', "[1, 2]"])
 def test_undetectable_content_is_an_input_error(text):
-    with pytest.raises(InputError, match="cannot tell the format.*--from"):
+    with pytest.raises(InputError, match="cannot tell the format.*pass format"):
         readers.detect("mystery.txt", text)
 
 
@@ -285,14 +285,14 @@ def test_every_and_select_keep_fov_and_targets():
 @pytest.mark.parametrize(
     "select, every, message",
     [
-        ("5:6", None, r"--select 5:6 keeps 1 of the 10 poses"),
+        ("5:6", None, r'select="5:6" keeps 1 of the 10 poses'),
         ("8:2", None, r"keeps 0 of the 10"),
-        ("a:b", None, r"--select takes START:STOP"),
-        ("5", None, r"--select takes START:STOP"),
+        ("a:b", None, r"select takes START:STOP"),
+        ("5", None, r"select takes START:STOP"),
         (slice(None, None, -1), None, r"in order"),
-        (None, 0, r"--every must be a whole number of at least 1"),
-        (None, 1.5, r"--every must be"),
-        (None, True, r"--every must be"),
+        (None, 0, r"every must be a whole number of at least 1"),
+        (None, 1.5, r"every must be"),
+        (None, True, r"every must be"),
     ],
 )
 def test_bad_selection_is_an_input_error(tmp_path, select, every, message):

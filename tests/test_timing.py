@@ -115,10 +115,10 @@ def test_schedule_refuses_bad_input():
         clock.schedule(times, None, 3, timing="arc")
     with pytest.raises(InputError, match="keyframes 1 and 2 are the same pose"):
         clock.schedule(times, None, 3, timing="chord", distances=np.array([1.0, 0.0]))
-    with pytest.raises(InputError, match="--duration"):
+    with pytest.raises(InputError, match="duration spreads the keys evenly"):
         clock.schedule(times, None, 3, duration=5.0)
     for bad in (0.0, -1.0, np.nan, np.inf):
-        with pytest.raises(InputError, match="--duration must be a positive"):
+        with pytest.raises(InputError, match="duration must be a positive"):
             clock.schedule(None, None, 3, duration=bad)
 
 
@@ -132,7 +132,7 @@ def test_schedule_closing_leg():
     plan = clock.schedule(times, holds, 4, closed=True, loop_seconds=2.5)
     assert np.diff(plan.knots)[-1] == 2.5 and plan.end == 6.0
     for bad in (0.0, -1.0, np.nan):
-        with pytest.raises(InputError, match="--loop-seconds must be a positive"):
+        with pytest.raises(InputError, match="loop_seconds must be a positive"):
             clock.schedule(times, None, 4, closed=True, loop_seconds=bad)
     # uniform timing: the closing leg is one more equal leg; chord: in proportion to its distance
     plan = clock.schedule(times, None, 4, closed=True, timing="uniform")
@@ -217,7 +217,7 @@ def test_scale_pitfall_metres_to_millimetres():
 @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, np.inf, -np.inf])
 def test_length_scale_must_be_positive(bad):
     poses, times = _fixed_keys()
-    with pytest.raises(InputError, match="--length-scale must be a positive number"):
+    with pytest.raises(InputError, match="length_scale must be a positive number"):
         interpolate(Keyframes.from_poses(poses, times=times), frames=10, timing="chord", length_scale=bad)
 
 
@@ -366,10 +366,10 @@ def test_constant_speed_piecewise_is_uniform_between_kinks():
 def test_constant_speed_refuses_holds_and_stops():
     poses, times = _fixed_keys()
     held = Keyframes.from_poses(poses, holds=[0.0, 0.0, 1.0, 0.0, 0.0])
-    with pytest.raises(InputError, match="--speed constant.*keyframe 2's 'hold'"):
+    with pytest.raises(InputError, match="speed=\"constant\".*keyframe 2's 'hold'"):
         interpolate(held, frames=50, speed="constant")
     stopped = Keyframes.from_poses(np.stack([poses[0], poses[0]]))
-    with pytest.raises(InputError, match="--speed constant needs a camera that keeps moving"):
+    with pytest.raises(InputError, match="speed=.constant. needs a camera that keeps moving"):
         interpolate(stopped, frames=50, speed="constant")
     with pytest.raises(InputError, match="unknown speed"):
         interpolate(Keyframes.from_poses(poses), frames=5, speed="fast")
@@ -557,10 +557,10 @@ def test_holds_without_times_add_to_the_duration_and_fit_a_given_one():
     assert fitted.times[-1] == pytest.approx(10.0, abs=1e-12)
     legs = (10.0 - holds.sum()) / 4
     np.testing.assert_allclose(fitted.key_times, np.concatenate([[0.0], np.cumsum(legs + holds[:-1])]), rtol=0, atol=1e-12)
-    with pytest.raises(InputError, match="the holds take 1.3 s, leaving no time to move in --duration 1"):
+    with pytest.raises(InputError, match="the holds take 1.3 s, leaving no time to move in duration=1"):
         interpolate(keys, fps=10, duration=1.0)
     exact = Keyframes.from_poses(poses, holds=[0.0, 0.5, 0.0, 0.25, 0.25])
-    with pytest.raises(InputError, match="the holds take 1 s, leaving no time to move in --duration 1"):
+    with pytest.raises(InputError, match="the holds take 1 s, leaving no time to move in duration=1"):
         interpolate(exact, fps=10, duration=1.0)
 
 
@@ -584,7 +584,7 @@ HELD_YAML = KEYS_YAML.replace("look_at: [0, 0.5, 0]}", "look_at: [0, 0.5, 0], ho
 
 
 def _table(text):
-    lines = text.strip().splitlines()
+    lines = [line for line in text.strip().splitlines() if not line.startswith("#")]  # the axes comment
     return np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
 
 

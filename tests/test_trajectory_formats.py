@@ -266,7 +266,7 @@ def test_default_fov_and_size(tmp_path):
     document = json.loads((tmp_path / "camera_path.json").read_text())
     assert (document["render_width"], document["render_height"]) == (1920, 1080)
     assert {c["fov"] for c in document["camera_path"]} == {50.0}
-    with pytest.raises(InputError, match="--size must be two positive whole numbers"):
+    with pytest.raises(InputError, match="size must be two positive whole numbers"):
         write(simple_path(), tmp_path / "camera_path.json", size=(0, 480))
 
 
