@@ -195,7 +195,7 @@ def test_writing_into_the_input_model_is_refused_and_changes_nothing(realworld, 
     assert "Traceback" not in run.stderr and "internal error" not in run.stderr
     assert ("error: 'model/cameras.txt', 'model/points3D.txt', 'model/rigs.txt' and 'model/frames.txt' exist and were not "
             "written by camlie; writing 'model/images.txt' would replace them") in run.stderr
-    assert "--force" in run.stderr and "force=True" in run.stderr
+    assert "or pass --force to replace them" in run.stderr and "force=True" not in run.stderr  # the CLI's spelling
     assert snapshot(model) == before  # byte for byte, and no temporary file left
 
 
@@ -246,7 +246,7 @@ def test_side_files_in_the_library(tmp_path):
     with pytest.raises(InputError) as caught:
         write(path, tmp_path / "images.txt")
     message = str(caught.value)
-    assert "points3D.txt' exists and was not written by camlie" in message and "force=True" in message
+    assert "points3D.txt' exists and was not written by camlie" in message and "pass force=True to replace it" in message
     assert "rigs.txt' is a directory" in message
     (tmp_path / "rigs.txt").rmdir()
     with pytest.raises(InputError, match="points3D.txt' exists"):

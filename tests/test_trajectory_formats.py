@@ -250,7 +250,7 @@ def test_colmap_varying_fov_gives_a_camera_per_image(tmp_path):
 
 
 def test_colmap_to_a_stream_or_stdout_warns_that_cameras_need_a_file(tmp_path, capfdbinary):
-    with pytest.warns(CamlieWarning, match="cameras.txt, points3D.txt, rigs.txt, frames.txt are written beside images.txt only with -o"):
+    with pytest.warns(CamlieWarning, match="cameras.txt, points3D.txt, rigs.txt, frames.txt are written beside images.txt only in a file"):
         write(simple_path(), io.BytesIO(), format="colmap")
     with pytest.warns(CamlieWarning, match="cameras.txt"):
         write(simple_path(), "-", format="colmap")

@@ -121,7 +121,7 @@ def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: b
         them = f"{', '.join(foreign[:-1])} and {foreign[-1]} exist and were" if len(foreign) > 1 else f"{foreign[0]} exists and was"
         it = "them" if len(foreign) > 1 else "it"
         problems.append(Problem(f"{them} not written by camlie; writing '{target}' would replace {it}: write the output "
-                                f"into another folder, or pass --force (library: force=True) to replace {it}"))
+                                f"into another folder, or pass {option('force', True)} to replace {it}"))
     if problems:
         raise InputError(problems)
 

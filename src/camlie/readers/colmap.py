@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from camlie import so3
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
 from camlie.readers._common import check_axes, keyed_by_lines, natural_key, unit_quaternions
 
@@ -186,7 +186,7 @@ def _size(cameras: dict[int, Camera], ids: list[int], cameras_name: str) -> tupl
     if others:
         sizes = ", ".join(f"{w}x{h} ({c} image{'s' * (c != 1)})" for (w, h), c in counts.most_common())
         warnings.warn(f"{cameras_name}: the images' cameras have {len(counts)} sizes, {sizes}; the outputs with intrinsics "
-                      f"default to the most common, {size[0]}x{size[1]} (--size sets another)", CamlieWarning, stacklevel=4)
+                      f"default to the most common, {size[0]}x{size[1]} ({option('size')} sets another)", CamlieWarning, stacklevel=4)
     return size
 
 
