@@ -258,19 +258,26 @@ def test_side_files_in_the_library(tmp_path):
 
 
 def test_all_files_of_a_model_appear_together_or_not_at_all(tmp_path, monkeypatch):
-    from camlie.export import colmap
+    from camlie.export import atomic_output
 
     path = interpolate(readers.load(EXAMPLES / "orbit.yaml"), 8)
     write(path, tmp_path / "images.txt")
     before = snapshot(tmp_path)
-    real = colmap._file
+    open_side = atomic_output.open_side
 
-    def failing(stream, header, line, rows):
-        if header.startswith("Frame list"):  # the last side file: images.txt and three others are written
-            raise OSError(28, "No space left on device")
-        real(stream, header, line, rows)
+    class Full:
+        """frames.txt on a disk that fills up after its header, when images.txt and three side files are written."""
 
-    monkeypatch.setattr(colmap, "_file", failing)
+        def __init__(self, stream):
+            self.stream, self.writes = stream, 0
+
+        def write(self, data):
+            self.writes += 1
+            if self.writes > 1:
+                raise OSError(28, "No space left on device")
+            return self.stream.write(data)
+
+    monkeypatch.setattr(atomic_output, "open_side", lambda self, name: Full(open_side(self, name)) if name == "frames.txt" else open_side(self, name))
     with pytest.raises(OSError):
         write(interpolate(readers.load(EXAMPLES / "orbit.yaml"), 12), tmp_path / "images.txt")
     assert snapshot(tmp_path) == before  # no file changed, none added, no temporary file left

@@ -34,8 +34,6 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterable
-from itertools import islice
 from typing import BinaryIO
 
 import numpy as np
@@ -60,45 +58,42 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     x, y, z, w = cv.quaternions.T  # camera-to-world; world-to-camera is the conjugate
     q = np.stack([w, -x, -y, -z], -1)
     t = -np.einsum("nji,nj->ni", cv.rotations, cv.positions)  # -R^T C
-    poses = (np.hstack([q, t]) + 0.0).tolist()
-    ids = range(1, n + 1)
-    cameras = list(ids) if varying else [1] * n
+    poses = np.hstack([q, t]) + 0.0  # -0.0 prints as 0.0
+    cameras = np.arange(1, n + 1) if varying else np.ones(n, dtype=int)
     names = frame_names(n)
     stream.write((
         "# Image list with two lines of data per image:\n"
         "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
         "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
         f"# Number of images: {n}, mean observations per image: 0\n" + mark()).encode())
-    _lines(stream, "%d %r %r %r %r %r %r %r %d %s\n\n", ((i, *p, c, m) for i, p, c, m in zip(ids, poses, cameras, names)), options.advance)
+    frames = None
     if options.side is None:
         warnings.warn(f"COLMAP's {', '.join(SIDE_FILES)} are written beside images.txt only in a file ({option('target')}); "
                       "standard output gets images.txt alone", CamlieWarning, stacklevel=2)
-        return
-    used = sorted(set(cameras))
-    with_focal = list(zip(used, focal[np.array(used) - 1].tolist()))
-    _file(options.side(CAMERAS), "Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
-          f"# Number of cameras: {len(used)}",
-          "%d PINHOLE %d %d %r %r %r %r\n", [(c, width, height, f, f, width / 2.0, height / 2.0) for c, f in with_focal])
-    _file(options.side(POINTS), "3D point list with one line of data per point:\n"
-          "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n# Number of points: 0, mean track length: 0",
-          "", [])
-    _file(options.side(RIGS), "Rig calib list with one line of data per calib:\n#   RIG_ID, NUM_SENSORS, REF_SENSOR_TYPE, REF_SENSOR_ID, "
-          f"SENSORS[] as (SENSOR_TYPE, SENSOR_ID, HAS_POSE, [QW, QX, QY, QZ, TX, TY, TZ])\n# Number of rigs: {len(used)}",
-          "%d 1 CAMERA %d\n", [(c, c) for c in used])
-    _file(options.side(FRAMES), "Frame list with one line of data per frame:\n#   FRAME_ID, RIG_ID, RIG_FROM_WORLD[QW, QX, QY, QZ, TX, TY, TZ], "
-          f"NUM_DATA_IDS, DATA_IDS[] as (SENSOR_TYPE, SENSOR_ID, DATA_ID)\n# Number of frames: {n}",
-          "%d %d %r %r %r %r %r %r %r 1 CAMERA %d %d\n", ((i, c, *p, c, i) for i, p, c in zip(ids, poses, cameras)))
+    else:
+        used = np.unique(cameras).tolist()
+        _file(options.side(CAMERAS), "Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+              f"# Number of cameras: {len(used)}", "".join(
+                  "%d PINHOLE %d %d %r %r %r %r\n" % (c, width, height, f, f, width / 2.0, height / 2.0)
+                  for c, f in zip(used, focal[np.array(used) - 1].tolist())))
+        _file(options.side(POINTS), "3D point list with one line of data per point:\n"
+              "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n# Number of points: 0, mean track length: 0", "")
+        _file(options.side(RIGS), "Rig calib list with one line of data per calib:\n#   RIG_ID, NUM_SENSORS, REF_SENSOR_TYPE, REF_SENSOR_ID, "
+              f"SENSORS[] as (SENSOR_TYPE, SENSOR_ID, HAS_POSE, [QW, QX, QY, QZ, TX, TY, TZ])\n# Number of rigs: {len(used)}",
+              "".join("%d 1 CAMERA %d\n" % (c, c) for c in used))
+        frames = options.side(FRAMES)
+        _file(frames, "Frame list with one line of data per frame:\n#   FRAME_ID, RIG_ID, RIG_FROM_WORLD[QW, QX, QY, QZ, TX, TY, TZ], "
+              f"NUM_DATA_IDS, DATA_IDS[] as (SENSOR_TYPE, SENSOR_ID, DATA_ID)\n# Number of frames: {n}", "")
+    for begin in range(0, n, CHUNK):  # each pose formatted once, for images.txt and frames.txt
+        stop = min(begin + CHUNK, n)
+        rows = list(zip(range(begin + 1, stop + 1), ["%r %r %r %r %r %r %r" % tuple(r) for r in poses[begin:stop].tolist()],
+                        cameras[begin:stop].tolist(), names[begin:stop]))
+        stream.write("".join(["%d %s %d %s\n\n" % row for row in rows]).encode())
+        if frames is not None:
+            frames.write("".join(["%d %d %s 1 CAMERA %d %d\n" % (i, c, pose, c, i) for i, pose, c, _ in rows]).encode())
+        options.advance(stop - begin)
 
 
-def _file(stream: BinaryIO, header: str, line: str, rows: Iterable[tuple[object, ...]]) -> None:
-    """A side file: COLMAP's ``header`` comments, camlie's mark, then ``line % row`` per row."""
-    stream.write(("# " + header + "\n" + mark()).encode())
-    _lines(stream, line, rows, lambda count: None)
-
-
-def _lines(stream: BinaryIO, line: str, rows: Iterable[tuple[object, ...]], advance: Callable[[int], None]) -> None:
-    """Write ``line % row`` for each row, in chunks of :data:`CHUNK` rows."""
-    rows = iter(rows)
-    while chunk := list(islice(rows, CHUNK)):
-        stream.write("".join([line % row for row in chunk]).encode())
-        advance(len(chunk))
+def _file(stream: BinaryIO, header: str, body: str) -> None:
+    """A side file's COLMAP ``header`` comments, camlie's mark, and ``body``."""
+    stream.write(("# " + header + "\n" + mark() + body).encode())
