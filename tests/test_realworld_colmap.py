@@ -150,6 +150,7 @@ def test_portrait_capture_gives_portrait_outputs_with_its_vertical_fov(realworld
     nerfstudio = json.loads((tmp_path / "camera_path.json").read_text())
     assert (nerfstudio["render_width"], nerfstudio["render_height"]) == (1080, 1920)
     np.testing.assert_allclose([frame["fov"] for frame in nerfstudio["camera_path"]], fov, rtol=REL)
+    assert {frame["aspect"] for frame in nerfstudio["camera_path"]} == {1080 / 1920}
     # the formats without intrinsics drop nothing worth a note
     run = sh("interp", str(source), "-n", "30", "-o", "p.csv", cwd=tmp_path)
     assert run.exit_code == 0 and "note:" not in run.stderr
