@@ -282,3 +282,9 @@ def test_all_files_of_a_model_appear_together_or_not_at_all(tmp_path, monkeypatc
     with pytest.raises(OSError):
         write(interpolate(readers.load(EXAMPLES / "orbit.yaml"), 12), tmp_path / "images.txt")
     assert snapshot(tmp_path) == before  # no file changed, none added, no temporary file left
+
+
+def test_force_on_a_format_without_side_files_is_ignored_with_a_warning(tmp_path, cli):
+    run = cli("interp", str(EXAMPLES / "orbit.yaml"), "-n", "5", "-o", str(tmp_path / "p.csv"), "--force")
+    assert run.exit_code == 0
+    assert "warning: --force replaces side files written beside -o, and csv writes none; ignored here" in run.stderr

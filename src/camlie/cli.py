@@ -245,7 +245,7 @@ def interp(
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.errors import InputError
-    from camlie.export import format_for, write
+    from camlie.export import format_for, side_file_names, write
     from camlie.solver import interpolate
 
     fmt = format_for(output, format)
@@ -258,6 +258,7 @@ def interp(
         out_axes is not None and fmt in FIXED_AXES and f"--out-axes: {fmt} cameras always use {FIXED_AXES[fmt]} axes",
         size is not None and fmt not in ("colmap", "nerf", "nerfstudio") and "--size is for formats with intrinsics (colmap, nerf, nerfstudio)",
         (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb") and "--world-up and --scene are for glTF output (gltf, glb)",
+        force and not side_file_names(fmt) and f"--force replaces side files written beside -o, and {fmt} writes none",
     ]
     for reason in filter(None, ignored):
         _say("warning", f"{reason}; ignored here")

@@ -126,6 +126,11 @@ def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: b
         raise InputError(problems)
 
 
+def side_file_names(fmt: str) -> tuple[str, ...]:
+    """The side files format ``fmt`` writes beside its output file: its module's ``SIDE_FILES``."""
+    return tuple(getattr(importlib.import_module(FORMATS[fmt][0]), "SIDE_FILES", ()))
+
+
 def format_for(target: str | Path | None, format: str | None = None) -> str:
     """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`) or
     extension, else ``csv``."""
@@ -181,7 +186,7 @@ def write(
         writer.write(path, stream, options)
         stream.flush()
     elif isinstance(target, (str, Path)):
-        names = getattr(writer, "SIDE_FILES", ())
+        names = side_file_names(fmt)
         check_side_files(Path(target), names, fmt, force=force)
         output = atomic_output(Path(target))
         with output as stream:
