@@ -1,6 +1,7 @@
 """glTF 2.0 / GLB writers: the Khronos glTF-Validator on what they write, and a round trip through
 a small reader of our own; the animated field of view (KHR_animation_pointer), ``world_up="z"``,
-and adding the camera to a user's scene (``scene=``).
+adding the camera to a user's scene (``scene=``), and the origin that keeps a georeferenced path
+(``tum/georeferenced.tum`` of the real-file corpus, UTM coordinates) exact.
 
 The validator is the npm package ``gltf-validator``, pinned in ``tests/js/package.json``; install
 it with ``npm ci --prefix tests/js``. Without it (or without ``node``) these tests fail, not skip.
@@ -9,6 +10,7 @@ it with ``npm ci --prefix tests/js``. Without it (or without ``node``) these tes
 from __future__ import annotations
 
 import base64
+import csv
 import io
 import json
 import math
@@ -30,6 +32,7 @@ from camlie.load import parse_keyframes
 from camlie import so3
 from camlie.path import CameraPath
 from camlie.solver import interpolate
+from tests.conftest import realworld_file
 
 JS = Path(__file__).parent / "js"
 VALIDATE = JS / "validate.mjs"
@@ -117,6 +120,18 @@ def write_both(path: CameraPath, directory: Path, stem: str, **options) -> list[
 
 
 # --- a small reader ----------------------------------------------------------------------------
+
+def read_csv(file: Path) -> dict[str, np.ndarray]:
+    """camlie's CSV (comment lines skipped): float64 ``times``, ``positions``, ``quaternions`` and
+    ``fov`` when there is one."""
+    with file.open(newline="") as stream:
+        rows = list(csv.DictReader(line for line in stream if not line.startswith("#")))
+    column = lambda *names: np.array([[float(row[n]) for n in names] for row in rows])  # noqa: E731
+    result = {"times": column("time")[:, 0], "positions": column("x", "y", "z"), "quaternions": column("qx", "qy", "qz", "qw")}
+    if "fov" in rows[0]:
+        result["fov"] = column("fov")[:, 0]
+    return result
+
 
 def read_gltf(file: Path) -> tuple[dict, bytes]:
     data = file.read_bytes()
@@ -984,3 +999,131 @@ def test_meshopt_buffers_are_repointed_in_a_glb(tmp_path):
     assert (second["extensions"][ext]["buffer"], second["extensions"][ext]["byteOffset"]) == (0, 12)
     assert chunk[:10] == a and chunk[12:24] == b
     assert camera_animation(document, [chunk])["node"] == 0
+
+
+# --- the origin: georeferenced paths -----------------------------------------------------------
+
+GEOREFERENCED = "tum/georeferenced.tum"
+"""UTM coordinates (x ~4.6e5 m, y ~5.4e6 m; 178 x 154 x 10 m), Unix times (1.7e9 s), 1000 poses
+over 1349 s. float32 spaces numbers near 5.4e6 by 0.5 m."""
+GEOREFERENCED_ARGS = ("--every", "10", "--fps", "5")
+"""101 keys, 6,745 frames: every frame checked, in seconds."""
+GEOREFERENCED_ORIGIN = [458000.0, 5429300.0, 0.0]
+"""The roundest offset within the path's size (178.4 m) of every centre, per coordinate."""
+GEOREFERENCED_GLTF = {"glb": [], "gltf": [], "zup": ["--world-up", "z"], "scene": ["--scene"]}
+"""The glTF outputs: name -> the CLI options besides GEOREFERENCED_ARGS (``scene`` names the
+user's scene, a GLB)."""
+
+
+def write_georeferenced(directory: Path) -> dict[str, Path]:
+    """``camlie interp tum/georeferenced.tum --every 10 --fps 5`` through the CLI (in process) to
+    CSV (OpenCV camera axes, float64) and to each of GEOREFERENCED_GLTF; name -> file (``csv`` too).
+    Skips where the real-file corpus is absent."""
+    from typer.testing import CliRunner
+
+    from camlie.cli import app
+
+    source = realworld_file(GEOREFERENCED)
+    scene = cube_scene(directory / "scene", "glb", textured=False)
+    outputs = {"csv": (directory / "path.csv", ["--out-axes", "opencv"])}
+    for name, extra in GEOREFERENCED_GLTF.items():
+        extra = extra + [str(scene)] if name == "scene" else extra
+        outputs[name] = (directory / (f"{name}.gltf" if name == "gltf" else f"{name}.glb"), extra)
+    runner = CliRunner()
+    for file, extra in outputs.values():
+        run = runner.invoke(app, ["interp", str(source), *GEOREFERENCED_ARGS, *extra, "-o", str(file)],
+                            catch_exceptions=False)
+        assert run.exit_code == 0, run.output
+    return {name: file for name, (file, _) in outputs.items()}
+
+
+def world_positions(positions: np.ndarray, world_up: str) -> np.ndarray:
+    """Camera centres in glTF's Y-up world: as they are, or (x, y, z) -> (x, z, -y) for a Z-up world."""
+    return positions @ Z_TO_Y.T if world_up == "z" else positions
+
+
+@pytest.fixture(scope="module")
+def georeferenced(tmp_path_factory, validator):
+    """The georeferenced outputs (write_georeferenced), the glTF ones validated in one run."""
+    files = write_georeferenced(tmp_path_factory.mktemp("georeferenced"))
+    reports = validator([files[name] for name in GEOREFERENCED_GLTF], external=True)
+    return files, dict(zip(GEOREFERENCED_GLTF, reports))
+
+
+def test_georeferenced_gltf_passes_the_validator(georeferenced):
+    _, reports = georeferenced
+    assert_clean(list(reports.values()))
+    for name, report in reports.items():
+        assert report["issues"]["messages"] == [], name  # not even an info or a hint
+        assert report["info"]["animationCount"] == (2 if name == "scene" else 1)
+
+
+@pytest.mark.parametrize("name", list(GEOREFERENCED_GLTF))
+def test_georeferenced_positions_keep_float32_of_the_path_size(georeferenced, name):
+    """World positions as a client computes them (the origin node's float64 translation plus the
+    float32 animation) are the CSV's float64 centres to within float32's rounding of numbers of
+    the path's size, ``2^-24 * max(E, 1)`` (E = 178.4 m: 0.011 mm), where the file without an
+    origin is off by decimetres; times relative to the start, exactly as float32 rounds them."""
+    files, _ = georeferenced
+    frames = read_csv(files["csv"])
+    world_up = "z" if name == "zup" else "y"
+    expected = world_positions(frames["positions"], world_up)
+    extent = float(np.max(expected.max(axis=0) - expected.min(axis=0)))
+    bound = max(extent, 1.0)
+    document, buffers = parse_asset(files[name].read_bytes())
+    got = camera_animation(document, buffers)
+    origin = world_positions(np.array([GEOREFERENCED_ORIGIN]), world_up)[0] + 0.0  # (no -0.0)
+    assert got["origin"].tolist() == origin.tolist()
+    assert document["animations"][-1]["extras"]["camlie"]["origin"] == origin.tolist()
+    # the animation: p - o, in float64, rounded once; every |p - o| within the path's size
+    assert np.array_equal(got["translation"], (expected - origin).astype(np.float32))
+    assert np.abs(expected - origin).max() <= bound
+    error = np.abs(got["world"] - expected).max()
+    assert error <= 2.0**-24 * bound, f"{name}: world positions off by {error * 1e3:.4f} mm"
+    assert error <= 1e-3
+    # what float32 alone gives (the file before the origin): the test can fail
+    assert np.abs(expected.astype(np.float32) - expected).max() > 0.1
+    # times: relative to the start, kept in float64 in extras
+    start = document["animations"][-1]["extras"]["camlie"]["start_time"]
+    assert start == frames["times"][0] and start > 1.7e9
+    assert np.array_equal(got["times"], (frames["times"] - start).astype(np.float32))
+    assert np.abs(got["times"] - (frames["times"] - start)).max() <= np.spacing(np.float32(1348.8)) / 2
+    if name == "scene":  # the user's scene: cube, camera, cube 2; then camlie's camera and its parent
+        assert (got["node"], got["parent"]) == (3, 4) and document["scenes"][0]["nodes"] == [0, 2, 4]
+    else:
+        assert (got["node"], got["parent"]) == (0, 1)
+
+
+ORIGINS = {  # name: (camera centres, origin)
+    "around the world's origin": ([[-4, 1, 0], [4, 2, 3]], [0, 0, 0]),
+    "every centre within the path's size of 0": ([[-1, 0, 0], [4, 0, 0]], [0, 0, 0]),
+    "just beyond: a multiple of 10": ([[6, 0, 0], [10, 0, 0]], [10, 0, 0]),
+    "a small path far out": ([[100.2, -3, 0.5], [100.7, -2.9, 0.6]], [100, -3, 0]),
+    "the nearest multiple": ([[250.0, 0, 0], [260.0, 0, 0]], [260, 0, 0]),
+    "negative UTM-like": ([[-5429407.07, 0, 0], [-5429252.57, 0, 0]], [-5429300, 0, 0]),
+    "a camera that stands still, far out": ([[5e6 + 0.25, 0, 0], [5e6 + 0.25, 0, 0]], [5e6, 0, 0]),
+    "no power of ten: an integer": ([[12.6, 0, 0], [13.1, 0, 0]], [13, 0, 0]),
+    "beyond float64's integers": ([[1e20, 0, 0], [1e20 + 2e5, 0, 0]], [100000000000000000000, 0, 0]),
+}
+
+
+@pytest.mark.parametrize("name", list(ORIGINS))
+def test_the_origin_is_the_roundest_offset_within_the_path_size(name):
+    centres, expected = ORIGINS[name]
+    positions = np.array(centres, dtype=np.float64)
+    got = gltf_writer.origin_of(positions)
+    assert got.tolist() == [float(e) for e in expected]
+    bound = max(float(np.max(positions.max(axis=0) - positions.min(axis=0))), 1.0)
+    assert np.abs(positions - got).max() <= bound
+
+
+def test_the_origin_keeps_every_centre_within_the_path_size():
+    """Random boxes of any size and place (1e-3 to 1e7 across, up to 1e8 out): |p - o| <= max(E, 1)."""
+    rng = np.random.default_rng(7)
+    for _ in range(500):
+        size = 10.0 ** rng.uniform(-3, 7)
+        centre = rng.choice([-1, 1], 3) * 10.0 ** rng.uniform(-2, 8, 3)
+        positions = centre + size * rng.uniform(-0.5, 0.5, (5, 3))
+        origin = gltf_writer.origin_of(positions)
+        bound = max(float(np.max(positions.max(axis=0) - positions.min(axis=0))), 1.0)
+        assert np.abs(positions - origin).max() <= bound, (positions, origin)

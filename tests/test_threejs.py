@@ -20,7 +20,6 @@ fails, not skips.
 
 from __future__ import annotations
 
-import csv
 import json
 import shutil
 import subprocess
@@ -32,7 +31,8 @@ import pytest
 import camlie
 from camlie.load import parse_keyframes
 from camlie.solver import interpolate
-from tests.test_gltf import INSTALL, JS, ORBIT, SPIN, Z_UP_KEYS, assert_clean, cube_scene, validator  # noqa: F401 (validator: a fixture)
+from tests.test_gltf import (GEOREFERENCED_GLTF, INSTALL, JS, ORBIT, SPIN, Z_UP_KEYS, assert_clean, cube_scene,
+                             read_csv, validator, world_positions, write_georeferenced)  # noqa: F401 (validator: a fixture)
 
 SAMPLE = JS / "sample.mjs"
 POSITION_TOLERANCE = 2e-6
@@ -72,16 +72,6 @@ def three():
         return results
 
     return sample
-
-
-def read_csv(file: Path) -> dict[str, np.ndarray]:
-    with file.open(newline="") as stream:
-        rows = list(csv.DictReader(stream))
-    column = lambda *names: np.array([[float(row[n]) for n in names] for row in rows])  # noqa: E731
-    result = {"times": column("time")[:, 0], "positions": column("x", "y", "z"), "quaternions": column("qx", "qy", "qz", "qw")}
-    if "fov" in rows[0]:
-        result["fov"] = column("fov")[:, 0]
-    return result
 
 
 def rotation_matrices(q: np.ndarray) -> np.ndarray:
@@ -183,3 +173,59 @@ def test_the_comparison_can_fail(played):
     path, frames, world_up, files = cases["zup-lie-opencv"]
     positions, _ = gltf_poses(frames, path.axes, "y")
     assert np.abs(np.array(results[files[0]]["positions"]) - positions).max() > 1.0
+
+
+# --- a georeferenced path: UTM coordinates ----------------------------------------------------
+
+@pytest.fixture(scope="module")
+def georeferenced_played(tmp_path_factory, three):
+    """tum/georeferenced.tum through the CLI (test_gltf.write_georeferenced: validated there) as
+    CSV and glTF, each glTF file sampled by three.js at every frame time (float64, relative to the
+    start, from the CSV) and at the file's own float32 key times."""
+    files = write_georeferenced(tmp_path_factory.mktemp("georeferenced"))
+    frames = read_csv(files["csv"])
+    times = frames["times"] - frames["times"][0]
+    key_times = times.astype(np.float32).astype(np.float64)
+    requests = [{"file": str(files[name]), "times": t.tolist()} for name in GEOREFERENCED_GLTF for t in (times, key_times)]
+    results = three(requests)
+    return frames, times, key_times, {name: results[2 * i:2 * i + 2] for i, name in enumerate(GEOREFERENCED_GLTF)}
+
+
+@pytest.mark.parametrize("name", list(GEOREFERENCED_GLTF))
+def test_threejs_plays_a_georeferenced_path_to_the_millimetre(georeferenced_played, name):
+    """three.js's world positions (getWorldPosition: the parent's float64 origin composed with the
+    float32 animation in float64 matrices) are the CSV's float64 centres to 1 mm at every frame time,
+    where float32 alone is off by up to 0.25 m. The error has two parts: float32's rounding of the
+    offsets from the origin, at most ``2^-24 * max(E, 1)`` per coordinate (E = 178.4 m, 0.011 mm; all
+    there is at the file's own key times), and the float32 key times, off the float64 frame times by
+    up to ``dt`` = 6.1e-5 s (half a float32 step at 1349 s), times the speed (up to 1.6 m/s here;
+    seen 0.080 mm). Orientations likewise: ANGLE_TOLERANCE at the key times (seen 9e-8 rad), plus
+    ``dt`` times the angular speed (up to 0.23 rad/s; seen 1.1e-5 rad) at the frame times."""
+    frames, times, key_times, results = georeferenced_played
+    world_up = "z" if name == "zup" else "y"
+    positions, rotations = gltf_poses(frames, "opencv", world_up)
+    extent = float(np.max(positions.max(axis=0) - positions.min(axis=0)))
+    storage = 2.0**-24 * max(extent, 1.0)
+    step = np.diff(frames["times"])
+    speed = (np.linalg.norm(np.diff(positions, axis=0), axis=1) / step).max()
+    turn = (angles_between(rotations[:-1], rotations[1:]) / step).max()
+    dt = np.abs(key_times - times).max()
+    assert dt <= np.spacing(np.float32(times[-1])) / 2
+    at_frames, at_keys = results[name]
+    for got in (at_frames, at_keys):
+        assert got["node"] == (3 if name == "scene" else 0) and got["name"] == "camera"
+        assert sorted(got["tracks"]) == ["camera.position", "camera.quaternion"]
+        assert got["duration"] == pytest.approx(times[-1], rel=1e-7)
+    # at the file's key times: float32's rounding of the offsets, and nothing else
+    error = np.abs(np.array(at_keys["positions"]) - positions).max()
+    assert error <= storage, f"{name}: off by {error * 1e3:.4f} mm at the key times"
+    angle = angles_between(rotation_matrices(np.array(at_keys["quaternions"])), rotations).max()
+    assert angle <= ANGLE_TOLERANCE
+    # at the frame times: within 1 mm, as the issue asks, and within the bound above
+    error = np.linalg.norm(np.array(at_frames["positions"]) - positions, axis=1).max()
+    assert error <= 1e-3, f"{name}: off by {error * 1e3:.4f} mm"
+    assert error <= np.sqrt(3) * storage + speed * dt
+    angle = angles_between(rotation_matrices(np.array(at_frames["quaternions"])), rotations).max()
+    assert angle <= ANGLE_TOLERANCE + turn * dt, f"{name}: orientations off by {angle:.3g} rad"
+    # and float32 alone (the file without its origin) is far off: the comparison can fail
+    assert np.linalg.norm(positions.astype(np.float32) - positions, axis=1).max() > 0.1

@@ -182,15 +182,16 @@ def origin_of(positions: np.ndarray) -> np.ndarray:
 
 
 def _roundest(a: float, b: float, centre: float) -> float:
-    """0 if it is in ``[a, b]``, else the multiple of the largest power of ten ``10^k`` (``k >= 1``)
-    in ``[a, b]``, else ``round(centre)``; exact integer arithmetic, so the test is exact."""
+    """0 if it is in ``[a, b]``, else a multiple of the largest power of ten ``10^k`` (``k >= 1``)
+    in ``[a, b]`` (the one nearest ``centre``), else ``round(centre)``; in exact rational
+    arithmetic, so ``a <= result <= b`` holds exactly."""
     if a <= 0.0 <= b:
         return 0.0
     for k in range(int(math.log10(max(abs(a), abs(b)))) + 1, 0, -1):
         step = 10**k
-        multiple = -((-Fraction(a)) // step) * step  # the smallest multiple of step >= a
-        if multiple <= b:
-            return float(multiple)
+        first, last = math.ceil(Fraction(a) / step), math.floor(Fraction(b) / step)
+        if first <= last:
+            return float(min(max(round(Fraction(centre) / step), first), last) * step)
     return float(round(centre))
 
 

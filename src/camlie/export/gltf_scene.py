@@ -293,7 +293,7 @@ def _check_document(source: Path, document: Any, binary: bytes | None) -> None:
     if int(match.group(1)) != 2:
         advice = " Export or convert the scene as glTF 2.0 first." if int(match.group(1)) < 2 else ""
         raise _error(source, f"this is a glTF {version} asset; camlie adds cameras to glTF 2.0 scenes only.{advice}")
-    minimum = asset.get("minVersion")
+    minimum = asset.get("minVersion") if isinstance(asset, dict) else None  # (a dict: glTF 1.0 was refused)
     if minimum is not None and minimum != "2.0":
         raise _error(source, f"the asset needs glTF {minimum} (asset.minVersion); camlie writes glTF 2.0")
     for key in ARRAYS:
