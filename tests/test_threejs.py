@@ -9,6 +9,10 @@ camlie's. glTF stores float32, so the two agree to float32 precision: camera cen
 ``ANGLE_TOLERANCE`` radians; float32's own rounding is 6e-8 relative, and what three.js adds (world
 matrices composed and decomposed in float64) is far smaller.
 
+A georeferenced path (``tum/georeferenced.tum`` of the real-file corpus, UTM coordinates, through
+the CLI) is compared in absolute terms: three.js's world positions within 1 mm of the CSV's, as
+the file's origin node makes them (float32 alone would be off by 0.25 m).
+
 three.js's GLTFLoader does not implement KHR_animation_pointer itself (its documentation points to a
 separately registered plugin), so it loads the camera with the static ``yfov`` (the first frame's)
 and ignores the field-of-view channel; the animated ``yfov`` is tested against the validator and

@@ -1,10 +1,10 @@
 """``glb``: the glTF 2.0 camera of :mod:`camlie.export.gltf` in the binary GLB container.
 
-The same document and buffer as ``gltf`` (see there for the content, its float32 precision, the
-animated field of view and ``world_up``), laid out as a 12-byte header (``glTF``, version 2, total
-length), a JSON chunk padded with spaces to a multiple of 4 bytes, and a BIN chunk padded with
-zeros. With ``scene=``, the BIN chunk is the scene's first buffer with camlie's data appended (see
-:mod:`camlie.export.gltf_scene`).
+The same document and buffer as ``gltf`` (see there for the content, the origin node that keeps
+georeferenced paths exact, float32 precision, the animated field of view and ``world_up``), laid
+out as a 12-byte header (``glTF``, version 2, total length), a JSON chunk padded with spaces to a
+multiple of 4 bytes, and a BIN chunk padded with zeros. With ``scene=``, the BIN chunk is the
+scene's first buffer with camlie's data appended (see :mod:`camlie.export.gltf_scene`).
 """
 
 from __future__ import annotations

@@ -1,11 +1,11 @@
 """``gltf``: a glTF 2.0 scene with one animated perspective camera, buffers embedded as base64.
 
 One scene whose root is node 1, ``camera origin`` (a ``translation`` only: the path's origin,
-below), whose child is node 0, ``camera``, holding camera 0; and one animation ``camera path``
+below), the parent of node 0, ``camera``, which holds camera 0; and one animation ``camera path``
 with LINEAR channels on node 0, ``translation`` (camera centres relative to the origin) and
-``rotation`` (camera-to-world quaternions, ``x, y, z, w``), sharing one time accessor. :func:`build` makes the JSON document and
-its binary buffer; this module embeds the buffer as a ``data:`` URI, :mod:`camlie.export.glb` puts
-the same two in a GLB container.
+``rotation`` (camera-to-world quaternions, ``x, y, z, w``), sharing one time accessor.
+:func:`build` makes the JSON document and its binary buffer; this module embeds the buffer as a
+``data:`` URI, :mod:`camlie.export.glb` puts the same two in a GLB container.
 
 - Camera axes are glTF's own (OpenGL: the camera looks down its -Z, +Y up), whatever the path's
   axes: the writer converts with ``path.to_axes("opengl")``.
@@ -16,29 +16,31 @@ the same two in a GLB container.
   centres ``(x, y, z)`` become ``(x, z, -y)`` exactly, camera-to-world quaternions ``q`` become
   ``r q`` with ``r = (-sqrt(1/2), 0, 0, sqrt(1/2))``. Only the world turns; the camera's own
   axes (and so what it sees of the world) are unchanged. ``extras.camlie.world_up`` records it.
+- Origin: accessors are float32 (24 bits), which would put a georeferenced path (UTM or ECEF
+  coordinates, millions of metres, where float32 steps are 0.5 m) off by decimetres. So the
+  camera's parent node holds an offset ``o`` as JSON numbers (float64 in every JSON parser, and in
+  three.js's float64 matrices), and the animation holds ``p - o`` (computed in float64, rounded to
+  float32 once). A client's world position ``o + (p - o)`` is then off by float32's rounding of
+  ``p - o`` only: at most ``2^-24 * max(E, 1)`` per coordinate, ``E`` the largest side of the
+  path's bounding box (1 mm for a path up to 16 km across), where ``2^-24 * |p|`` was. Each
+  coordinate of ``o`` is the roundest number within ``max(E, 1)`` of every frame's: 0 when that
+  will do (a path about the world's origin: its numbers are the ones it had before the origin
+  existed, bit for bit, and a node's local translation is its world one), else a multiple of the
+  largest power of ten that will (``[458000, 5429300, 0]`` for ``tum/georeferenced.tum``), else
+  an integer. ``o`` is in glTF's world (after ``world_up``'s turn); the animation's
+  ``extras.camlie.origin`` records it too. Every file has the parent node, so every file has one
+  structure whether the offset is 0 or not. (A client that composes world matrices in float32 is
+  bound by float32 of the world position itself; no file can change that.)
 - Times start at 0 (glTF requires ``t >= 0``): the file holds ``t - t[0]``, and the animation's
-  ``extras.camlie.start_time`` keeps ``t[0]`` so the original times can be recovered.
-- Origin: accessors are float32 (about 7 significant digits), which would put a georeferenced path
-  (UTM or ECEF coordinates, millions of metres) off by decimetres. So the camera's parent node
-  holds an offset, the origin ``o``, as JSON numbers (float64 in every JSON parser, and in the
-  float64 matrices of three.js), and the animated translations are ``p - o`` (computed in float64,
-  then rounded to float32 once). A client's world position ``o + (p - o)`` is then off by at most
-  float32's rounding of ``p - o``, about ``6e-8 * max(E, 1)`` with ``E`` the largest side of the
-  path's bounding box (under 1 mm for any path up to 16 km across), not ``6e-8 * |p|``. Each
-  coordinate of ``o`` is the roundest number within ``max(E, 1)`` of every frame's coordinate: 0
-  when that is near enough (every path around the world's origin: its file is what it would be
-  without an origin, bit for bit), else a multiple of the largest power of ten that is (for
-  ``tum/georeferenced.tum``, ``[458000, 5429300, 0]``). It is in glTF's world, after
-  ``world_up``'s turn, and ``extras.camlie.origin`` of the animation records it as well.
+  ``extras.camlie.start_time`` keeps ``t[0]`` so the original times can be recovered. So a path at
+  Unix times (1.7e9 s) keeps float32's resolution of its duration (6e-5 s at the end of a
+  22-minute path), not that of the epoch. Times must stay strictly increasing after rounding, so
+  a path with more frames than float32 can tell apart over its duration (frames closer than about
+  ``duration * 1e-7`` seconds) is refused with :class:`~camlie.errors.InputError`.
 - Precision: glTF stores every value as float32. Relative positions, times, quaternions and fields
   of view are rounded once, from float64; quaternions are re-normalised in float64 first and keep
-  their frame-to-frame sign continuity (a float32 quaternion's orientation is within about 2e-7
-  rad of the float64 one). Times are relative to the start, so a path at Unix times (1.7e9 s)
-  keeps float32's resolution of its duration (6e-5 s at the end of a 20-minute path), not of the
-  epoch. Times must stay strictly
-  increasing after rounding, so a path with more frames than float32 can tell apart over its
-  duration (frames closer than about ``duration * 1e-7`` seconds) is refused with
-  :class:`~camlie.errors.InputError`.
+  their frame-to-frame sign continuity (a float32 quaternion is within 6e-8 per component, its
+  orientation within about 2e-7 rad, of the float64 one).
 - Field of view: camera 0's ``yfov`` (vertical, radians) is the first frame's ``fov``, or 50
   degrees for a path without one. When the path's ``fov`` varies (its float32 radians are not all
   equal), a third LINEAR channel animates ``yfov`` through the ratified ``KHR_animation_pointer``
