@@ -1,9 +1,17 @@
 """Writers: one module per output format, each with ``write(path, stream, options)``.
 
 :func:`write` picks the format (``format=``, else the file's extension, else ``csv``), converts the
-path to the requested camera axes, and writes atomically: into a temporary file beside the target,
-renamed over it only when complete, so a failure leaves no partial file and never clobbers an
-existing one. Adding a format means adding a module and a line in ``FORMATS``.
+path to the requested camera axes (by default the format's own, :data:`DEFAULT_AXES`, else the
+path's), and writes atomically: into a temporary file beside the target, renamed over it only when
+complete, so a failure leaves no partial file and never clobbers an existing one. Adding a format
+means adding a module and a line in ``FORMATS``.
+
+Side files: a format that writes companions beside its output (COLMAP's ``cameras.txt`` ...) names
+them in its module's ``SIDE_FILES`` and opens each with ``options.side(name)``. The user named only
+the output, so before anything is written each side file that exists is checked: one that camlie
+wrote (its leading comment lines hold :data:`MARK`, which every side file camlie writes carries) may
+be replaced; any other is refused (``force=True``, ``--force``, replaces it). Every file of one
+output is written to its temporary file first, then all are renamed, companions before the output.
 """
 
 from __future__ import annotations
@@ -13,11 +21,11 @@ import os
 import sys
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import BinaryIO
 
-from camlie.errors import InputError
+from camlie.errors import InputError, Problem, option
 from camlie.path import CameraPath
 
 Progress = Callable[[int], None]
@@ -31,7 +39,9 @@ class Options:
     ``progress`` is called with frames written; ``target`` is the output file (for formats that
     write a companion file beside it); ``size`` the render ``(width, height)`` in pixels for
     formats with intrinsics; ``world_up`` ``"y"`` or ``"z"``, the world's up axis, for glTF (whose
-    world is Y-up); ``scene`` an existing glTF/GLB scene to add the camera to.
+    world is Y-up); ``scene`` an existing glTF/GLB scene to add the camera to; ``side(name)``
+    opens the side file ``name`` (one of the format's ``SIDE_FILES``) beside the target, written
+    and renamed together with it, or is ``None`` when the output is a stream.
     """
 
     progress: Progress | None = None
@@ -39,6 +49,7 @@ class Options:
     size: tuple[int, int] | None = None
     world_up: str = "y"
     scene: Path | None = None
+    side: Callable[[str], BinaryIO] | None = None
 
     def advance(self, frames: int) -> None:
         if self.progress is not None:
@@ -58,9 +69,61 @@ FORMATS: dict[str, tuple[str, bool]] = {
 }
 """Format name -> (module, binary?)."""
 
+DEFAULT_AXES: dict[str, str] = {"tum": "opencv", "kitti": "opencv"}
+"""Formats whose poses are in given camera axes unless the caller asks for others: TUM and KITTI
+poses are of the camera's optical frame (OpenCV axes), as the TUM RGB-D and KITTI datasets define
+them, whatever the path's axes (KITTI is always OpenCV; its writer ignores ``axes``). The other
+formats keep the path's axes (csv, json, npy) or have fixed axes of their own (gltf, glb, colmap,
+nerf, nerfstudio)."""
+
 EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb", ".kitti": "kitti"}
 NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
 """File names that say their format, ahead of the extension (``images.txt`` is not TUM)."""
+
+MARK = "written by camlie"
+"""The comment every side file camlie writes holds in its header (``# written by camlie 0.3.0``)."""
+
+
+def mark() -> str:
+    """The header comment line that tells a file camlie wrote: ``# written by camlie VERSION``."""
+    from camlie._version import __version__
+
+    return f"# {MARK} {__version__}\n"
+
+
+def written_by_camlie(path: Path) -> bool:
+    """Whether ``path`` is a file whose leading ``#`` comment lines hold :data:`MARK`."""
+    try:
+        with open(path, "rb") as stream:
+            head = stream.read(4096).decode("utf-8", "replace")
+    except OSError:
+        return False
+    for line in head.splitlines():
+        line = line.strip()
+        if not line.startswith("#"):
+            return False
+        if line.lstrip("#").strip().startswith(MARK):
+            return True
+    return False
+
+
+def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: bool = False) -> None:
+    """Check the side files ``names`` beside ``target`` before anything is written: the target must
+    not be named as one of them, and each that exists must be a file camlie wrote, unless
+    ``force``. Raises :class:`InputError` naming every side file refused."""
+    if target.name.lower() in {name.lower() for name in names}:
+        raise InputError(f"cannot write {fmt} to '{target}': {fmt} writes a side file of that name beside its output; "
+                         "give the output another name")
+    paths = [target.with_name(name) for name in names]
+    problems = [Problem(f"'{p}' is a directory; {fmt} writes a side file of that name beside '{target}'") for p in paths if p.is_dir()]
+    foreign = [f"'{p}'" for p in paths if not force and p.exists() and not p.is_dir() and not written_by_camlie(p)]
+    if foreign:
+        them = f"{', '.join(foreign[:-1])} and {foreign[-1]} exist and were" if len(foreign) > 1 else f"{foreign[0]} exists and was"
+        it = "them" if len(foreign) > 1 else "it"
+        problems.append(Problem(f"{them} not written by camlie; writing '{target}' would replace {it}: write the output "
+                                f"into another folder, or pass --force (library: force=True) to replace {it}"))
+    if problems:
+        raise InputError(problems)
 
 
 def format_for(target: str | Path | None, format: str | None = None) -> str:
@@ -77,8 +140,8 @@ def format_for(target: str | Path | None, format: str | None = None) -> str:
     suffix = Path(target).suffix.lower()
     if suffix not in EXTENSIONS:
         raise InputError(
-            f"cannot tell the format of '{target}' from its extension; pass -f/--format "
-            f"({', '.join(FORMATS)}) or use one of {', '.join(EXTENSIONS)}")
+            f"cannot tell the format of '{target}' from its extension; pass {option('format')} with one of "
+            f"{', '.join(FORMATS)}, or use one of {', '.join(EXTENSIONS)}")
     return EXTENSIONS[suffix]
 
 
@@ -92,64 +155,92 @@ def write(
     size: tuple[int, int] | None = None,
     world_up: str = "y",
     scene: str | Path | None = None,
+    force: bool = False,
 ) -> str:
     """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
-    stream) in ``format``, with poses in camera ``axes`` (default: the path's). ``progress``,
-    ``size``, ``world_up`` and ``scene`` are as in :class:`Options`. Returns the format."""
+    stream) in ``format``, with poses in camera ``axes`` (default: the format's
+    :data:`DEFAULT_AXES`, else the path's). ``progress``, ``size``, ``world_up`` and ``scene`` are
+    as in :class:`Options`; ``force`` replaces side files that camlie did not write (see the module
+    docstring). Returns the format."""
     name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
     fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
     module_name, binary = FORMATS[fmt]
     writer = importlib.import_module(module_name)
+    axes = DEFAULT_AXES.get(fmt) if axes is None else axes
     if axes is not None:
         from camlie.axes import AXES
 
         if axes not in AXES:
             raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
         path = path.to_axes(axes)
-    settings = dict(progress=progress, size=size, world_up=world_up, scene=None if scene is None else Path(scene))
+    options = Options(progress=progress, size=size, world_up=world_up, scene=None if scene is None else Path(scene))
     if target is None or (isinstance(target, (str, Path)) and str(target) == "-"):
         stream = sys.stdout.buffer
         if binary and stream.isatty():
-            raise InputError(f"format '{fmt}' is binary; write it to a file with -o, or redirect standard output")
-        writer.write(path, stream, Options(**settings))
+            raise InputError(f"format '{fmt}' is binary; write it to a file ({option('target')}), or redirect standard output")
+        writer.write(path, stream, options)
         stream.flush()
     elif isinstance(target, (str, Path)):
-        with atomic_output(Path(target)) as stream:
-            writer.write(path, stream, Options(target=Path(target), **settings))
+        names = getattr(writer, "SIDE_FILES", ())
+        check_side_files(Path(target), names, fmt, force=force)
+        output = atomic_output(Path(target))
+        with output as stream:
+            writer.write(path, stream, replace(options, target=Path(target), side=output.open_side if names else None))
     else:
-        writer.write(path, target, Options(**settings))
+        writer.write(path, target, options)
     return fmt
 
 
 class atomic_output:
-    """A binary file that appears at ``target`` only once it is completely written."""
+    """A binary file that appears at ``target`` only once it is completely written, with any side
+    files added by :meth:`open`: each goes to a temporary file beside its target; when the block
+    ends without error all are renamed over their targets (the side files first), else all are
+    removed."""
 
     def __init__(self, target: Path) -> None:
         self.target = target
+        self.files: list[tuple[Path, str, BinaryIO]] = []
 
     def __enter__(self) -> BinaryIO:
-        directory = self.target.parent if str(self.target.parent) else Path(".")
+        return self.open(self.target)
+
+    def open(self, target: Path) -> BinaryIO:
+        """The stream of one more file of this output, at ``target``."""
+        directory = target.parent if str(target.parent) else Path(".")
         if not directory.is_dir():
-            raise InputError(f"cannot write '{self.target}': no such directory '{directory}'")
+            raise InputError(f"cannot write '{target}': no such directory '{directory}'")
         try:
-            fd, self.temp = tempfile.mkstemp(dir=directory, prefix=f".{self.target.name}.", suffix=".part")
+            fd, temp = tempfile.mkstemp(dir=directory, prefix=f".{target.name}.", suffix=".part")
         except OSError as error:
-            raise InputError(f"cannot write '{self.target}': {error.strerror}") from None
-        self.stream = os.fdopen(fd, "wb")
-        return self.stream
+            raise InputError(f"cannot write '{target}': {error.strerror}") from None
+        stream = os.fdopen(fd, "wb")
+        self.files.append((target, temp, stream))
+        return stream
+
+    def open_side(self, name: str) -> BinaryIO:
+        """:meth:`open` the side file ``name`` beside the target."""
+        return self.open(self.target.with_name(name))
 
     def __exit__(self, kind: object, error: object, trace: object) -> None:
-        self.stream.close()
-        if error is not None:
-            os.unlink(self.temp)
-            return
+        current = self.target  # the file an OSError is about
         try:
-            mode = self.target.stat().st_mode & 0o777 if self.target.exists() else 0o666 & ~_umask()
-            os.chmod(self.temp, mode)
-            os.replace(self.temp, self.target)
+            for target, _, stream in self.files:
+                current = target
+                stream.close()
+            if error is not None:
+                return
+            for target, temp, _ in self.files:
+                current = target
+                os.chmod(temp, target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~_umask())
+            for target, temp, _ in self.files[1:] + self.files[:1]:
+                current = target
+                os.replace(temp, target)
         except OSError as error_:
-            os.unlink(self.temp)
-            raise InputError(f"cannot write '{self.target}': {error_.strerror}") from None
+            raise InputError(f"cannot write '{current}': {error_.strerror}") from None
+        finally:
+            for _, temp, _ in self.files:
+                if os.path.exists(temp):
+                    os.unlink(temp)
 
 
 def _umask() -> int:

@@ -16,24 +16,26 @@ name                      file                                                  
 ``nerf``                  NeRF / instant-ngp / nerfstudio ``transforms.json``   opengl
 ``nerfstudio``            nerfstudio ``camera_path.json``, its ``camera_path``  opengl
 ``nerfstudio-keyframes``  nerfstudio ``camera_path.json``, its ``keyframes``    opengl
+``euroc``                 EuRoC / ASL pose CSV (``#timestamp, p_RS_R_x, ...``)  opencv [1]
 ``csv``                   camlie's CSV output                                   opengl [1]
 ``json``                  camlie's JSON output                                  its own
 ========================  ====================================================  ==========
 
-[1] The format does not say; ``axes=`` (``--in-axes``) overrides the default (and a camlie TUM
-file's header, which says).
+[1] The format does not say; ``axes=`` (``--in-axes``) overrides the default, and the header of
+a TUM or CSV file that camlie wrote (``# camlie ... camera axes opencv``), which says.
 """
 
 from __future__ import annotations
 
 import importlib
 import re
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from camlie.errors import InputError
+from camlie.errors import CamlieWarning, InputError, option, warnings_named
 from camlie.export import NAMES  # the file names that say their format, for reading as for writing
 from camlie.keyframes import Keyframes
 from camlie.load import Source, read_text
@@ -46,6 +48,7 @@ READERS: dict[str, tuple[str, str]] = {
     "nerf": ("camlie.readers.nerf", "parse"),
     "nerfstudio": ("camlie.readers.nerfstudio", "parse"),
     "nerfstudio-keyframes": ("camlie.readers.nerfstudio", "parse_keyframes"),
+    "euroc": ("camlie.readers.euroc", "parse"),
     "csv": ("camlie.readers.csv", "parse"),
     "json": ("camlie.readers.json", "parse"),
 }
@@ -60,8 +63,8 @@ _INTEGER = re.compile(r"^[-+]?\d+$")
 
 def detect(name: str, text: str) -> str:
     """The reader for a file: from its name where that is unambiguous (:data:`NAMES`,
-    ``transforms_*.json``, :data:`SUFFIXES`), else from its content. Raises :class:`InputError`
-    when neither tells."""
+    ``transforms_*.json``, :data:`SUFFIXES`; a ``.csv`` with an EuRoC header is ``euroc``), else
+    from its content. Raises :class:`InputError` when neither tells."""
     path = Path(name)
     lower = path.name.lower()
     if lower in NAMES:
@@ -69,14 +72,16 @@ def detect(name: str, text: str) -> str:
     if lower.startswith("transforms_") and lower.endswith(".json"):
         return "nerf"  # the NeRF synthetic scenes' transforms_train.json, _val, _test
     if path.suffix.lower() in SUFFIXES:
-        return SUFFIXES[path.suffix.lower()]
+        named = SUFFIXES[path.suffix.lower()]
+        return "euroc" if named == "csv" and _is_euroc(text) else named
     try:
         found = _from_content(text)
     except InputError as error:
         raise error.with_source(name) from None
     if found is None:
         raise InputError(
-            f"cannot tell the format from the name or the content; pass --from ({', '.join(READERS)})", name)
+            f"cannot tell the format from the name or the content; pass {option('format', where='load')} "
+            f"with one of {', '.join(READERS)}", name)
     return found
 
 
@@ -93,6 +98,8 @@ def _from_content(text: str) -> str | None:
             return "keys"
         return None
     head = text[:4096]
+    if _is_euroc(head):
+        return "euroc"
     if "Image list with two lines of data per image" in head or "IMAGE_ID, QW, QX, QY, QZ" in head:
         return "colmap"
     if "Camera list with one line of data per camera" in head:
@@ -114,13 +121,20 @@ def _from_content(text: str) -> str | None:
     return None
 
 
+def _is_euroc(text: str) -> bool:
+    from camlie.readers.euroc import is_euroc  # imported here: most inputs are not CSV
+
+    return is_euroc(text)
+
+
 def parse(
     text: str, name: str = "<keys>", format: str | None = None, *, repair: bool = False,
-    axes: str | None = None, cameras: str | None = None, cameras_name: str = "cameras.txt",
+    axes: str | None = None, cameras: str | None = None, cameras_name: str = "cameras.txt", order: str = "name",
 ) -> Keyframes:
     """Keys from the text of a file in ``format`` (default: :func:`detect`). ``axes`` gives the
     camera axes of a format that does not say (tum, csv); ``cameras`` is the text of a COLMAP
-    ``cameras.txt``, for the field of view."""
+    ``cameras.txt``, for the field of view; ``order="file"`` keeps a transforms.json's frames in
+    file order rather than sorted by ``file_path`` (see :mod:`camlie.readers.nerf`)."""
     fmt = detect(name, text) if format is None else format
     if fmt not in READERS:
         raise InputError(f"unknown format {fmt!r} to read; choose one of {', '.join(READERS)}")
@@ -133,6 +147,11 @@ def parse(
     reader = getattr(importlib.import_module(module_name), function)
     if fmt == "colmap":
         return reader(text, name, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
+    if fmt == "nerf":
+        return reader(text, name, repair=repair, axes=axes, order=order)
+    if order != "name":
+        warnings.warn(f"{name}: order={order!r} (--file-order) is for a transforms.json's frames; a {fmt} file is read in its own order",
+                      CamlieWarning, stacklevel=3)
     return reader(text, name, repair=repair, axes=axes)
 
 
@@ -145,6 +164,9 @@ def load(
     every: int | None = None,
     select: slice | str | None = None,
     axes: str | None = None,
+    order: str = "name",
+    dataparser: str | Path | tuple[Any, float] | None = None,
+    dataparser_inverse: bool = False,
 ) -> Keyframes:
     """Read keys from ``source`` (a path, ``"-"`` for standard input, or an open file) in ``format``
     (a name in :data:`READERS`; default: :func:`detect`), then keep ``select`` and every ``every``-th
@@ -153,7 +175,9 @@ def load(
     A COLMAP ``images.txt`` read from a path takes the field of view from the ``cameras.txt``
     beside it, if there is one. ``repair`` projects near-rotations onto SO(3) with a warning;
     ``max_bytes`` limits the size of the file (default :data:`camlie.load.MAX_BYTES`); ``axes``
-    is as in :func:`parse`. Every problem is an :class:`InputError` naming the file, and the line
+    and ``order`` are as in :func:`parse`. ``dataparser`` (a nerfstudio ``dataparser_transforms.json``,
+    or its ``(4x4 transform, scale)``) moves the keys into the world nerfstudio trained and renders
+    in, or with ``dataparser_inverse`` back out of it (:mod:`camlie.readers.dataparser`). Every problem is an :class:`InputError` naming the file, and the line
     or key and the field.
     """
     name, text = read_text(source, max_bytes)
@@ -163,11 +187,20 @@ def load(
         beside = Path(source).with_name("cameras.txt")
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
-    keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
-    try:
-        return subsample(keys, every=every, select=select)
-    except InputError as error:
-        raise error.with_source(name) from None
+    with warnings_named(name, cameras_name):
+        keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, order=order)
+        try:
+            keys = subsample(keys, every=every, select=select)
+        except InputError as error:
+            raise error.with_source(name) from None
+    if dataparser is None:
+        if dataparser_inverse:
+            raise InputError(f"{option('dataparser_inverse')} undoes a {option('dataparser')}; give the file too")
+        return keys
+    from camlie.readers import dataparser as world
+
+    transform = world.read(dataparser) if isinstance(dataparser, (str, Path)) else world.checked(dataparser)
+    return world.apply(keys, transform, inverse=dataparser_inverse)
 
 
 def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str | None = None) -> Keyframes:
@@ -180,10 +213,10 @@ def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str 
     if select is not None:
         index = index[_slice(select)]
         if len(index) < 2:
-            raise InputError(f"--select {_shown(select)} keeps {len(index)} of the {n} poses (numbered from 0); a camera path needs at least 2")
+            raise InputError(f"{option('select', _shown(select))} keeps {len(index)} of the {n} poses (numbered from 0); a camera path needs at least 2")
     if every is not None:
         if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-            raise InputError(f"--every must be a whole number of at least 1, not {every!r}")
+            raise InputError(f"{option('every')} must be a whole number of at least 1, not {every!r}")
         picked = index[:: int(every)]
         index = picked if picked[-1] == index[-1] else np.append(picked, index[-1])
     return keys if len(index) == n else keys.select(index)
@@ -192,11 +225,11 @@ def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str 
 def _slice(select: slice | str) -> slice:
     if isinstance(select, slice):
         if select.step is not None and select.step <= 0:
-            raise InputError(f"--select must keep the poses in order (a positive step), not {_shown(select)}")
+            raise InputError(f"{option('select')} must keep the poses in order (a positive step), not {_shown(select)}")
         return select
     match = re.fullmatch(r"\s*([-+]?\d{1,18})?\s*:\s*([-+]?\d{1,18})?\s*", select) if isinstance(select, str) else None
     if match is None:
-        raise InputError(f"--select takes START:STOP (keys numbered from 0; e.g. 100:500, :500, -200:), not {select!r}")
+        raise InputError(f"{option('select')} takes START:STOP (keys numbered from 0; e.g. 100:500, :500, -200:), not {select!r}")
     start, stop = (None if g is None else int(g) for g in match.groups())
     return slice(start, stop)
 
