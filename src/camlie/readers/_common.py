@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem, option
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
 
 
@@ -108,7 +108,7 @@ def check_axes(axes: str | None, format: str, own: str) -> None:
     """Formats with a camera-axes convention of their own refuse another one."""
     if axes is not None and axes != own:
         raise InputError(
-            f"a {format} file is in {own} camera axes, not {axes}; --in-axes is only for formats "
+            f"a {format} file is in {own} camera axes, not {axes}; {option('axes', where='load')} is only for formats "
             "that do not say (tum, csv)")
 
 
@@ -153,6 +153,13 @@ def plain_array(values: list[Any], shape: tuple[int, ...]) -> np.ndarray | None:
     if array.dtype.kind not in "fi" or array.shape != (len(values), *shape):
         return None
     return array.astype(float)
+
+
+def natural_key(name: str) -> tuple[tuple[int, int, str], ...]:
+    """Sort key comparing digit runs as numbers (``frame_2`` < ``frame_10``): by their length
+    without leading zeros, then digit by digit."""
+    parts = re.split(r"([0-9]+)", name)  # odd items are the digit runs
+    return tuple((0, len(part.lstrip("0")), part.lstrip("0")) if i % 2 else (1, 0, part) for i, part in enumerate(parts) if part)
 
 
 def is_number(value: Any) -> bool:
