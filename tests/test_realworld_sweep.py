@@ -6,8 +6,9 @@ file added there is covered with no change here. A file is a camera input unless
 :data:`REFUSED` with the reason camlie cannot use it and the message it must give (exit 2).
 
 Each input is read as ``camlie interp FILE --every K --timing uniform -n N`` reads it, with ``K``
-keeping about a dozen keys and ``N`` the number of keys: uniform timing puts frame ``k`` exactly on
-key ``k``, so every frame of the output is a key, a camera of the input file. Each output is read
+keeping about a dozen keys and ``N`` the number of keys (one more for a path that loops, whose
+last frame is key 0 again): uniform timing puts frame ``k`` on key ``k`` (to rounding), so every
+frame of the output is a key, a camera of the input file. Each output is read
 back with no option (camlie's readers find the format and the camera axes; ``.npy`` with NumPy,
 in the input's axes; glTF from its JSON and buffers, composing the camera node's animated TRS with
 its parents' transforms, as a glTF client does) and compared with the input's keys in OpenGL axes:
@@ -79,8 +80,6 @@ REFUSED: dict[str, tuple[str, str]] = {
 PENDING: dict[tuple[str, str | None], str] = {
     ("nerf/fox/transforms.json", None): "issue 7 item 8 (checks): 8 rotations off orthonormal by 1.1-1.7e-6 are refused",
     ("tum/V102.txt", None): "issue 7 item 9 (checks): 4 repeated timestamps refuse the whole file",
-    ("tum/georeferenced.tum", "gltf"): "issue 7 item 7 (gltf): float32 positions at 5e6 m are off by up to 0.25 m",
-    ("tum/georeferenced.tum", "glb"): "issue 7 item 7 (gltf): float32 positions at 5e6 m are off by up to 0.25 m",
 }
 """(input, output format or None for every test of the input) that fail today for an item another
 branch fixes: strict xfail, so remove the line once that is merged and the case passes."""
@@ -198,10 +197,11 @@ def test_interp_into_every_format_reads_back_the_same_cameras(cli, tmp_path, cas
     need_corpus(relative)
     keys = keys_of(relative, source)
     out = tmp_path / FORMATS[fmt]
-    result = cli("interp", *input_args(relative, source), "--timing", "uniform", "-n", str(len(keys)), "-f", fmt, "-o", str(out))
+    result = cli("interp", *input_args(relative, source), "--timing", "uniform", "-n", str(frames_of(keys)), "-f", fmt, "-o", str(out))
     assert result.exit_code == 0, result.stderr
     assert "internal error" not in result.stderr
-    expected = keys.poses if keys.axes == "opengl" else keys.poses * [1.0, -1.0, -1.0, 1.0]
+    poses = key_frames(keys)
+    expected = poses if keys.axes == "opengl" else poses * [1.0, -1.0, -1.0, 1.0]
     if fmt in ("gltf", "glb"):
         got, times = gltf_world_poses(out)
         extent = max(1.0, float(np.ptp(expected[:, :3, 3], axis=0).max()))
@@ -209,7 +209,7 @@ def test_interp_into_every_format_reads_back_the_same_cameras(cli, tmp_path, cas
     else:
         if fmt == "npy":
             got = np.load(out, allow_pickle=False)
-            assert got.dtype == np.float64 and got.shape == (len(keys), 4, 4)
+            assert got.dtype == np.float64 and got.shape == expected.shape
             got = got if keys.axes == "opengl" else got * [1.0, -1.0, -1.0, 1.0]  # the input's axes
             times = None
         else:
@@ -220,7 +220,7 @@ def test_interp_into_every_format_reads_back_the_same_cameras(cli, tmp_path, cas
             times = back.times
         scale = max(1.0, float(np.linalg.norm(expected[:, :3, 3], axis=1).max()))
         centre_tol, rotation_tol = TEXT_TOL * scale, TEXT_TOL
-    assert got.shape == expected.shape, f"{len(got)} frames back, {len(keys)} keys"
+    assert got.shape == expected.shape, f"{len(got)} frames back, {len(expected)} expected"
     np.testing.assert_allclose(got[:, :3, 3], expected[:, :3, 3], rtol=0, atol=centre_tol, err_msg="camera centres")
     view, view_expected = -got[:, :3, 2], -expected[:, :3, 2]  # OpenGL cameras look down their -z
     np.testing.assert_allclose(view, view_expected, rtol=0, atol=rotation_tol, err_msg="viewing directions")
@@ -233,17 +233,28 @@ def test_interp_into_every_format_reads_back_the_same_cameras(cli, tmp_path, cas
         np.testing.assert_allclose(times, np.linspace(0.0, span[-1] - span[0], len(span)), rtol=0, atol=tol * (span[-1] - span[0]))
 
 
+def frames_of(keys: Keyframes) -> int:
+    """One frame per key, and the first key again at the end of a path that loops (a nerfstudio
+    viewer's ``is_cycle``)."""
+    return len(keys) + bool(keys.loop)
+
+
+def key_frames(keys: Keyframes) -> np.ndarray:
+    """The poses the frames of ``--timing uniform -n frames_of(keys)`` are: the keys (and key 0)."""
+    return np.concatenate([keys.poses, keys.poses[:1]]) if keys.loop else keys.poses
+
+
 def reference_times(keys: Keyframes) -> np.ndarray:
-    """The frame times of ``--timing uniform -n len(keys)``, from the library: the keys' span (0 to
-    K-1 without times), evenly. Each frame is a key (checked, to rounding), so the output's cameras
-    are the input's."""
+    """The frame times of ``--timing uniform -n frames_of(keys)``, from the library: the legs evenly
+    over the keys' span (0 to K-1 without times). Each frame is a key (checked, to rounding), so the
+    output's cameras are the input's."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CamlieWarning)
-        path = interpolate(keys, frames=len(keys), timing="uniform")
+        path = interpolate(keys, frames=frames_of(keys), timing="uniform")
     span = path.times[-1] - path.times[0]
-    np.testing.assert_allclose(path.key_times, path.times, rtol=0, atol=1e-14 * max(span, abs(path.times[0])))
+    np.testing.assert_allclose(path.key_times[: len(keys)], path.times[: len(keys)], rtol=0, atol=1e-14 * max(span, abs(path.times[0])))
     scale = max(1.0, float(np.abs(keys.positions).max()))
-    np.testing.assert_allclose(path.poses, keys.poses, rtol=0, atol=1e-13 * scale)
+    np.testing.assert_allclose(path.poses, key_frames(keys), rtol=0, atol=1e-13 * scale)
     return path.times
 
 

@@ -69,12 +69,12 @@ FORMATS: dict[str, tuple[str, bool]] = {
 }
 """Format name -> (module, binary?)."""
 
-DEFAULT_AXES: dict[str, str] = {"tum": "opencv", "kitti": "opencv"}
-"""Formats whose poses are in given camera axes unless the caller asks for others: TUM and KITTI
-poses are of the camera's optical frame (OpenCV axes), as the TUM RGB-D and KITTI datasets define
-them, whatever the path's axes (KITTI is always OpenCV; its writer ignores ``axes``). The other
-formats keep the path's axes (csv, json, npy) or have fixed axes of their own (gltf, glb, colmap,
-nerf, nerfstudio)."""
+DEFAULT_AXES: dict[str, str] = {"tum": "opencv"}
+"""Formats whose poses are in given camera axes unless the caller asks for others: TUM poses are of
+the camera's optical frame (OpenCV axes), as the TUM RGB-D benchmark and the SLAM systems that
+write TUM files define them, whatever the path's axes. The other formats keep the path's axes (csv,
+json, npy) or have fixed axes of their own, whatever ``axes`` says (kitti and colmap OpenCV; gltf,
+glb, nerf and nerfstudio OpenGL)."""
 
 EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb", ".kitti": "kitti"}
 NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
