@@ -15,7 +15,8 @@
 - The world up is +z (EuRoC's world is gravity-aligned, z up), which only breaks the tie of an
   exact half turn between two keys.
 - Quaternions are normalised (a warning where the norm is off 1 by more than 0.01; a zero one is
-  an error naming its line). Reading is vectorised: 28,000 rows take about a tenth of a second.
+  an error naming its line). The numbers are converted in one NumPy call (the 16,702 rows of
+  EuRoC V1_02's ground truth in about 0.2 s).
 """
 
 from __future__ import annotations
