@@ -132,7 +132,7 @@ def parse(
     axes: str | None = None, cameras: str | None = None, cameras_name: str = "cameras.txt", order: str = "name",
 ) -> Keyframes:
     """Keys from the text of a file in ``format`` (default: :func:`detect`). ``axes`` gives the
-    camera axes of a format that does not say (tum, csv); ``cameras`` is the text of a COLMAP
+    camera axes of a format that does not say (tum, euroc, csv); ``cameras`` is the text of a COLMAP
     ``cameras.txt``, for the field of view; ``order="file"`` keeps a transforms.json's frames in
     file order rather than sorted by ``file_path`` (see :mod:`camlie.readers.nerf`)."""
     fmt = detect(name, text) if format is None else format

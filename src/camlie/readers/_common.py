@@ -109,7 +109,7 @@ def check_axes(axes: str | None, format: str, own: str) -> None:
     if axes is not None and axes != own:
         raise InputError(
             f"a {format} file is in {own} camera axes, not {axes}; {option('axes', where='load')} is only for formats "
-            "that do not say (tum, csv)")
+            "that do not say (tum, euroc, csv)")
 
 
 _DECLARED = re.compile(r"^#.*\bcamera axes (opengl|opencv)\b", re.MULTILINE)
