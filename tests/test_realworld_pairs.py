@@ -163,6 +163,16 @@ def test_the_issue_commands_give_the_same_cameras(sh, tmp_path, realworld):
     assert validated.exit_code == 0 and "camera axes opencv" in " ".join(validated.stdout.split())
 
 
+def test_a_csv_on_standard_input_keeps_its_axes(cli, realworld):
+    tum = str(realworld("tum/fr2_desk_ORB_kf_mono.txt"))
+    csv_text = cli("interp", tum, "-n", "5").stdout
+    assert "camera axes opencv" in csv_text.splitlines()[0]
+    via = cli("interp", "-", "-n", "5", "-f", "kitti", input=csv_text)
+    direct = cli("interp", tum, "-n", "5", "-f", "kitti")
+    assert via.exit_code == direct.exit_code == 0, via.stderr
+    np.testing.assert_allclose(np.loadtxt(io.StringIO(via.stdout)), np.loadtxt(io.StringIO(direct.stdout)), rtol=0, atol=TOL)
+
+
 def test_pandas_reads_camlies_csv_and_the_axes_line_is_a_comment(cli, tmp_path, realworld):
     pandas = pytest.importorskip("pandas")
     out = tmp_path / "p.csv"
