@@ -10,6 +10,7 @@ lengths of the curve; the curve (:mod:`camlie.curves`) through the method's poin
 from __future__ import annotations
 
 import warnings
+from dataclasses import replace
 
 import numpy as np
 
@@ -152,6 +153,10 @@ def interpolate(
     if orient != "keys":
         poses[:, :3, :3] = _orientations(orient, solver, evaluate, keys, points, plan, motion, poses, shape, times)
         raw = None
+        at_keys = axes_mod.convert_poses(keys.poses, keys.axes, "opengl").copy()  # the path's keys: as the path looks there
+        at_keys[:, :3, :3] = _orientations(orient, solver, evaluate, keys, points, plan, plan.knots[:count], at_keys, shape,
+                                           plan.arrivals[:count])
+        keys = replace(keys, poses=axes_mod.convert_poses(at_keys, "opengl", keys.axes), oriented=None)
     fov = None if keys.fov is None else np.interp(motion, plan.knots, np.append(keys.fov, keys.fov[0]) if loop else keys.fov)
     path = CameraPath(times=times, poses=poses, fov=fov, axes="opengl", method=method, curve=curve,
                       raw_extrinsics=raw, key_times=clock.unease(passed, plan.start, plan.end, ease),

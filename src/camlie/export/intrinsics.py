@@ -1,11 +1,17 @@
 """The pinhole camera behind the formats that carry intrinsics (COLMAP, NeRF, nerfstudio, glTF):
-its default field of view and render size, its focal lengths, and the names of its frames."""
+its default field of view and render size, its focal lengths, and the names of its frames.
+
+camlie's cameras are ideal pinholes: square pixels, the principal point at the image centre, no
+distortion. When the keys' capture had more (:attr:`Keyframes.lens`), :func:`render_size`, which
+every writer with intrinsics calls once, says so in a :class:`~camlie.errors.CamlieNotice`."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from camlie.errors import InputError
+from camlie.errors import CamlieNotice, InputError
 from camlie.export import Options
 from camlie.path import CameraPath
 
@@ -17,7 +23,9 @@ DEFAULT_SIZE = (1920, 1080)
 
 def render_size(options: Options, path: CameraPath) -> tuple[int, int]:
     """``(width, height)``: ``options.size``, else the size of the keys' images (``path.size``),
-    else :data:`DEFAULT_SIZE`."""
+    else :data:`DEFAULT_SIZE`; and a notice of the lens details the pinhole drops, if any."""
+    if path.keys is not None and path.keys.lens is not None:
+        warnings.warn(path.keys.lens, CamlieNotice, stacklevel=3)
     if options.size is None:
         return DEFAULT_SIZE if path.size is None else path.size
     width, height = options.size

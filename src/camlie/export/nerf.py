@@ -14,7 +14,13 @@
   the first frame's.
 - ``file_path``: ``images/frame_00000.png`` for frame 0, and so on (numbered from 0 as camlie's
   frames are; 5 digits, more for paths of more than 100,000 frames). No images are written: the
-  names are where a renderer would put them.
+  names are where a renderer would put them, in the convention of the loaders that read a file of
+  that name. A file named ``transforms.json`` is read by nerfstudio's ``nerfstudio-data``
+  dataparser, which opens ``file_path`` as it is, so it gets the extension. A file named like the
+  NeRF synthetic scenes' splits, ``transforms_train.json`` (``_val``, ``_test``, ...), is read by
+  Blender-synthetic loaders (the original NeRF code, nerfstudio's ``blender-data``, D-NeRF), which
+  open ``file_path + ".png"``, so it gets ``images/frame_00000`` without one. instant-ngp reads
+  both: it opens a ``file_path`` with an extension as it is, and adds ``.png`` to one without.
 - ``time``: the frame's time in seconds (not D-NeRF's normalised ``[0, 1]``).
 
 This module also holds the pinhole helpers that the colmap and nerfstudio writers share.
@@ -45,7 +51,8 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     head.update(cx=width / 2.0, cy=height / 2.0, w=width, h=height)
     stream.write(json.dumps(head)[:-1].encode() + b', "frames": [\n')
     poses = se3.compose(gl.rotations, gl.positions) + 0.0
-    names = frame_names(len(gl), "images/frame_{}.png")
+    blender = options.target is not None and options.target.name.lower().startswith("transforms_")
+    names = frame_names(len(gl), "images/frame_{}" if blender else "images/frame_{}.png")
     for start in range(0, len(gl), CHUNK):
         stop = min(start + CHUNK, len(gl))
         rows = []
