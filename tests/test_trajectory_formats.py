@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 import pytest
 
+import camlie
 from camlie import readers, se3
 from camlie.errors import CamlieWarning, InputError
 from camlie.export import format_for, write
@@ -29,12 +30,7 @@ NAMES = {
 }
 KEEPS_TIMES = {"tum", "nerf", "nerfstudio", "csv", "json"}
 KEEPS_FOV = {"colmap", "nerf", "nerfstudio", "csv", "json"}
-OWN_AXES = {"kitti": "opencv", "colmap": "opencv", "nerf": "opengl", "nerfstudio": "opengl"}
-
-
-def read_back(fmt: str, target, axes: str) -> Keyframes:
-    """camlie's CSV does not record its axes: say them, as --in-axes would."""
-    return readers.load(target, fmt if fmt != "csv" else None, axes=axes if fmt == "csv" else None)
+OWN_AXES = {"tum": "opencv", "kitti": "opencv", "colmap": "opencv", "nerf": "opengl", "nerfstudio": "opengl"}
 
 
 @pytest.fixture(params=[("lie", "opengl"), ("quaternion", "opencv"), ("lie", "opencv")], ids=lambda p: "-".join(p))
@@ -50,7 +46,7 @@ def path(request):
 def test_round_trip(tmp_path, path, fmt):
     target = tmp_path / NAMES[fmt]
     write(path, target, format=fmt)
-    keys = read_back(fmt, target, path.axes)
+    keys = readers.load(target, fmt)
     assert keys.axes == OWN_AXES.get(fmt, path.axes)
     expected = path.to_axes(keys.axes)
     np.testing.assert_allclose(keys.poses, expected.poses, rtol=0, atol=1e-12)
@@ -74,7 +70,7 @@ def test_a_non_rigid_path_is_written_with_its_nearest_rotations(tmp_path, fmt):
     write(path, tmp_path / NAMES[fmt], format=fmt)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CamlieWarning)  # json: "the path is not rigid"
-        back = read_back(fmt, tmp_path / NAMES[fmt], path.axes)
+        back = readers.load(tmp_path / NAMES[fmt], fmt)
     nearest = path.to_axes(back.axes)
     np.testing.assert_allclose(back.poses, se3.compose(nearest.rotations, nearest.positions), atol=1e-12)
 
@@ -130,13 +126,13 @@ def test_look_at_survives_every_format_and_every_pair(tmp_path):
     first: dict[str, Keyframes] = {}
     for fmt in NAMES:
         write(fixture_path(original), tmp_path / NAMES[fmt], format=fmt)
-        first[fmt] = read_back(fmt, tmp_path / NAMES[fmt], "opengl")
+        first[fmt] = readers.load(tmp_path / NAMES[fmt], fmt)
     for src, keys in first.items():
         for dst in NAMES:
             folder = tmp_path / f"{src}-{dst}"
             folder.mkdir()
             write(fixture_path(keys), folder / NAMES[dst], format=dst)
-            back = read_back(dst, folder / NAMES[dst], keys.axes)
+            back = readers.load(folder / NAMES[dst], dst)
             view, up = view_and_up(back)
             towards = TARGET - back.positions
             towards /= np.linalg.norm(towards, axis=1, keepdims=True)
@@ -151,7 +147,7 @@ def test_look_at_in_each_camera_convention(tmp_path, axes):
     keys = aimed_keys(axes)
     for fmt in NAMES:
         write(fixture_path(keys), tmp_path / NAMES[fmt], format=fmt)
-        back = read_back(fmt, tmp_path / NAMES[fmt], axes)
+        back = readers.load(tmp_path / NAMES[fmt], fmt)
         view, _ = view_and_up(back)
         towards = (TARGET - back.positions) / np.linalg.norm(TARGET - back.positions, axis=1, keepdims=True)
         np.testing.assert_allclose(view, towards, atol=1e-12, err_msg=fmt)
@@ -222,7 +218,8 @@ def test_colmap_model_files(tmp_path):
     lines = (tmp_path / "images.txt").read_text().split("\n")
     assert lines[0] == "# Image list with two lines of data per image:"
     assert lines[3] == "# Number of images: 3, mean observations per image: 0"
-    body = lines[4:]
+    assert lines[4] == f"# written by camlie {camlie.__version__}"
+    body = lines[5:]
     assert body[1] == body[3] == body[5] == ""  # the 2D points of each image: none
     fields = [line.split() for line in body[0:6:2]]
     assert [f[0] for f in fields] == ["1", "2", "3"] and [f[8] for f in fields] == ["1", "1", "1"]
@@ -237,11 +234,11 @@ def test_colmap_model_files(tmp_path):
         np.testing.assert_allclose(-world_to_camera.T @ [tx, ty, tz], pose[:3, 3], atol=1e-14)  # centre = -R^T t
     cameras = (tmp_path / "cameras.txt").read_text().splitlines()
     assert cameras[0] == "# Camera list with one line of data per camera:" and cameras[2] == "# Number of cameras: 1"
-    camera = cameras[3].split()
+    camera = cameras[4].split()
     assert camera[:4] == ["1", "PINHOLE", "640", "480"]
     fx, fy, cx, cy = map(float, camera[4:])
     assert fx == fy == pytest.approx(240 / math.tan(math.radians(20)), rel=1e-15) and (cx, cy) == (320, 240)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["cameras.txt", "images.txt"]  # no temporary files left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cameras.txt", "frames.txt", "images.txt", "points3D.txt", "rigs.txt"]  # no temporary files left
 
 
 def test_colmap_varying_fov_gives_a_camera_per_image(tmp_path):
@@ -253,14 +250,15 @@ def test_colmap_varying_fov_gives_a_camera_per_image(tmp_path):
 
 
 def test_colmap_to_a_stream_or_stdout_warns_that_cameras_need_a_file(tmp_path, capfdbinary):
-    with pytest.warns(CamlieWarning, match="cameras.txt is written beside images.txt only with -o"):
+    with pytest.warns(CamlieWarning, match="cameras.txt, points3D.txt, rigs.txt, frames.txt are written beside images.txt only with -o"):
         write(simple_path(), io.BytesIO(), format="colmap")
     with pytest.warns(CamlieWarning, match="cameras.txt"):
         write(simple_path(), "-", format="colmap")
     assert capfdbinary.readouterr().out.startswith(b"# Image list")
-    with pytest.raises(InputError, match="COLMAP needs that name"):
-        write(simple_path(), tmp_path / "cameras.txt", format="colmap")
-    assert not (tmp_path / "cameras.txt").exists()
+    for side in ("cameras.txt", "Points3D.txt", "rigs.txt", "frames.txt"):
+        with pytest.raises(InputError, match="colmap writes a side file of that name beside its output"):
+            write(simple_path(), tmp_path / side, format="colmap")
+    assert not list(tmp_path.iterdir())
 
 
 def test_default_fov_and_size(tmp_path):

@@ -29,7 +29,7 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 Method = Literal["lie", "quaternion", "linear"]
 CurveName = Literal["catmull-rom", "c2", "piecewise"]
 Format = Literal["csv", "json", "tum", "npy", "gltf", "glb", "kitti", "colmap", "nerf", "nerfstudio"]
-Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "csv", "json"]
+Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "euroc", "csv", "json"]
 WorldUp = Literal["y", "z"]
 Axes = Literal["opengl", "opencv"]
 Timing = Literal["given", "uniform", "chord", "centripetal"]
@@ -67,15 +67,25 @@ def _say(kind: str, message: str) -> None:
     _console().print(f"[{style}]{kind}:[/{style}] {escape(message)}")
 
 
+FLAGS = {
+    "frames": "-n", "format": "-f", "target": "-o", "axes": "--out-axes",
+    "load.format": "--from", "load.axes": "--in-axes",
+}
+"""The library's parameter names (``function.name`` where a name's flag depends on the function)
+whose flags are not ``--`` + the name with ``-`` for ``_`` (``length_scale`` is ``--length-scale``):
+how the library's messages name options while a command runs (:func:`camlie.errors.option`)."""
+
+
 @contextmanager
 def _reporting() -> Iterator[None]:
-    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes."""
-    from camlie.errors import CamlieNotice, CamlieWarning, InputError
+    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes; messages name
+    options by their flags."""
+    from camlie.errors import CamlieNotice, CamlieWarning, InputError, spelled_as_flags
 
     def show(message: Any, category: type, *args: Any, **kwargs: Any) -> None:
         _say("note" if issubclass(category, CamlieNotice) else "warning", str(message))
 
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), spelled_as_flags(FLAGS):
         warnings.simplefilter("always", CamlieWarning)
         warnings.showwarning = show
         try:
@@ -128,7 +138,7 @@ def _main(
 
 
 KeysArg = Annotated[str, typer.Argument(metavar="KEYS",
-    help="Keyframes: a camlie keyframe file (YAML or JSON), a trajectory (TUM, KITTI, COLMAP images.txt, NeRF "
+    help="Keyframes: a camlie keyframe file (YAML or JSON), a trajectory (TUM, KITTI, EuRoC CSV, COLMAP images.txt, NeRF "
          "transforms.json, nerfstudio camera_path.json, camlie CSV/JSON), or '-' for standard input.")]
 IN = "Input"
 FromOpt = Annotated[Optional[Source], typer.Option("--from", rich_help_panel=IN,
@@ -138,7 +148,8 @@ EveryOpt = Annotated[Optional[int], typer.Option("--every", min=1, rich_help_pan
 SelectOpt = Annotated[Optional[str], typer.Option("--select", metavar="START:STOP", rich_help_panel=IN,
     help="Use the poses START to STOP (numbered from 0, STOP excluded, negative from the end), before --every.")]
 InAxesOpt = Annotated[Optional[Axes], typer.Option("--in-axes", rich_help_panel=IN,
-    help="Camera axes of KEYS when its format does not say (TUM, camlie CSV). \\[default: opencv for TUM, opengl for CSV]")]
+    help="Camera axes of KEYS when its format does not say (TUM, EuRoC, camlie CSV); overrides the axes "
+         "line of a TUM or CSV file camlie wrote. \\[default: that line, else opencv for TUM and EuRoC, opengl for CSV]")]
 RepairOpt = Annotated[
     bool, typer.Option("--repair", rich_help_panel=IN, help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
 ]
@@ -214,13 +225,18 @@ def interp(
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
         help="Output format. \\[default: from -o's extension; csv on standard output]")] = None,
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
-        help="Camera axes of the output poses (csv, json, tum, npy). \\[default: the keyframe file's]")] = None,
+        help="Camera axes of the output poses (csv, json, tum, npy); csv and tum record them in their first line. "
+             "\\[default: opencv for tum, the optical frame as TUM RGB-D defines it; the input's for csv, json, npy]")] = None,
     size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
-        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). \\[default: 1920x1080]")] = None,
+        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). "
+             "\\[default: the input's image size (COLMAP cameras, transforms.json), else 1920x1080]")] = None,
     world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,
         help="glTF: the world's up axis; z turns a Z-up world (Blender, nerfstudio) to glTF's Y-up.")] = "y",
     scene: Annotated[Optional[str], typer.Option("--scene", metavar="SCENE.glb", rich_help_panel=OUT,
         help="glTF: add the animated camera to this existing glTF/GLB scene.")] = None,
+    force: Annotated[bool, typer.Option("--force", rich_help_panel=OUT,
+        help="Replace the side files written beside -o (colmap: cameras.txt, points3D.txt, rigs.txt, frames.txt) "
+             "even where they exist and camlie did not write them.")] = False,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
     dataparser: DataparserOpt = None,
@@ -261,7 +277,7 @@ def interp(
     except InputError as error:
         raise error.with_source("<stdin>" if keys == "-" else keys) from None
     with _progress(len(path), output, fmt) as advance:
-        write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene)
+        write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene, force=force)
     if output not in (None, "-") and sys.stderr.isatty():
         _say("note", f"wrote {len(path):,} frames ({method}, {curve}, {fmt}) to {output}")
 

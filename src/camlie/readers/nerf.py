@@ -22,7 +22,7 @@
   :attr:`~camlie.keyframes.Keyframes.size`, the default render size (the first frame's, with a
   notice, when the frames differ). What camlie's ideal pinhole outputs drop of the lens (distortion
   ``k1 k2 k3 k4 p1 p2``, the principal point ``cx cy`` off the image centre, ``fl_x != fl_y``,
-  fisheye) is :attr:`~camlie.keyframes.Keyframes.lens`, which those writers say once.
+  fisheye) is :attr:`~camlie.keyframes.Keyframes.dropped`, which those writers say once.
 - The world up is ``+z`` (nerfstudio's and the NeRF synthetic scenes'); it only breaks the tie of
   an exact half turn between two keys.
 """
@@ -85,7 +85,7 @@ def from_document(document: Any, *, repair: bool = False, name: str = "<transfor
     times = _times(frames, name)
     index = _name_order(frames, name) if order == "name" and times is None else None
     keys = Keyframes(poses=poses, times=times, fov=fovs, axes=AXES, up=np.array(UP), size=_size(frames, top, name),
-                     lens=_lens(frames, top, name))
+                     dropped=_dropped(frames, top, name))
     return keys if index is None else keys.select(index)
 
 
@@ -119,8 +119,8 @@ def _size(frames: list[Any], top: dict[str, Any], name: str) -> tuple[int, int] 
     return size
 
 
-def _lens(frames: list[Any], top: dict[str, Any], name: str) -> str | None:
-    """What camlie's ideal pinhole outputs drop of this capture's lens, as a sentence naming the file."""
+def _dropped(frames: list[Any], top: dict[str, Any], name: str) -> tuple[str, ...]:
+    """What camlie's ideal pinhole outputs drop of this capture's lens, as notes naming the file."""
     found: dict[str, None] = {}
     for frame in frames if isinstance(frames, list) else []:
         if not isinstance(frame, dict):
@@ -137,9 +137,7 @@ def _lens(frames: list[Any], top: dict[str, Any], name: str) -> str | None:
             found["the principal point off the image centre"] = None
         if None not in (fx, fy) and abs(fx - fy) > 1e-9 * fy:
             found["fl_x != fl_y (non-square pixels)"] = None
-    if not found:
-        return None
-    return f"{name}: camlie writes ideal pinhole cameras (square pixels, centred), which drop this capture's {', '.join(found)}"
+    return (f"{name}: {', '.join(found)}",) if found else ()
 
 
 def _frames(frames: list[Any], top: dict[str, Any]) -> tuple[np.ndarray, list[float | None], bool]:
