@@ -69,7 +69,7 @@ def _say(kind: str, message: str) -> None:
 
 FLAGS = {
     "frames": "-n", "format": "-f", "target": "-o", "axes": "--out-axes",
-    "load.format": "--from", "load.axes": "--in-axes",
+    "load.format": "--from", "load.axes": "--in-axes", "dataparser": "--dataparser-transforms", "order": "--file-order",
 }
 """The library's parameter names (``function.name`` where a name's flag depends on the function)
 whose flags are not ``--`` + the name with ``-`` for ``_`` (``length_scale`` is ``--length-scale``):

@@ -127,7 +127,8 @@ def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: b
 
 
 def format_for(target: str | Path | None, format: str | None = None) -> str:
-    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`) or
+    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`, and
+    ``transforms_*.json``, the NeRF synthetic scenes' splits, as the readers take them) or
     extension, else ``csv``."""
     if format is not None:
         if format not in FORMATS:
@@ -137,6 +138,8 @@ def format_for(target: str | Path | None, format: str | None = None) -> str:
         return "csv"
     if Path(target).name.lower() in NAMES:
         return NAMES[Path(target).name.lower()]
+    if Path(target).name.lower().startswith("transforms_") and Path(target).suffix.lower() == ".json":
+        return "nerf"
     suffix = Path(target).suffix.lower()
     if suffix not in EXTENSIONS:
         raise InputError(

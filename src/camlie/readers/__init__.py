@@ -150,7 +150,7 @@ def parse(
     if fmt == "nerf":
         return reader(text, name, repair=repair, axes=axes, order=order)
     if order != "name":
-        warnings.warn(f"{name}: order={order!r} (--file-order) is for a transforms.json's frames; a {fmt} file is read in its own order",
+        warnings.warn(f"{name}: {option('order')} is for a transforms.json's frames; a {fmt} file is read in its own order",
                       CamlieWarning, stacklevel=3)
     return reader(text, name, repair=repair, axes=axes)
 

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem
+from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
 from camlie.readers._common import (check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number, parse_json,
                                     plain_array, rigid)
@@ -101,8 +101,14 @@ def _name_order(frames: list[Any], name: str) -> np.ndarray | None:
     moved = int(np.count_nonzero(index != np.arange(len(paths))))
     warnings.warn(
         f"{name}: frames re-ordered by file_path ({moved} of {len(paths)} moved; the first is now {paths[index[0]]!r}), as "
-        "nerfstudio's dataparser does; keep file order with --file-order / order='file'", CamlieNotice, stacklevel=4)
+        f"nerfstudio's dataparser does; keep file order with {_file_order()}", CamlieNotice, stacklevel=4)
     return index
+
+
+def _file_order() -> str:
+    """``order="file"`` as the caller spells it: the CLI's switch names the option alone."""
+    spelled = option("order")
+    return 'order="file"' if spelled == "order" else spelled
 
 
 def _size(frames: list[Any], top: dict[str, Any], name: str) -> tuple[int, int] | None:
