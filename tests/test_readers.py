@@ -156,7 +156,7 @@ def test_nerfstudio_legacy_keyframes_are_column_major_strings(tmp_path):
     (tmp_path / "camera_path.json").write_text(json.dumps({"keyframes": keyframes}))
     np.testing.assert_array_equal(readers.load(tmp_path / "camera_path.json", "nerfstudio-keyframes").poses, [a, b])
     # and the dense part is the default: empty here, with a hint
-    with pytest.raises(InputError, match="nerfstudio-keyframes reads the keyframes"):
+    with pytest.raises(InputError, match="nerfstudio-keyframes\"? reads the keyframes"):
         readers.load(tmp_path / "camera_path.json")
 
 

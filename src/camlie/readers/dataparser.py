@@ -16,7 +16,6 @@ inverse undoes the transform to rounding.
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -27,7 +26,7 @@ from camlie import se3
 from camlie.errors import InputError, Problem
 from camlie.keyframes import ORTHONORMAL_TOL, Keyframes
 from camlie.load import read_text
-from camlie.readers._common import is_number, mapping, parse_json
+from camlie.readers._common import is_number, mapping, number, parse_json
 from camlie.so3 import orthonormality_error, project
 
 Transform = tuple[np.ndarray, float]
@@ -58,11 +57,9 @@ def from_document(document: Any) -> Transform:
     error = float(orthonormality_error(matrix[None, :3, :3])[0])
     if error > ORTHONORMAL_TOL or np.linalg.det(matrix[:3, :3]) <= 0:
         raise InputError([Problem(f"its left 3x3 is not a rotation (|R^T R - I| = {error:.2g}); {fix}", field="transform")])
-    scale = top.get("scale")
-    if not (is_number(scale) and math.isfinite(scale) and scale > 0):
-        raise InputError([Problem(f"should be a positive number, not {str(scale)[:40]}", field="scale")])
+    scale = number(top.get("scale"), "", None, "scale", positive=True)
     matrix[:3, :3] = project(matrix[:3, :3][None])[0]  # float32 digits: the nearest rotation, so the inverse is exact
-    return matrix, float(scale)
+    return matrix, scale
 
 
 def checked(transform: tuple[Any, float]) -> Transform:

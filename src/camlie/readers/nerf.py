@@ -95,7 +95,7 @@ def _name_order(frames: list[Any], name: str) -> np.ndarray | None:
     paths = [frame.get("file_path") if isinstance(frame, dict) else None for frame in frames]
     if not all(isinstance(p, str) for p in paths):
         return None
-    index = np.array(sorted(range(len(paths)), key=lambda k: natural_key(paths[k])))
+    index = np.array(sorted(range(len(paths)), key=lambda k: natural_key(str(paths[k]))))
     if np.array_equal(index, np.arange(len(paths))):
         return None
     moved = int(np.count_nonzero(index != np.arange(len(paths))))
@@ -111,39 +111,45 @@ def _file_order() -> str:
     return 'order="file"' if spelled == "order" else spelled
 
 
+def _finite(value: Any) -> float | None:
+    return float(value) if is_number(value) and math.isfinite(value) else None
+
+
 def _size(frames: list[Any], top: dict[str, Any], name: str) -> tuple[int, int] | None:
     """The images' ``(w, h)``: a frame's own or the top level's; the first frame's when they differ."""
-    sizes = {(frame.get("w", top.get("w")), frame.get("h", top.get("h"))) if isinstance(frame, dict) else (None, None) for frame in frames}
-    usable = [s for s in sizes if all(is_number(v) and float(v).is_integer() and 0 < v < 1e6 for v in s)]
-    if len(usable) != len(sizes) or not usable:
+    sizes: list[tuple[int, int] | None] = []
+    for frame in frames:
+        w, h = (_finite(frame.get(key, top.get(key))) if isinstance(frame, dict) else None for key in ("w", "h"))
+        sizes.append((int(w), int(h)) if w is not None and h is not None and w.is_integer() and h.is_integer() and 0 < w < 1e6 and 0 < h < 1e6 else None)
+    if sizes[0] is None or any(size is None for size in sizes):
         return None
-    first = frames[0]
-    size = (int(first.get("w", top.get("w"))), int(first.get("h", top.get("h"))))
-    if len(usable) > 1:
-        warnings.warn(f"{name}: the frames have {len(usable)} image sizes; outputs default to the first frame's, "
-                      f"{size[0]}x{size[1]} (--size to choose)", CamlieNotice, stacklevel=4)
+    size = sizes[0]
+    if len(set(sizes)) > 1:
+        warnings.warn(f"{name}: the frames have {len(set(sizes))} image sizes; outputs default to the first frame's, "
+                      f"{size[0]}x{size[1]} ({option('size')} to choose)", CamlieNotice, stacklevel=4)
     return size
 
 
 def _dropped(frames: list[Any], top: dict[str, Any], name: str) -> tuple[str, ...]:
-    """What camlie's ideal pinhole outputs drop of this capture's lens, as notes naming the file."""
-    found: dict[str, None] = {}
-    for frame in frames if isinstance(frames, list) else []:
+    """What camlie's ideal pinhole outputs drop of this capture's lens: a note naming the file for
+    each set of intrinsics (the top level's, or a frame's own) that has more than a pinhole."""
+    notes: dict[str, None] = {}
+    for frame in frames:
         if not isinstance(frame, dict):
             continue
         get = lambda key: frame.get(key, top.get(key))  # noqa: E731
-        value = lambda key: float(get(key)) if is_number(get(key)) and math.isfinite(get(key)) else None  # noqa: E731
-        coefficients = [key for key in DISTORTION if value(key) not in (None, 0.0)]
-        if coefficients:
-            found["distortion " + " ".join(coefficients)] = None
+        found = [f"distortion {' '.join(f'{key}={_finite(get(key)):g}' for key in DISTORTION if _finite(get(key)))}"]
+        found = found if any(_finite(get(key)) for key in DISTORTION) else []
         if get("is_fisheye") is True or str(get("camera_model")).upper().startswith(("OPENCV_FISHEYE", "FISHEYE")):
-            found["a fisheye projection"] = None
-        w, h, cx, cy, fx, fy = (value(key) for key in ("w", "h", "cx", "cy", "fl_x", "fl_y"))
-        if None not in (w, cx) and abs(cx - w / 2) > 1e-6 * w or None not in (h, cy) and abs(cy - h / 2) > 1e-6 * h:
-            found["the principal point off the image centre"] = None
-        if None not in (fx, fy) and abs(fx - fy) > 1e-9 * fy:
-            found["fl_x != fl_y (non-square pixels)"] = None
-    return (f"{name}: {', '.join(found)}",) if found else ()
+            found.append("a fisheye projection")
+        w, h, cx, cy, fx, fy = (_finite(get(key)) for key in ("w", "h", "cx", "cy", "fl_x", "fl_y"))
+        if w is not None and h is not None and cx is not None and cy is not None and max(abs(cx - w / 2) / w, abs(cy - h / 2) / h) > 1e-6:
+            found.append(f"principal point ({cx:g}, {cy:g}), not the image centre ({w / 2:g}, {h / 2:g})")
+        if fx is not None and fy is not None and abs(fx - fy) > 1e-9 * fy:
+            found.append(f"fl_x {fx:g} != fl_y {fy:g} (non-square pixels)")
+        if found:
+            notes[f"{name}: {'; '.join(found)}"] = None
+    return tuple(notes)
 
 
 def _frames(frames: list[Any], top: dict[str, Any]) -> tuple[np.ndarray, list[float | None], bool]:

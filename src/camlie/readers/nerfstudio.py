@@ -133,9 +133,9 @@ def _path_times(top: dict[str, Any], n: int) -> np.ndarray | None:
 
 def _size(top: dict[str, Any]) -> tuple[int, int] | None:
     """``(render_width, render_height)`` when both are whole numbers of pixels."""
-    width, height = top.get("render_width"), top.get("render_height")
-    if all(is_number(v) and float(v).is_integer() and 0 < v < 1e6 for v in (width, height)):
-        return int(width), int(height)
+    values: list[Any] = [top.get(key) for key in ("render_width", "render_height")]
+    if all(is_number(v) and float(v).is_integer() and 0 < v < 1e6 for v in values):
+        return int(values[0]), int(values[1])
     return None
 
 
