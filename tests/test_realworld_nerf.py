@@ -91,7 +91,8 @@ def test_is_cycle_closes_the_loop_as_the_viewer_did(realworld):
     fractions = np.array([0, 7 / 48, 14 / 48, 21 / 48, 28 / 48, 0.8385416666666667, 1.0])
     np.testing.assert_allclose(keys.times, fractions * (n - 1) / n * seconds, rtol=1e-15)
     assert keys.loop and keys.loop_seconds == pytest.approx(seconds - keys.times[-1], rel=1e-15)
-    path = interpolate(keys)  # loop, closing leg, fps: all from the file
+    with pytest.warns(CamlieNotice, match="frames at the keys' file's 24 fps, as nerfstudio renders them: 96 over 4 s"):
+        path = interpolate(keys)  # loop, closing leg, fps: all from the file
     theirs = readers.load(source)
     assert len(path) == 96
     np.testing.assert_allclose(path.times, theirs.times, rtol=0, atol=1e-12)
@@ -301,7 +302,8 @@ def test_portrait_capture_stays_portrait(sh, realworld, tmp_path, fmt, name):
     fov = math.degrees(2 * math.atan(document["h"] / (2 * document["fl_y"])))
     run = sh("interp", str(source), "--repair", "-n", "5", "-f", fmt, "-o", str(tmp_path / name))
     assert run.exit_code == 0
-    assert run.stderr.count("note:") == 1 and "fox/transforms.json: distortion k1 k2 p1 p2" in run.stderr
+    assert run.stderr.count("note:") == 1 and "fox/transforms.json: distortion k1=0.0578421 k2=-0.0805099 p1=" in run.stderr
+    assert "principal point (554.558, 965.268), not the image centre (540, 960); fl_x 1375.52 != fl_y 1374.49" in run.stderr
     back = quiet_load(tmp_path / name)
     assert back.size == (1080, 1920)
     np.testing.assert_allclose(back.fov, fov, rtol=1e-12)  # the vertical fov kept

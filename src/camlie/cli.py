@@ -229,7 +229,7 @@ def interp(
              "\\[default: opencv for tum, the optical frame as TUM RGB-D defines it; the input's for csv, json, npy]")] = None,
     size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
         help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). "
-             "\\[default: the input's image size (COLMAP cameras, transforms.json), else 1920x1080]")] = None,
+             "\\[default: the input's image size (COLMAP cameras, transforms.json, camera_path.json), else 1920x1080]")] = None,
     world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,
         help="glTF: the world's up axis; z turns a Z-up world (Blender, nerfstudio) to glTF's Y-up.")] = "y",
     scene: Annotated[Optional[str], typer.Option("--scene", metavar="SCENE.glb", rich_help_panel=OUT,

@@ -18,7 +18,7 @@ from camlie import axes as axes_mod
 from camlie import se3
 from camlie import timing as clock
 from camlie.curves import CURVE_NAMES, Shape, get_curve, smoothness
-from camlie.errors import CamlieWarning, InputError, option
+from camlie.errors import CamlieNotice, CamlieWarning, InputError, option
 from camlie.keyframes import Keyframes, look_at_rotations
 from camlie.methods import Method, get_method
 from camlie.orient import ORIENTS, aim
@@ -116,6 +116,9 @@ def interpolate(
     if times is None and frames is None and fps is None and keys.fps is not None:  # the file's own frames
         steps = max(2, int(np.ceil((plan.end - plan.start) * keys.fps * (1 - 1e-12))))
         times = clock.sample_times(np.array([plan.start, plan.end]), fps=keys.fps)[:steps]
+        warnings.warn(f"frames at the keys' file's {keys.fps:g} fps, as nerfstudio renders them: {steps} over "
+                      f"{plan.end - plan.start:g} s, the end one step after the last ({option('frames')} or "
+                      f"{option('fps')} for others)", CamlieNotice, stacklevel=2)
     elif times is None:
         if loop and open_seam and frames is not None:  # n frames, the seam's step after the last
             times = clock.sample_times(np.array([plan.start, plan.end]), frames + 1, None)[:-1]
