@@ -109,6 +109,14 @@ def test_is_cycle_closes_the_loop_as_the_viewer_did(realworld):
     assert np.linalg.norm(path.positions[-1] - keys.positions[0]) < np.linalg.norm(path.positions[1] - path.positions[0]) * 2
 
 
+def test_a_selection_keeps_the_files_closing_leg_only_between_its_ends(realworld):
+    source = realworld("nerfstudio/yueyin/camera_path.json")
+    every = readers.load(source, "nerfstudio-keyframes", every=2)  # keys 0, 2, 4, 6: the closing leg 6 -> 0 stays
+    assert every.loop and every.loop_seconds == pytest.approx(4 / 7, rel=1e-14)
+    part = readers.load(source, "nerfstudio-keyframes", select="0:4")  # keys 0-3: their closing leg is not the file's
+    assert part.loop and part.loop_seconds is None
+
+
 def test_the_loop_option_overrides_the_file(cli, realworld):
     source = str(realworld("nerfstudio/yueyin/camera_path.json"))
     looped = cli("interp", source, "--from", "nerfstudio-keyframes", "-n", "5")

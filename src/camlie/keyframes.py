@@ -125,11 +125,14 @@ class Keyframes:
         return replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes)
 
     def select(self, keys: Any) -> "Keyframes":
-        """The keys at ``keys`` (a slice, or indices), with their times, fov, targets and holds."""
+        """The keys at ``keys`` (a slice, or indices), with their times, fov, targets and holds; a
+        loop's closing leg (``loop_seconds``) only while its ends, the last key and the first, stay."""
         index = np.arange(len(self))[keys]
         pick = lambda a: None if a is None else a[index]  # noqa: E731
+        ends = len(index) > 0 and index[0] == 0 and index[-1] == len(self) - 1
         return replace(self, poses=self.poses[index], times=pick(self.times), fov=pick(self.fov),
-                       targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented))
+                       targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented),
+                       loop_seconds=self.loop_seconds if ends else None)
 
     @classmethod
     def from_poses(cls, poses: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
