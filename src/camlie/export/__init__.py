@@ -132,7 +132,8 @@ def side_file_names(fmt: str) -> tuple[str, ...]:
 
 
 def format_for(target: str | Path | None, format: str | None = None) -> str:
-    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`) or
+    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`, and
+    ``transforms_*.json``, the NeRF synthetic scenes' splits, as the readers take them) or
     extension, else ``csv``."""
     if format is not None:
         if format not in FORMATS:
@@ -142,6 +143,8 @@ def format_for(target: str | Path | None, format: str | None = None) -> str:
         return "csv"
     if Path(target).name.lower() in NAMES:
         return NAMES[Path(target).name.lower()]
+    if Path(target).name.lower().startswith("transforms_") and Path(target).suffix.lower() == ".json":
+        return "nerf"
     suffix = Path(target).suffix.lower()
     if suffix not in EXTENSIONS:
         raise InputError(
