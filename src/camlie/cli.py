@@ -67,9 +67,23 @@ def _say(kind: str, message: str) -> None:
     _console().print(f"[{style}]{kind}:[/{style}] {escape(message)}")
 
 
+class Terminated(BaseException):
+    """SIGTERM (a timeout, a CI cancel, ``kill``), raised like KeyboardInterrupt so that what is
+    being written is removed on the way out."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
 @contextmanager
-def _reporting() -> Iterator[None]:
-    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes."""
+def _reporting(output: str | None = None) -> Iterator[None]:
+    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes (``output``, the
+    command's ``-o`` file, names what a full disk stopped)."""
+    import errno
+    import signal
+    import threading
+
     from camlie.errors import CamlieNotice, CamlieWarning, InputError
 
     def show(message: Any, category: type, *args: Any, **kwargs: Any) -> None:
@@ -78,33 +92,64 @@ def _reporting() -> Iterator[None]:
     with warnings.catch_warnings():
         warnings.simplefilter("always", CamlieWarning)
         warnings.showwarning = show
+        main = threading.current_thread() is threading.main_thread()  # only it may set handlers
+        previous = signal.signal(signal.SIGTERM, _terminate) if main else None
         try:
             yield
+            sys.stdout.flush()  # a full disk or a closed pipe shows here, not at exit
         except InputError as error:
             _say("error", str(error))
             raise typer.Exit(2) from None
         except (typer.Exit, typer.Abort):
             raise
         except BrokenPipeError:  # the reader of standard output went away (| head): stop quietly
-            sys.stdout = open(os.devnull, "w")
+            _silence_stdout()
             raise typer.Exit(141) from None
         except KeyboardInterrupt:
             _say("error", "interrupted")
             raise typer.Exit(130) from None
+        except Terminated:
+            _say("error", "terminated")
+            raise typer.Exit(143) from None
+        except OSError as error:
+            if error.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+                raise _internal(error) from None
+            to_file = error.filename or (output if output not in (None, "-") else None)
+            _silence_stdout()
+            _say("error", f"{(error.strerror or str(error)).lower()} writing "
+                          + (f"{to_file}; it was not written" if to_file else "standard output"))
+            raise typer.Exit(1) from None
         except MemoryError:
             _say("error", "out of memory; ask for fewer frames (-n) or a lower --fps")
             raise typer.Exit(1) from None
         except Exception as error:  # an internal error: short message, traceback with --debug
-            if _state["debug"]:
-                raise
-            _say("error", f"internal error: {type(error).__name__}: {error} (run 'camlie --debug ...' for the traceback)")
-            raise typer.Exit(1) from None
+            raise _internal(error) from None
+        finally:
+            if main:
+                signal.signal(signal.SIGTERM, previous)
+
+
+def _internal(error: Exception) -> typer.Exit:
+    """Report an internal error (exit 1), or re-raise it with ``--debug``."""
+    if _state["debug"]:
+        raise error
+    _say("error", f"internal error: {type(error).__name__}: {error} (run 'camlie --debug ...' for the traceback)")
+    return typer.Exit(1)
+
+
+def _silence_stdout() -> None:
+    """Drop what is left in standard output's buffer, so that exiting does not fail on it again."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    sys.stdout = open(os.devnull, "w")
 
 
 def _reported(command: Callable[..., None]) -> Callable[..., None]:
     @functools.wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> None:
-        with _reporting():
+        with _reporting(kwargs.get("output")):
             command(*args, **kwargs)
 
     return wrapper
@@ -378,12 +423,12 @@ def _print_results(results: dict[str, dict[str, Any]], as_json: bool, title: str
 
         typer.echo(json.dumps(results, indent=2))
         return
-    from rich.console import Console
     from rich.table import Table
 
     from camlie.metrics import table_rows
+    from camlie.report import stdout_console
 
-    console = Console(highlight=False)
+    console = stdout_console()
     console.print(title)
     groups: dict[str, dict[str, dict[str, Any]]] = {}
     for name, numbers in results.items():

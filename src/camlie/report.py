@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import errno
+from typing import Any
+
 import numpy as np
 
 from camlie.keyframes import Keyframes
@@ -24,12 +27,24 @@ def segment_table(keys: Keyframes) -> list[dict[str, object]]:
     ]
 
 
+def stdout_console() -> Any:
+    """A rich Console on standard output on which a closed pipe (``| head``) raises
+    BrokenPipeError, as a plain write does, where rich itself would exit with status 1."""
+    from rich.console import Console
+
+    class PipeConsole(Console):
+        def on_broken_pipe(self) -> None:
+            self.quiet = True
+            raise BrokenPipeError(errno.EPIPE, "the reader of standard output went away")
+
+    return PipeConsole(highlight=False)
+
+
 def print_report(keys: Keyframes, name: str) -> None:
     """Print the keys and segments of ``keys`` as rich tables on standard output."""
-    from rich.console import Console
     from rich.table import Table
 
-    console = Console(highlight=False)
+    console = stdout_console()
     times = key_times(keys.times, len(keys))
     view = -keys.to_axes("opengl").poses[:, :3, 2]
     oriented = np.ones(len(keys), dtype=bool) if keys.oriented is None else keys.oriented

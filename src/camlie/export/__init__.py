@@ -8,10 +8,14 @@ existing one. Adding a format means adding a module and a line in ``FORMATS``.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import importlib
 import os
+import secrets
+import signal
 import sys
-import tempfile
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -122,7 +126,13 @@ def write(
 
 
 class atomic_output:
-    """A binary file that appears at ``target`` only once it is completely written."""
+    """A binary file that appears at ``target`` only once it is completely written.
+
+    An exception (KeyboardInterrupt included) removes the temporary file. So does SIGTERM: where
+    the process would die of it (its default disposition), a handler installed while the file is
+    open removes every temporary file still open and then dies of SIGTERM as it would have; a
+    handler of the program's own (the CLI raises an exception from it) is left alone.
+    """
 
     def __init__(self, target: Path) -> None:
         self.target = target
@@ -131,25 +141,77 @@ class atomic_output:
         directory = self.target.parent if str(self.target.parent) else Path(".")
         if not directory.is_dir():
             raise InputError(f"cannot write '{self.target}': no such directory '{directory}'")
+        self.temp, self.stream, self.handled = "", None, False
         try:
-            fd, self.temp = tempfile.mkstemp(dir=directory, prefix=f".{self.target.name}.", suffix=".part")
-        except OSError as error:
-            raise InputError(f"cannot write '{self.target}': {error.strerror}") from None
-        self.stream = os.fdopen(fd, "wb")
+            fd = self._create(directory)
+            self.stream = os.fdopen(fd, "wb")
+            _OPEN.add(self.temp)
+            self.handled = _handle_sigterm()
+        except BaseException:
+            self._close()
+            raise
         return self.stream
 
+    def _create(self, directory: Path) -> int:
+        """Create the temporary file, its name known before it exists (so that a signal at any
+        moment leaves nothing behind): ``.NAME.<pid><random>.part``, only this process's."""
+        while True:
+            self.temp = str(directory / f".{self.target.name}.{os.getpid()}{secrets.token_hex(4)}.part")
+            try:
+                return os.open(self.temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o600)
+            except FileExistsError:
+                continue
+            except OSError as error:
+                self.temp = ""
+                raise InputError(f"cannot write '{self.target}': {error.strerror}") from None
+
     def __exit__(self, kind: object, error: object, trace: object) -> None:
-        self.stream.close()
-        if error is not None:
-            os.unlink(self.temp)
-            return
         try:
-            mode = self.target.stat().st_mode & 0o777 if self.target.exists() else 0o666 & ~_umask()
-            os.chmod(self.temp, mode)
-            os.replace(self.temp, self.target)
+            self.stream.close()
+            if error is None:
+                mode = self.target.stat().st_mode & 0o777 if self.target.exists() else 0o666 & ~_umask()
+                os.chmod(self.temp, mode)
+                os.replace(self.temp, self.target)
         except OSError as error_:
-            os.unlink(self.temp)
+            if error_.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+                raise
             raise InputError(f"cannot write '{self.target}': {error_.strerror}") from None
+        finally:
+            self._close()
+
+    def _close(self) -> None:
+        """Forget the temporary file and remove it, unless it has become the target."""
+        _OPEN.discard(self.temp)
+        if self.handled:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            self.handled = False
+        if self.stream is not None and not self.stream.closed:
+            with contextlib.suppress(OSError):
+                self.stream.close()
+        if self.temp:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self.temp)
+
+
+_OPEN: set[str] = set()
+"""Temporary files of the atomic outputs being written."""
+
+
+def _handle_sigterm() -> bool:
+    """Install :func:`_on_sigterm` if SIGTERM would kill the process as it is; whether it did."""
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGTERM) != signal.SIG_DFL:
+        return False
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    return True
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    """Remove the partial outputs, then die of SIGTERM as without the handler."""
+    for temp in list(_OPEN):
+        with contextlib.suppress(OSError):
+            os.unlink(temp)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    os.kill(os.getpid(), signal.SIGTERM)
 
 
 def _umask() -> int:
