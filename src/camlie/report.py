@@ -1,4 +1,11 @@
-"""``camlie validate``'s report: a table of the keys and of the segments between them."""
+"""``camlie validate``'s report: a table of the keys and of the segments between them.
+
+Times are the ones ``camlie interp`` passes the keys at (:func:`camlie.timing.schedule`): the
+file's, else key ``k`` at ``k`` seconds with each ``hold`` added before the next leg. They are
+printed with as many digits as tell neighbouring keys apart; timestamps that need more than
+:data:`ABSOLUTE_DIGITS` digits for that (a TUM file's 1.3e9 s) are printed from the first key's
+time, which the title gives in full. A segment's seconds are its moving time, holds left out.
+"""
 
 from __future__ import annotations
 
@@ -9,18 +16,23 @@ import numpy as np
 
 from camlie.keyframes import Keyframes
 from camlie.methods.turns import relative_rotvecs, turn_note
-from camlie.timing import key_times
+from camlie.timing import schedule
+
+ABSOLUTE_DIGITS = 8
+"""Absolute key times are printed when this many significant digits tell them apart."""
 
 
 def segment_table(keys: Keyframes) -> list[dict[str, object]]:
-    """One row per segment: its keys, duration, turning angle (degrees), centre distance, notes."""
-    times = key_times(keys.times, len(keys))
+    """One row per segment: its keys, moving time (seconds), turning angle (degrees), centre
+    distance, notes."""
+    plan = schedule(keys.times, keys.holds, len(keys))
+    moving = plan.arrivals[1:] - plan.arrivals[:-1] - plan.holds[:-1]
     poses = keys.poses
     phi = relative_rotvecs(poses[:, :3, :3], keys.up)
     theta = np.linalg.norm(phi, axis=-1)
     distance = np.linalg.norm(np.diff(keys.positions, axis=0), axis=-1)
     return [
-        {"segment": k, "keys": f"{k} -> {k + 1}", "seconds": float(times[k + 1] - times[k]),
+        {"segment": k, "keys": f"{k} -> {k + 1}", "seconds": float(moving[k]),
          "degrees": float(np.degrees(min(theta[k], 2 * np.pi - theta[k]))), "distance": float(distance[k]),
          "notes": turn_note(float(theta[k]))}
         for k in range(len(keys) - 1)
@@ -45,16 +57,22 @@ def print_report(keys: Keyframes, name: str) -> None:
     from rich.table import Table
 
     console = stdout_console()
-    times = key_times(keys.times, len(keys))
+    times = schedule(keys.times, keys.holds, len(keys)).arrivals
+    labels, origin = time_labels(times)
     view = -keys.to_axes("opengl").poses[:, :3, 2]
     oriented = np.ones(len(keys), dtype=bool) if keys.oriented is None else keys.oriented
-    table = Table(title=f"{name}: {len(keys)} keyframes, camera axes {keys.axes}", title_justify="left")
-    columns = ["key", "time" if keys.times is not None else "time (k s)"] + (["hold"] if keys.holds is not None else [])
+    title = f"{name}: {len(keys)} keyframes, camera axes {keys.axes}"
+    if keys.times is None:
+        title += "; no times in the file: key k at k seconds, holds added"
+    if origin is not None:
+        title += f"; times from the first key's, {origin!r} s"
+    table = Table(title=title, title_justify="left")
+    columns = ["key", "time (s)" if origin is None else "time - t0 (s)"] + (["hold (s)"] if keys.holds is not None else [])
     columns += ["position", "looking towards"] + (["fov"] if keys.fov is not None else [])
     for column in columns:
         table.add_column(column, justify="left" if column in ("position", "looking towards") else "right")
     for k in range(len(keys)):
-        row = [str(k), f"{times[k]:g}"] + ([f"{keys.holds[k]:g}"] if keys.holds is not None else [])
+        row = [str(k), labels[k]] + ([f"{keys.holds[k]:g}"] if keys.holds is not None else [])
         row += [_vector(keys.positions[k]), _vector(view[k]) if oriented[k] else "(none: --orient path)"]
         if keys.fov is not None:
             row.append(f"{keys.fov[k]:g}")
@@ -71,3 +89,23 @@ def print_report(keys: Keyframes, name: str) -> None:
 
 def _vector(v: np.ndarray) -> str:
     return "[" + ", ".join(f"{x + 0.0:.4g}" for x in v) + "]"
+
+
+def time_labels(times: np.ndarray) -> tuple[list[str], float | None]:
+    """Key times as text that tells neighbouring keys apart, and the origin they are counted
+    from: ``None`` (absolute) when :data:`ABSOLUTE_DIGITS` significant digits do, else the first
+    time (the labels are then ``times - times[0]``)."""
+    labels = _distinct(times)
+    if labels is not None:
+        return labels, None
+    relative = times - times[0]
+    return _distinct(relative, 17) or [repr(float(t)) for t in relative], float(times[0])
+
+
+def _distinct(times: np.ndarray, most: int = ABSOLUTE_DIGITS) -> list[str] | None:
+    """The shortest ``%g`` texts (6 to ``most`` digits) in which no two neighbours are equal."""
+    for digits in range(6, most + 1):
+        labels = [f"{t + 0.0:.{digits}g}" for t in times]
+        if all(a != b for a, b in zip(labels, labels[1:])):
+            return labels
+    return None
