@@ -11,11 +11,12 @@ import functools
 import os
 import sys
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Annotated, Any, Literal, Optional
 
 import typer
+from typer._click.types import FloatRange  # typer's own click (camlie needs typer < 0.29)
 
 from camlie._version import __version__
 
@@ -37,6 +38,9 @@ Speed = Literal["natural", "constant"]
 Ease = Literal["none", "smooth", "smoother"]
 Orient = Literal["keys", "target", "path"]
 Ends = Literal["natural", "chord"]
+
+MAX_FRAMES = 20_000_000
+"""camlie.timing.MAX_FRAMES, the most frames camlie makes at once (tests/test_cli.py checks that they agree)."""
 
 PROGRESS_FRAMES = {"csv": 200_000, "tum": 200_000, "kitti": 200_000, "colmap": 100_000, "json": 40_000, "nerf": 40_000, "nerfstudio": 40_000}
 """Outputs of at least this many frames (about a second of writing) show a progress bar, when
@@ -183,14 +187,67 @@ EveryOpt = Annotated[Optional[int], typer.Option("--every", min=1, rich_help_pan
 SelectOpt = Annotated[Optional[str], typer.Option("--select", metavar="START:STOP", rich_help_panel=IN,
     help="Use the poses START to STOP (numbered from 0, STOP excluded, negative from the end), before --every.")]
 InAxesOpt = Annotated[Optional[Axes], typer.Option("--in-axes", rich_help_panel=IN,
-    help="Camera axes of KEYS when its format does not say (TUM, camlie CSV). \\[default: opencv for TUM, opengl for CSV]")]
+    help="Camera axes of the input when its format does not say (TUM, camlie CSV). \\[default: opencv for TUM, opengl for CSV]")]
 RepairOpt = Annotated[
     bool, typer.Option("--repair", rich_help_panel=IN, help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
 ]
 MaxBytesOpt = Annotated[
-    Optional[int], typer.Option("--max-bytes", min=1, rich_help_panel=IN, help="Refuse keyframe files larger than this many bytes. \\[default: 64 MiB]")
+    Optional[int], typer.Option("--max-bytes", min=1, rich_help_panel=IN, help="Refuse input files larger than this many bytes. \\[default: 64 MiB]")
 ]
 SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
+POSITIVE = FloatRange(min=0.0, min_open=True)
+"""A float above 0 (its help reads ``x>0``)."""
+
+# The options that shape and time a path, the same in every command that makes paths (interp,
+# compare, plot); _path_keywords turns them into interpolate()'s keywords.
+DurationOpt = Annotated[Optional[float], typer.Option("--duration", click_type=POSITIVE, rich_help_panel=TIME,
+    help="Spread keys without times evenly over this many seconds (holds included).")]
+TimingOpt = Annotated[Timing, typer.Option("--timing", rich_help_panel=TIME,
+    help="Leg durations: the keys' times (given), equal (uniform), or in proportion to the distance between keys "
+         "(chord) or its square root (centripetal), over the same span.")]
+LengthScaleOpt = Annotated[Optional[float], typer.Option("--length-scale", click_type=POSITIVE, rich_help_panel=TIME,
+    help="Metres per radian that weigh turning against moving in distances (chord timing, constant speed, the "
+         "measures of compare). \\[default: median key distance / median key turn]")]
+SpeedOpt = Annotated[Speed, typer.Option("--speed", rich_help_panel=TIME,
+    help="constant: re-time the path so the camera moves at constant speed (turning and moving, through "
+         "--length-scale); natural: as the curve goes.")]
+EaseOpt = Annotated[Ease, typer.Option("--ease", rich_help_panel=TIME,
+    help="Start and stop gently over the whole path: smooth (C1) or smoother (C2).")]
+TensionOpt = Annotated[float, typer.Option("--tension", rich_help_panel=SHAPE, help="Kochanek-Bartels tension (catmull-rom).")]
+ContinuityOpt = Annotated[float, typer.Option("--continuity", rich_help_panel=SHAPE,
+    help="Kochanek-Bartels continuity (catmull-rom; not 0 makes corners on purpose).")]
+BiasOpt = Annotated[float, typer.Option("--bias", rich_help_panel=SHAPE, help="Kochanek-Bartels bias (catmull-rom).")]
+EndsOpt = Annotated[Ends, typer.Option("--ends", rich_help_panel=SHAPE,
+    help="c2's end conditions: natural (no acceleration) or chord (the first and last chord's rates).")]
+LoopOpt = Annotated[bool, typer.Option("--loop", rich_help_panel=SHAPE,
+    help="Close the path smoothly back to the first key; the last frame is the first key again.")]
+LoopSecondsOpt = Annotated[Optional[float], typer.Option("--loop-seconds", click_type=POSITIVE, rich_help_panel=SHAPE,
+    help="Duration of the closing leg. \\[default: the mean of the other legs]")]
+OrientOpt = Annotated[Orient, typer.Option("--orient", rich_help_panel=SHAPE,
+    help="keys: the keys' orientations, interpolated; target: aim at the keys' look_at targets all along; "
+         "path: look along the motion.")]
+PATH_OPTIONS = ("duration", "timing", "length_scale", "speed", "ease", "tension", "continuity", "bias", "ends", "loop",
+                "loop_seconds", "orient")
+"""The path options, by their parameter name in the commands and in interpolate()."""
+
+
+def _path_keywords(values: dict[str, Any], curves: Sequence[str], measured: bool = False) -> dict[str, Any]:
+    """interpolate()'s keywords from a command's path options (``values``: its ``locals()``), with
+    a warning for each option that none of the ``curves`` uses (``measured``: the command
+    measures in the length scale, so it always applies)."""
+    options = {name: values[name] for name in PATH_OPTIONS}
+    ignored = [
+        options["loop_seconds"] is not None and not options["loop"] and "--loop-seconds shapes a --loop",
+        (options["tension"] or options["continuity"] or options["bias"]) and "catmull-rom" not in curves
+        and "--tension, --continuity and --bias shape --curve catmull-rom",
+        options["ends"] != "natural" and "c2" not in curves and "--ends shapes --curve c2",
+        options["length_scale"] is not None and not measured and options["timing"] not in ("chord", "centripetal")
+        and options["speed"] != "constant"
+        and "--length-scale weighs distances for --timing chord or centripetal and --speed constant",
+    ]
+    for reason in filter(None, ignored):
+        _say("warning", f"{reason}; ignored here")
+    return options
 
 
 @app.command(
@@ -209,42 +266,28 @@ def interp(
     every: EveryOpt = None,
     select: SelectOpt = None,
     in_axes: InAxesOpt = None,
-    frames: Annotated[Optional[int], typer.Option("-n", "--frames", min=2, rich_help_panel=TIME,
+    frames: Annotated[Optional[int], typer.Option("-n", "--frames", min=2, max=MAX_FRAMES, rich_help_panel=TIME,
         help="Frames in total, from the path's start to its end (both exactly).")] = None,
-    fps: Annotated[Optional[float], typer.Option("--fps", rich_help_panel=TIME,
+    fps: Annotated[Optional[float], typer.Option("--fps", click_type=POSITIVE, rich_help_panel=TIME,
         help="Frames per second from the start, instead of -n. \\[default: 30 when -n is not given]")] = None,
-    duration: Annotated[Optional[float], typer.Option("--duration", rich_help_panel=TIME,
-        help="Spread keys without times evenly over this many seconds (holds included).")] = None,
-    timing: Annotated[Timing, typer.Option("--timing", rich_help_panel=TIME,
-        help="Leg durations: the keys' times (given), equal (uniform), or in proportion to the distance between keys "
-             "(chord) or its square root (centripetal), over the same span.")] = "given",
-    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0, rich_help_panel=TIME,
-        help="Metres per radian that weigh turning against moving in distances (chord timing, constant speed). "
-             "\\[default: median key distance / median key turn]")] = None,
-    speed: Annotated[Speed, typer.Option("--speed", rich_help_panel=TIME,
-        help="constant: re-time the path so the camera moves at constant speed (turning and moving, through "
-             "--length-scale); natural: as the curve goes.")] = "natural",
-    ease: Annotated[Ease, typer.Option("--ease", rich_help_panel=TIME,
-        help="Start and stop gently over the whole path: smooth (C1) or smoother (C2).")] = "none",
+    duration: DurationOpt = None,
+    timing: TimingOpt = "given",
+    length_scale: LengthScaleOpt = None,
+    speed: SpeedOpt = "natural",
+    ease: EaseOpt = "none",
     method: Annotated[Method, typer.Option("-m", "--method", rich_help_panel=SHAPE,
         help="lie: screw motions in SE(3) (the paper's); quaternion: slerp + lerp; linear: matrix lerp (not rigid).")] = "lie",
     curve: Annotated[CurveName, typer.Option("-c", "--curve", rich_help_panel=SHAPE,
         help="catmull-rom: C1 through every key, local; c2: C2, global; piecewise: the paper's key-to-key chaining (kinks).")] = "catmull-rom",
-    tension: Annotated[float, typer.Option("--tension", rich_help_panel=SHAPE, help="Kochanek-Bartels tension (catmull-rom).")] = 0.0,
-    continuity: Annotated[float, typer.Option("--continuity", rich_help_panel=SHAPE,
-        help="Kochanek-Bartels continuity (catmull-rom; not 0 makes corners on purpose).")] = 0.0,
-    bias: Annotated[float, typer.Option("--bias", rich_help_panel=SHAPE, help="Kochanek-Bartels bias (catmull-rom).")] = 0.0,
-    ends: Annotated[Ends, typer.Option("--ends", rich_help_panel=SHAPE,
-        help="c2's end conditions: natural (no acceleration) or chord (the first and last chord's rates).")] = "natural",
-    loop: Annotated[bool, typer.Option("--loop", rich_help_panel=SHAPE,
-        help="Close the path smoothly back to the first key; the last frame is the first key again.")] = False,
-    loop_seconds: Annotated[Optional[float], typer.Option("--loop-seconds", rich_help_panel=SHAPE,
-        help="Duration of the closing leg. \\[default: the mean of the other legs]")] = None,
+    tension: TensionOpt = 0.0,
+    continuity: ContinuityOpt = 0.0,
+    bias: BiasOpt = 0.0,
+    ends: EndsOpt = "natural",
+    loop: LoopOpt = False,
+    loop_seconds: LoopSecondsOpt = None,
     open_seam: Annotated[bool, typer.Option("--open-seam", rich_help_panel=SHAPE,
         help="With --loop, leave out the repeated last frame (for players that loop).")] = False,
-    orient: Annotated[Orient, typer.Option("--orient", rich_help_panel=SHAPE,
-        help="keys: the keys' orientations, interpolated; target: aim at the keys' look_at targets all along; "
-             "path: look along the motion.")] = "keys",
+    orient: OrientOpt = "keys",
     output: Annotated[Optional[str], typer.Option("-o", "--output", rich_help_panel=OUT,
         help="Output file; '-' or none for standard output.")] = None,
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
@@ -265,13 +308,10 @@ def interp(
     from camlie.export import format_for, write
     from camlie.solver import interpolate
 
+    options = _path_keywords(locals(), [curve])
     fmt = format_for(output, format)
     ignored = [
-        (loop_seconds is not None or open_seam) and not loop and "--loop-seconds and --open-seam shape a --loop",
-        (tension or continuity or bias) and curve != "catmull-rom" and "--tension, --continuity and --bias shape --curve catmull-rom",
-        ends != "natural" and curve != "c2" and "--ends shapes --curve c2",
-        length_scale is not None and timing not in ("chord", "centripetal") and speed != "constant"
-        and "--length-scale weighs distances for --timing chord or centripetal and --speed constant",
+        open_seam and not loop and "--open-seam shapes a --loop",
         out_axes is not None and fmt in FIXED_AXES and f"--out-axes: {fmt} cameras always use {FIXED_AXES[fmt]} axes",
         size is not None and fmt not in ("colmap", "nerf", "nerfstudio") and "--size is for formats with intrinsics (colmap, nerf, nerfstudio)",
         (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb") and "--world-up and --scene are for glTF output (gltf, glb)",
@@ -281,10 +321,7 @@ def interp(
     dimensions = _size(size)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
     try:
-        path = interpolate(
-            keyframes, frames, fps=fps, duration=duration, method=method, curve=curve, timing=timing,
-            length_scale=length_scale, speed=speed, ease=ease, loop=loop, loop_seconds=loop_seconds,
-            open_seam=open_seam, orient=orient, tension=tension, continuity=continuity, bias=bias, ends=ends)
+        path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
     except InputError as error:
         raise error.with_source("<stdin>" if keys == "-" else keys) from None
     with _progress(len(path), output, fmt) as advance:
@@ -343,13 +380,20 @@ def validate(keys: KeysArg, from_: FromOpt = None, every: EveryOpt = None, selec
 @_reported
 def compare(
     keys: KeysArg,
-    frames: Annotated[int, typer.Option("-n", "--frames", min=8, help="Frames of every path.")] = 1000,
+    frames: Annotated[int, typer.Option("-n", "--frames", min=8, max=MAX_FRAMES, help="Frames of every path.")] = 1000,
     json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
-    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
-        help="Metres per radian in the screw metric. \\[default: from the keys]")] = None,
-    loop: Annotated[bool, typer.Option("--loop", help="Compare the closed loops.")] = False,
-    timing: Annotated[Timing, typer.Option("--timing", help="Leg durations, as for interp.")] = "given",
-    speed: Annotated[Speed, typer.Option("--speed", help="natural, or constant (re-timed by length), as for interp.")] = "natural",
+    duration: DurationOpt = None,
+    timing: TimingOpt = "given",
+    length_scale: LengthScaleOpt = None,
+    speed: SpeedOpt = "natural",
+    ease: EaseOpt = "none",
+    tension: TensionOpt = 0.0,
+    continuity: ContinuityOpt = 0.0,
+    bias: BiasOpt = 0.0,
+    ends: EndsOpt = "natural",
+    loop: LoopOpt = False,
+    loop_seconds: LoopSecondsOpt = None,
+    orient: OrientOpt = "keys",
     from_: FromOpt = None,
     every: EveryOpt = None,
     select: SelectOpt = None,
@@ -359,9 +403,10 @@ def compare(
 ) -> None:
     """Measure every method and curve on the same keys, side by side (rigidity, length, speed, jerk, jumps at keys)."""
     from camlie.compare import compare as run
+    from camlie.curves import CURVE_NAMES
 
-    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, length_scale=length_scale,
-                  loop=loop, timing=timing, speed=speed)
+    options = _path_keywords(locals(), CURVE_NAMES, measured=True)
+    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, **options)
     _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
 
 
@@ -371,9 +416,10 @@ def metrics(
     path: Annotated[str, typer.Argument(metavar="PATH",
         help="A dense camera path: camlie CSV/JSON/TUM output, a TUM file, a nerfstudio camera_path.json, ...")],
     json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
-    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
+    length_scale: Annotated[Optional[float], typer.Option("--length-scale", click_type=POSITIVE,
         help="Metres per radian in the screw metric. \\[default: the one a camlie JSON path records, else from the path's steps]")] = None,
-    fps: Annotated[Optional[float], typer.Option("--fps", help="Frame rate of a path whose file has no times (KITTI, COLMAP).")] = None,
+    fps: Annotated[Optional[float], typer.Option("--fps", click_type=POSITIVE,
+        help="Frame rate of a path whose file has no times (KITTI, COLMAP).")] = None,
     from_: Annotated[Optional[Source], typer.Option("--from", help="Format of PATH. \\[default: from the file name, else the content]")] = None,
     in_axes: InAxesOpt = None,
     max_bytes: MaxBytesOpt = None,
@@ -459,7 +505,18 @@ def plot(
     frustum_every: Annotated[Optional[int], typer.Option("--frustum-every", min=0,
         help="Draw a camera every K frames (0: none). \\[default: about 12 per path]")] = None,
     title: Annotated[Optional[str], typer.Option("--title", help="Title of the picture.")] = None,
-    loop: Annotated[bool, typer.Option("--loop", help="Close the paths back to the first key.")] = False,
+    duration: DurationOpt = None,
+    timing: TimingOpt = "given",
+    length_scale: LengthScaleOpt = None,
+    speed: SpeedOpt = "natural",
+    ease: EaseOpt = "none",
+    tension: TensionOpt = 0.0,
+    continuity: ContinuityOpt = 0.0,
+    bias: BiasOpt = 0.0,
+    ends: EndsOpt = "natural",
+    loop: LoopOpt = False,
+    loop_seconds: LoopSecondsOpt = None,
+    orient: OrientOpt = "keys",
     from_: FromOpt = None,
     every: EveryOpt = None,
     select: SelectOpt = None,
@@ -471,12 +528,13 @@ def plot(
     from camlie.plot import format_for, plot_paths
     from camlie.solver import interpolate
 
+    curves = [c.strip() for c in curve.split(",")]
+    options = _path_keywords(locals(), curves)
     format_for(output)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
-        paths = [interpolate(keyframes, frames, method=m.strip(), curve=c.strip(), loop=loop)
-                 for m in method.split(",") for c in curve.split(",")]
+        paths = [interpolate(keyframes, frames, method=m.strip(), curve=c, **options) for m in method.split(",") for c in curves]
     plot_paths(paths, output, keys=keyframes, views=views, frustum_every=frustum_every, title=title)
 
 

@@ -81,8 +81,9 @@ def print_report(keys: Keyframes, name: str) -> None:
     segments = Table(title="segments", title_justify="left")
     for column in ["keys", "seconds", "rotation (deg)", "distance", "notes"]:
         segments.add_column(column, justify="left" if column in ("keys", "notes") else "right")
-    for row in segment_table(keys):
-        segments.add_row(row["keys"], f"{row['seconds']:g}", f"{row['degrees']:.4g}", f"{row['distance']:.4g}", row["notes"] or "")
+    for segment in segment_table(keys):
+        segments.add_row(str(segment["keys"]), f"{segment['seconds']:g}", f"{segment['degrees']:.4g}",
+                         f"{segment['distance']:.4g}", str(segment["notes"] or ""))
     console.print(segments)
     console.print("valid")
 

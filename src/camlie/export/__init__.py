@@ -167,7 +167,8 @@ class atomic_output:
 
     def __exit__(self, kind: object, error: object, trace: object) -> None:
         try:
-            self.stream.close()
+            if self.stream is not None:
+                self.stream.close()
             if error is None:
                 mode = self.target.stat().st_mode & 0o777 if self.target.exists() else 0o666 & ~_umask()
                 os.chmod(self.temp, mode)
