@@ -30,7 +30,7 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 Method = Literal["lie", "quaternion", "linear"]
 CurveName = Literal["catmull-rom", "c2", "piecewise"]
 Format = Literal["csv", "json", "tum", "npy", "gltf", "glb", "kitti", "colmap", "nerf", "nerfstudio"]
-Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "csv", "json"]
+Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "euroc", "csv", "json"]
 WorldUp = Literal["y", "z"]
 Axes = Literal["opengl", "opencv"]
 Timing = Literal["given", "uniform", "chord", "centripetal"]
@@ -71,6 +71,15 @@ def _say(kind: str, message: str) -> None:
     _console().print(f"[{style}]{kind}:[/{style}] {escape(message)}")
 
 
+FLAGS = {
+    "frames": "-n", "format": "-f", "target": "-o", "axes": "--out-axes",
+    "load.format": "--from", "load.axes": "--in-axes",
+}
+"""The library's parameter names (``function.name`` where a name's flag depends on the function)
+whose flags are not ``--`` + the name with ``-`` for ``_`` (``length_scale`` is ``--length-scale``):
+how the library's messages name options while a command runs (:func:`camlie.errors.option`)."""
+
+
 class Terminated(BaseException):
     """SIGTERM (a timeout, a CI cancel, ``kill``), raised like KeyboardInterrupt so that what is
     being written is removed on the way out."""
@@ -83,17 +92,17 @@ def _terminate(signum: int, frame: object) -> None:
 @contextmanager
 def _reporting(output: str | None = None) -> Iterator[None]:
     """Show CamlieWarnings on stderr as they happen; turn errors into exit codes (``output``, the
-    command's ``-o`` file, names what a full disk stopped)."""
+    command's ``-o`` file, names what a full disk stopped); messages name options by their flags."""
     import errno
     import signal
     import threading
 
-    from camlie.errors import CamlieNotice, CamlieWarning, InputError
+    from camlie.errors import CamlieNotice, CamlieWarning, InputError, spelled_as_flags
 
     def show(message: Any, category: type, *args: Any, **kwargs: Any) -> None:
         _say("note" if issubclass(category, CamlieNotice) else "warning", str(message))
 
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), spelled_as_flags(FLAGS):
         warnings.simplefilter("always", CamlieWarning)
         warnings.showwarning = show
         main = threading.current_thread() is threading.main_thread()  # only it may set handlers
@@ -177,7 +186,7 @@ def _main(
 
 
 KeysArg = Annotated[str, typer.Argument(metavar="KEYS",
-    help="Keyframes: a camlie keyframe file (YAML or JSON), a trajectory (TUM, KITTI, COLMAP images.txt, NeRF "
+    help="Keyframes: a camlie keyframe file (YAML or JSON), a trajectory (TUM, KITTI, EuRoC CSV, COLMAP images.txt, NeRF "
          "transforms.json, nerfstudio camera_path.json, camlie CSV/JSON), or '-' for standard input.")]
 IN = "Input"
 FromOpt = Annotated[Optional[Source], typer.Option("--from", rich_help_panel=IN,
@@ -187,13 +196,21 @@ EveryOpt = Annotated[Optional[int], typer.Option("--every", min=1, rich_help_pan
 SelectOpt = Annotated[Optional[str], typer.Option("--select", metavar="START:STOP", rich_help_panel=IN,
     help="Use the poses START to STOP (numbered from 0, STOP excluded, negative from the end), before --every.")]
 InAxesOpt = Annotated[Optional[Axes], typer.Option("--in-axes", rich_help_panel=IN,
-    help="Camera axes of the input when its format does not say (TUM, camlie CSV). \\[default: opencv for TUM, opengl for CSV]")]
+    help="Camera axes of the input when its format does not say (TUM, EuRoC, camlie CSV); overrides the axes "
+         "line of a TUM or CSV file camlie wrote. \\[default: that line, else opencv for TUM and EuRoC, opengl for CSV]")]
 RepairOpt = Annotated[
     bool, typer.Option("--repair", rich_help_panel=IN, help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
 ]
 MaxBytesOpt = Annotated[
     Optional[int], typer.Option("--max-bytes", min=1, rich_help_panel=IN, help="Refuse input files larger than this many bytes. \\[default: 64 MiB]")
 ]
+DataparserOpt = Annotated[Optional[str], typer.Option("--dataparser-transforms", metavar="FILE", rich_help_panel=IN,
+    help="Move the poses into the world nerfstudio trained and renders in: apply its dataparser_transforms.json "
+         "(transform, then scale) to them.")]
+DataparserInverseOpt = Annotated[bool, typer.Option("--dataparser-inverse", rich_help_panel=IN,
+    help="With --dataparser-transforms, go back instead: from nerfstudio's render world to the dataset's.")]
+FileOrderOpt = Annotated[bool, typer.Option("--file-order", rich_help_panel=IN,
+    help="Keep a transforms.json's frames in file order. \\[default: sorted by file_path, as nerfstudio does]")]
 SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
 POSITIVE = FloatRange(min=0.0, min_open=True)
 """A float above 0 (its help reads ``x>0``)."""
@@ -219,8 +236,9 @@ ContinuityOpt = Annotated[float, typer.Option("--continuity", rich_help_panel=SH
 BiasOpt = Annotated[float, typer.Option("--bias", rich_help_panel=SHAPE, help="Kochanek-Bartels bias (catmull-rom).")]
 EndsOpt = Annotated[Ends, typer.Option("--ends", rich_help_panel=SHAPE,
     help="c2's end conditions: natural (no acceleration) or chord (the first and last chord's rates).")]
-LoopOpt = Annotated[bool, typer.Option("--loop", rich_help_panel=SHAPE,
-    help="Close the path smoothly back to the first key; the last frame is the first key again.")]
+LoopOpt = Annotated[Optional[bool], typer.Option("--loop/--no-loop", rich_help_panel=SHAPE,
+    help="Close the path smoothly back to the first key (the last frame is the first key again), or not. "
+         "\\[default: as the keys' file says (a nerfstudio is_cycle path loops), else not]")]
 LoopSecondsOpt = Annotated[Optional[float], typer.Option("--loop-seconds", click_type=POSITIVE, rich_help_panel=SHAPE,
     help="Duration of the closing leg. \\[default: the mean of the other legs]")]
 OrientOpt = Annotated[Orient, typer.Option("--orient", rich_help_panel=SHAPE,
@@ -237,7 +255,7 @@ def _path_keywords(values: dict[str, Any], curves: Sequence[str], measured: bool
     measures in the length scale, so it always applies)."""
     options = {name: values[name] for name in PATH_OPTIONS}
     ignored = [
-        options["loop_seconds"] is not None and not options["loop"] and "--loop-seconds shapes a --loop",
+        options["loop_seconds"] is not None and options["loop"] is False and "--loop-seconds shapes a --loop",
         (options["tension"] or options["continuity"] or options["bias"]) and "catmull-rom" not in curves
         and "--tension, --continuity and --bias shape --curve catmull-rom",
         options["ends"] != "natural" and "c2" not in curves and "--ends shapes --curve c2",
@@ -283,7 +301,7 @@ def interp(
     continuity: ContinuityOpt = 0.0,
     bias: BiasOpt = 0.0,
     ends: EndsOpt = "natural",
-    loop: LoopOpt = False,
+    loop: LoopOpt = None,
     loop_seconds: LoopSecondsOpt = None,
     open_seam: Annotated[bool, typer.Option("--open-seam", rich_help_panel=SHAPE,
         help="With --loop, leave out the repeated last frame (for players that loop).")] = False,
@@ -293,15 +311,23 @@ def interp(
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
         help="Output format. \\[default: from -o's extension; csv on standard output]")] = None,
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
-        help="Camera axes of the output poses (csv, json, tum, npy). \\[default: the keyframe file's]")] = None,
+        help="Camera axes of the output poses (csv, json, tum, npy); csv and tum record them in their first line. "
+             "\\[default: opencv for tum, the optical frame as TUM RGB-D defines it; the input's for csv, json, npy]")] = None,
     size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
-        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). \\[default: 1920x1080]")] = None,
+        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). "
+             "\\[default: the input's image size (COLMAP cameras, transforms.json), else 1920x1080]")] = None,
     world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,
         help="glTF: the world's up axis; z turns a Z-up world (Blender, nerfstudio) to glTF's Y-up.")] = "y",
     scene: Annotated[Optional[str], typer.Option("--scene", metavar="SCENE.glb", rich_help_panel=OUT,
         help="glTF: add the animated camera to this existing glTF/GLB scene.")] = None,
+    force: Annotated[bool, typer.Option("--force", rich_help_panel=OUT,
+        help="Replace the side files written beside -o (colmap: cameras.txt, points3D.txt, rigs.txt, frames.txt) "
+             "even where they exist and camlie did not write them.")] = False,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.errors import InputError
@@ -311,7 +337,7 @@ def interp(
     options = _path_keywords(locals(), [curve])
     fmt = format_for(output, format)
     ignored = [
-        open_seam and not loop and "--open-seam shapes a --loop",
+        open_seam and loop is False and "--open-seam shapes a --loop",
         out_axes is not None and fmt in FIXED_AXES and f"--out-axes: {fmt} cameras always use {FIXED_AXES[fmt]} axes",
         size is not None and fmt not in ("colmap", "nerf", "nerfstudio") and "--size is for formats with intrinsics (colmap, nerf, nerfstudio)",
         (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb") and "--world-up and --scene are for glTF output (gltf, glb)",
@@ -319,13 +345,19 @@ def interp(
     for reason in filter(None, ignored):
         _say("warning", f"{reason}; ignored here")
     dimensions = _size(size)
-    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
+    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
+    if (loop_seconds is not None or open_seam) and loop is None and not keyframes.loop:
+        _say("warning", "--loop-seconds and --open-seam shape a --loop; ignored here")
+    if fmt == "nerfstudio" and dataparser is None and _format_of(keys, from_, max_bytes) == "nerf":
+        _say("warning", f"{keys} is a dataset's transforms.json, but nerfstudio renders a camera_path.json in the world of "
+                        "its dataparser (re-oriented, centred and scaled); pass the model's --dataparser-transforms "
+                        "dataparser_transforms.json, or the path lands off the scene")
     try:
         path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
     except InputError as error:
         raise error.with_source("<stdin>" if keys == "-" else keys) from None
     with _progress(len(path), output, fmt) as advance:
-        write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene)
+        write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene, force=force)
     if output not in (None, "-") and sys.stderr.isatty():
         _say("note", f"wrote {len(path):,} frames ({method}, {curve}, {fmt}) to {output}")
 
@@ -336,10 +368,22 @@ FIXED_AXES = {"gltf": "glTF's (OpenGL)", "glb": "glTF's (OpenGL)", "kitti": "Ope
 
 
 def _keys(keys: str, from_: str | None, every: int | None, select: str | None, in_axes: str | None,
-          repair: bool, max_bytes: int | None) -> Any:
+          repair: bool, max_bytes: int | None, file_order: bool = False, dataparser: str | None = None,
+          dataparser_inverse: bool = False) -> Any:
     from camlie.readers import load
 
-    return load(keys, from_, repair=repair, max_bytes=max_bytes, every=every, select=select, axes=in_axes)
+    return load(keys, from_, repair=repair, max_bytes=max_bytes, every=every, select=select, axes=in_axes,
+                order="file" if file_order else "name", dataparser=dataparser, dataparser_inverse=dataparser_inverse)
+
+
+def _format_of(keys: str, from_: str | None, max_bytes: int | None) -> str | None:
+    """The input's format (``None`` for standard input, already read)."""
+    if from_ is not None or keys == "-":
+        return from_
+    from camlie.load import read_text
+    from camlie.readers import detect
+
+    return detect(*read_text(keys, max_bytes))
 
 
 def _size(size: str | None) -> tuple[int, int] | None:
@@ -369,11 +413,13 @@ def _progress(total: int, output: str | None, fmt: str) -> Iterator[Callable[[in
 @app.command(epilog="Example:\n\n  camlie validate examples/orbit.yaml")
 @_reported
 def validate(keys: KeysArg, from_: FromOpt = None, every: EveryOpt = None, select: SelectOpt = None,
-             in_axes: InAxesOpt = None, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None) -> None:
+             in_axes: InAxesOpt = None, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None,
+             dataparser: DataparserOpt = None, dataparser_inverse: DataparserInverseOpt = False,
+             file_order: FileOrderOpt = False) -> None:
     """Check keyframes and print their keys and segments; exit 0 if valid, 2 if not."""
     from camlie.report import print_report
 
-    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes), keys)
+    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse), keys)
 
 
 @app.command(epilog="Examples:\n\n  camlie compare examples/flythrough.yaml\n\n  camlie compare examples/flythrough.yaml -n 2000 --json > compare.json")
@@ -391,7 +437,7 @@ def compare(
     continuity: ContinuityOpt = 0.0,
     bias: BiasOpt = 0.0,
     ends: EndsOpt = "natural",
-    loop: LoopOpt = False,
+    loop: LoopOpt = None,
     loop_seconds: LoopSecondsOpt = None,
     orient: OrientOpt = "keys",
     from_: FromOpt = None,
@@ -400,13 +446,17 @@ def compare(
     in_axes: InAxesOpt = None,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Measure every method and curve on the same keys, side by side (rigidity, length, speed, jerk, jumps at keys)."""
     from camlie.compare import compare as run
     from camlie.curves import CURVE_NAMES
 
     options = _path_keywords(locals(), CURVE_NAMES, measured=True)
-    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes), frames, **options)
+    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse),
+                  frames, **options)
     _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
 
 
@@ -423,6 +473,9 @@ def metrics(
     from_: Annotated[Optional[Source], typer.Option("--from", help="Format of PATH. \\[default: from the file name, else the content]")] = None,
     in_axes: InAxesOpt = None,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Measure an existing dense camera path (rigidity, length, speed uniformity, acceleration, jerk)."""
     import numpy as np
@@ -430,7 +483,7 @@ def metrics(
     from camlie import metrics as measure
     from camlie.errors import InputError
 
-    frames = _keys(path, from_, None, None, in_axes, False, max_bytes)
+    frames = _keys(path, from_, None, None, in_axes, False, max_bytes, file_order, dataparser, dataparser_inverse)
     times = frames.times
     if times is None:
         if fps is None:
@@ -514,7 +567,7 @@ def plot(
     continuity: ContinuityOpt = 0.0,
     bias: BiasOpt = 0.0,
     ends: EndsOpt = "natural",
-    loop: LoopOpt = False,
+    loop: LoopOpt = None,
     loop_seconds: LoopSecondsOpt = None,
     orient: OrientOpt = "keys",
     from_: FromOpt = None,
@@ -523,6 +576,9 @@ def plot(
     in_axes: InAxesOpt = None,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
+    dataparser: DataparserOpt = None,
+    dataparser_inverse: DataparserInverseOpt = False,
+    file_order: FileOrderOpt = False,
 ) -> None:
     """Draw camera paths in 3D, side by side for several methods or curves (needs camlie\\[plot])."""
     from camlie.plot import format_for, plot_paths
@@ -531,7 +587,7 @@ def plot(
     curves = [c.strip() for c in curve.split(",")]
     options = _path_keywords(locals(), curves)
     format_for(output)
-    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes)
+    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
         paths = [interpolate(keyframes, frames, method=m.strip(), curve=c, **options) for m in method.split(",") for c in curves]

@@ -16,7 +16,7 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem, option
 
 ORTHONORMAL_TOL = 1e-6
 """Largest ``|R^T R - I|_F`` accepted without ``repair``."""
@@ -40,7 +40,14 @@ class Keyframes:
     rotation is the identity, a placeholder that only ``orient="path"`` may ignore), or ``None``;
     ``size`` the ``(width, height)`` in pixels of the images the poses were captured with (read
     from COLMAP's cameras, a transforms.json or a camera path), or ``None``: the default render
-    size of the outputs with intrinsics.
+    size of the outputs with intrinsics; ``dropped`` notes, set by readers, on what the capture's
+    cameras have that the ideal pinhole camera of camlie's outputs cannot keep (distortion, a
+    principal point off the centre, ``fx != fy``), said once by each output with intrinsics.
+
+    What a file says about its own path (a nerfstudio camera path): ``loop`` true when the keys
+    close a loop back to the first (``interpolate``'s default ``loop``), ``loop_seconds`` the
+    closing leg's duration, ``fps`` the frame rate the file renders at (``interpolate``'s default
+    sampling).
     """
 
     poses: np.ndarray
@@ -52,6 +59,10 @@ class Keyframes:
     holds: np.ndarray | None = None
     oriented: np.ndarray | None = None
     size: tuple[int, int] | None = None
+    dropped: tuple[str, ...] = ()
+    loop: bool = False
+    loop_seconds: float | None = None
+    fps: float | None = None
 
     def __post_init__(self) -> None:
         poses = np.array(self.poses, dtype=float)
@@ -83,8 +94,13 @@ class Keyframes:
                 problems.append(Problem(f"must be (width, height), two positive whole numbers of pixels, not {self.size!r}", field="size"))
             else:
                 object.__setattr__(self, "size", (int(size[0]), int(size[1])))
+        for name in ("loop_seconds", "fps"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, (int, float, np.floating)) and np.isfinite(value) and value > 0):
+                problems.append(Problem(f"must be a positive number of {'seconds' if name == 'loop_seconds' else 'frames per second'}, not {value!r}", field=name))
         if problems:
             raise InputError(problems)
+        object.__setattr__(self, "dropped", tuple(str(note) for note in self.dropped))
         values = dict(poses=poses, times=times, fov=fov, up=up, targets=targets, holds=holds, oriented=oriented)
         for name, value in values.items():
             if value is not None:
@@ -267,16 +283,16 @@ def check_rotations(
         if det[i] <= 0.0:
             problems.append(Problem(
                 f"rotation part has determinant {det[i]:.3g}: a reflection or a degenerate matrix, not a rotation "
-                "(a flipped axis? check the file's camera 'axes'); --repair cannot fix this", k, name))
+                f"(a flipped axis? check the file's camera 'axes'); {option('repair', True)} cannot fix this", k, name))
         elif repair:
             fixed[i] = so3.project(rotations[i])
             warnings.warn(
                 f"keyframe {k}, field '{name}': rotation part was off orthonormal by {error[i]:.2g} "
-                f"(|R^T R - I|); projected onto the nearest rotation (--repair)", CamlieWarning, stacklevel=2)
+                f"(|R^T R - I|); projected onto the nearest rotation ({option('repair', True)})", CamlieWarning, stacklevel=2)
         else:
             problems.append(Problem(
                 f"rotation part is not orthonormal: |R^T R - I| = {error[i]:.2g}, det = {det[i]:.6g} "
-                f"(tolerance {ORTHONORMAL_TOL:g}); fix the matrix, or pass --repair (repair=True) to project "
+                f"(tolerance {ORTHONORMAL_TOL:g}); fix the matrix, or pass {option('repair', True)} to project "
                 "it onto the nearest rotation", k, name))
     return problems, fixed
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -17,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem, option
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
 
 
@@ -107,8 +108,18 @@ def check_axes(axes: str | None, format: str, own: str) -> None:
     """Formats with a camera-axes convention of their own refuse another one."""
     if axes is not None and axes != own:
         raise InputError(
-            f"a {format} file is in {own} camera axes, not {axes}; --in-axes is only for formats "
+            f"a {format} file is in {own} camera axes, not {axes}; {option('axes', where='load')} is only for formats "
             "that do not say (tum, csv)")
+
+
+_DECLARED = re.compile(r"^#.*\bcamera axes (opengl|opencv)\b", re.MULTILINE)
+
+
+def declared_axes(text: str) -> str | None:
+    """The camera axes a comment near the top of ``text`` declares (camlie's CSV and TUM outputs
+    start with ``# camlie VERSION METHOD path, camera axes AXES``), or ``None``."""
+    found = _DECLARED.search(text[:4096])
+    return found.group(1) if found else None
 
 
 def rigid(matrices: np.ndarray, field: str, repair: bool) -> np.ndarray:
@@ -142,6 +153,13 @@ def plain_array(values: list[Any], shape: tuple[int, ...]) -> np.ndarray | None:
     if array.dtype.kind not in "fi" or array.shape != (len(values), *shape):
         return None
     return array.astype(float)
+
+
+def natural_key(name: str) -> tuple[tuple[int, int, str], ...]:
+    """Sort key comparing digit runs as numbers (``frame_2`` < ``frame_10``): by their length
+    without leading zeros, then digit by digit."""
+    parts = re.split(r"([0-9]+)", name)  # odd items are the digit runs
+    return tuple((0, len(part.lstrip("0")), part.lstrip("0")) if i % 2 else (1, 0, part) for i, part in enumerate(parts) if part)
 
 
 def is_number(value: Any) -> bool:
