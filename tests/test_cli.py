@@ -101,7 +101,7 @@ def test_format_from_extension(cli, write_keys, tmp_path, suffix, fmt):
 def test_unknown_extension_needs_a_format(cli, write_keys, tmp_path):
     out = tmp_path / "path.xyz"
     result = cli("interp", str(write_keys(TWO_KEYS)), "-o", str(out))
-    assert result.exit_code == 2 and "-f/--format" in result.stderr
+    assert result.exit_code == 2 and "pass -f with one of" in result.stderr
     assert not out.exists()
     assert cli("interp", str(write_keys(TWO_KEYS)), "-o", str(out), "-f", "tum").exit_code == 0
     assert out.read_text().startswith("# camlie")

@@ -93,7 +93,7 @@ def test_an_option_no_curve_uses_is_ignored_with_a_warning(cli, tmp_path, comman
     if command == "plot":
         pytest.importorskip("matplotlib")
     result = cli(command, str(ORBIT), "-o", str(tmp_path / ("p.png" if command == "plot" else "p.csv")), "-c", "c2,piecewise"
-                 if command == "plot" else "c2", "--tension", "0.5", "--loop-seconds", "2")
+                 if command == "plot" else "c2", "--tension", "0.5", "--loop-seconds", "2", "--no-loop")
     assert result.exit_code == 0, result.stderr
     assert "--tension, --continuity and --bias shape --curve catmull-rom; ignored here" in result.stderr
     assert "--loop-seconds shapes a --loop; ignored here" in result.stderr
@@ -102,7 +102,8 @@ def test_an_option_no_curve_uses_is_ignored_with_a_warning(cli, tmp_path, comman
 @pytest.mark.parametrize("option", ["--length-scale", "--duration", "--loop-seconds", "--fps"])
 def test_numeric_ranges_are_the_ones_help_shows(cli, option):
     """--length-scale showed x>=0 but refused 0: the help says x>0, and 0 is a usage error there."""
-    assert "x>0.0" in " ".join(line for line in cli("interp", "--help").stdout.splitlines() if option in line)
+    name = option.lstrip("-").replace("-", "_")
+    assert repr(command_params("interp")[name].type) == "<FloatRange x>0.0>"  # what --help prints
     result = cli("interp", str(ORBIT), option, "0")
     assert result.exit_code == 2 and "not in the range x>0" in result.stderr
 

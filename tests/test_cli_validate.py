@@ -37,7 +37,7 @@ def test_keys_without_times_show_the_times_interp_passes_them_at(cli, write_keys
     assert shown == [0, 2, 5] and shown == pytest.approx(passed, abs=1e-12)
     assert "key k at k seconds, holds added" in " ".join(result.stdout.split())
     # and interp's frames at those times are the keys
-    frames = np.loadtxt(cli("interp", str(keys_file), "-n", "6").stdout.splitlines()[1:], delimiter=",")
+    frames = np.loadtxt(cli("interp", str(keys_file), "-n", "6").stdout.splitlines(), delimiter=",", comments="#", skiprows=2)
     np.testing.assert_allclose(frames[[0, 2, 5], 2], [0, 1, 2], atol=1e-12)
     segments = [line for line in result.stdout.splitlines() if "->" in line]
     assert [float(line.split("│")[2]) for line in segments] == [1, 1]  # moving time, the holds left out
