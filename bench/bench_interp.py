@@ -11,6 +11,8 @@ speed cancels out):
 3. start-up: ``camlie interp KEYS -n 400 -o out.csv`` against ``python -c "import numpy"``, and
    which modules ``camlie interp`` imports (scipy must not be one of them).
 
+``--imports`` only lists those modules, with their import times (a few seconds; no benchmark).
+
 Run ``python bench/bench_interp.py`` (``--help`` for options). Exit code 0 even when a target is
 missed (it is a report); 1 when camlie and the baseline disagree (then the comparison is void) or
 a subprocess fails.
@@ -401,7 +403,8 @@ def main() -> int:
     parser.add_argument("--frames", type=int, default=1_000_000, help="frames for figures 1 and 2 (default 1,000,000)")
     parser.add_argument("--repeat", type=int, default=5, help="best of N for figures 1 and 2 (default 5)")
     parser.add_argument("--startup-repeat", type=int, default=15, help="best of N for figure 3 (default 15)")
-    parser.add_argument("--imports", action="store_true", help="print every module `camlie interp` imports, with times")
+    parser.add_argument("--imports", action="store_true",
+                        help="only list every module `camlie interp` imports, with times (no benchmark)")
     parser.add_argument("--profile", action="store_true", help="also print a cProfile of camlie's in-process runs")
     parser.add_argument("--only", choices=("1", "2", "3"), action="append", help="run only this figure (repeatable)")
     args = parser.parse_args()
@@ -410,8 +413,13 @@ def main() -> int:
     exe = Path(sys.executable).parent / "camlie"
     if not exe.exists():
         raise SystemExit(f"no camlie console script at {exe}; run this with the python of the venv camlie is installed in")
-    header(args, exe)
     p0, p1 = pose_pair()
+    if args.imports:  # the import listing alone: a few seconds, not the benchmark
+        with tempfile.TemporaryDirectory(prefix="camlie-bench-") as name:
+            (Path(name) / "two_keys.yaml").write_text(keys_yaml(p0, p1))
+            report_imports(exe, Path(name), True)
+        return 0
+    header(args, exe)
     angle = np.degrees(np.linalg.norm(Rotation.from_matrix(p0[:3, :3].T @ p1[:3, :3]).as_rotvec()))
     print(f"Keys: P0, P1 = P0 [[R, t], [0, 1]] with R {angle:.0f} deg about a skewed axis, |t| = "
           f"{np.linalg.norm(p1[:3, 3] - p0[:3, 3]):.2f} m; frames evenly spaced from P0 to P1.")
@@ -433,8 +441,8 @@ def main() -> int:
             figure_startup(args, exe, tmp, table)
         table.print(("figure", "camlie", "camlie rate", "baseline", "base rate", "ratio", "max|diff|", "target", "result"))
         print()
-        if "3" in figures or args.imports:
-            imports_ok = report_imports(exe, tmp, args.imports)
+        if "3" in figures:
+            imports_ok = report_imports(exe, tmp, False)
             print()
         if args.profile:
             profile_in_process(args, p0, p1)

@@ -7,7 +7,9 @@
 (400, 4, 4)
 >>> camlie.write(path, "orbit.glb")                               # doctest: +SKIP
 
-The names below are imported on first use, so ``import camlie`` stays cheap for the CLI.
+The names below are imported on first use, so ``import camlie`` stays cheap for the CLI; so are
+the submodules (``camlie.metrics.path_metrics``, ``camlie.plot.plot_paths`` after a plain
+``import camlie``).
 """
 
 from __future__ import annotations
@@ -49,6 +51,20 @@ if TYPE_CHECKING:
 def __getattr__(name: str) -> Any:
     if name in _EXPORTS:
         value = getattr(importlib.import_module(_EXPORTS[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'camlie' has no attribute {name!r}")
+    elif not name.startswith("__"):
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as error:
+            if error.name != f"{__name__}.{name}":  # a submodule that needs what is not installed
+                raise
+            raise AttributeError(f"module 'camlie' has no attribute {name!r}") from None
+    else:
+        raise AttributeError(f"module 'camlie' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    import pkgutil
+
+    return sorted({*globals(), *_EXPORTS, *(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))})

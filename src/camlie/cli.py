@@ -42,6 +42,9 @@ Ends = Literal["natural", "chord"]
 MAX_FRAMES = 20_000_000
 """camlie.timing.MAX_FRAMES, the most frames camlie makes at once (tests/test_cli.py checks that they agree)."""
 
+DEFAULT_FOV = 50.0
+"""camlie.export.intrinsics.DEFAULT_FOV, the vertical fov (degrees) of keys without one, for --help."""
+
 PROGRESS_FRAMES = {"csv": 200_000, "tum": 200_000, "kitti": 200_000, "colmap": 100_000, "json": 40_000, "nerf": 40_000, "nerfstudio": 40_000}
 """Outputs of at least this many frames (about a second of writing) show a progress bar, when
 standard error is a terminal; the binary formats write millions of frames in well under a second."""
@@ -309,7 +312,8 @@ def interp(
     output: Annotated[Optional[str], typer.Option("-o", "--output", rich_help_panel=OUT,
         help="Output file; '-' or none for standard output.")] = None,
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
-        help="Output format. \\[default: from -o's extension; csv on standard output]")] = None,
+        help=f"Output format. colmap, nerf, nerfstudio, gltf and glb cameras take the keys' vertical fov, else "
+             f"{DEFAULT_FOV:g} degrees. \\[default: from -o's extension; csv on standard output]")] = None,
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
         help="Camera axes of the output poses (csv, json, tum, npy); csv and tum record them in their first line. "
              "\\[default: opencv for tum, the optical frame as TUM RGB-D defines it; the input's for csv, json, npy]")] = None,
