@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import os
 import re
 import shutil
 import subprocess
@@ -84,43 +85,99 @@ def test_readme_gives_exactly_two_setup_commands():
     setup = README.split("## Set up", 1)[1].split("\n## ", 1)[0]
     commands = re.findall(r"```sh\n(.*?)```", setup, flags=re.S)
     assert [c.strip() for c in commands] == [
-        "pip install . && camlie interp examples/orbit.yaml --loop -n 400 -o orbit.glb",
+        "pip install . && mkdir -p out && camlie interp examples/orbit.yaml --loop -n 400 -o out/orbit.glb",
         'pip install ".[test]" && npm ci --prefix tests/js && python -m pytest',
     ]
     assert commands[1].strip() in (ROOT / ".ci" / "run").read_text()
 
 
-def test_readme_main_job_runs(workdir):
+def main_job() -> str:
+    """The setup's command after ``pip install .``."""
     command = blocks("sh")[0].strip().split(" && ", 1)[1]
-    assert command.startswith("camlie interp")
-    subprocess.run(command, shell=True, check=True, cwd=workdir)
-    assert (workdir / "orbit.glb").read_bytes()[:4] == b"glTF"
+    assert command.startswith("mkdir -p out && camlie interp")
+    return command
+
+
+def quick_start() -> tuple[str, list[str]]:
+    """The quick start section and its commands (comments cut)."""
+    quick = README.split("## Quick start", 1)[1].split("\n## ", 1)[0]
+    return quick, [line.split("  #")[0].strip() for line in re.findall(r"```sh\n(.*?)```", quick, flags=re.S)[0].splitlines()]
+
+
+def test_readme_main_job_runs(workdir):
+    subprocess.run(main_job(), shell=True, check=True, cwd=workdir)
+    assert (workdir / "out" / "orbit.glb").read_bytes()[:4] == b"glTF"
+
+
+ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth")
 
 
 def test_readme_quick_start_runs_and_prints_what_it_says(workdir):
-    quick = README.split("## Quick start", 1)[1].split("\n## ", 1)[0]
-    commands = [line.split("  #")[0].strip() for line in re.findall(r"```sh\n(.*?)```", quick, flags=re.S)[0].splitlines()]
+    quick, commands = quick_start()
     outputs = []
     for command in commands:
         proc = subprocess.run(command, shell=True, cwd=workdir, capture_output=True, text=True)
         assert proc.returncode == 0, (command, proc.stderr)
         outputs.append(proc.stdout)
+    shown = next(i for i, c in enumerate(commands) if c.startswith("cat examples/dolly_pan.yaml"))
+    assert f"The {ORDINALS[shown]} command prints" in quick  # the text counts the commands right
     printed = re.findall(r"```\n((?:# camlie .*?\n)?frame,time.*?)```", quick, flags=re.S)[0]
     expected = np.loadtxt(io.StringIO(printed), delimiter=",", comments="#", skiprows=1 + printed.startswith("#"))
-    got = np.loadtxt(io.StringIO(outputs[3]), delimiter=",", comments="#", skiprows=2)  # the axes line, the header
+    got = np.loadtxt(io.StringIO(outputs[shown]), delimiter=",", comments="#", skiprows=2)  # the axes line, the header
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
-    assert (workdir / "camlie-keyframes.schema.json").stat().st_size > 1000
-    assert (workdir / "flythrough.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert (workdir / "camera_path.json").exists() and "C2" in outputs[4]
+    out = workdir / "out"
+    assert (out / "camlie-keyframes.schema.json").stat().st_size > 1000
+    assert (out / "flythrough.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "camera_path.json").exists() and (out / "orbit.csv").exists() and (out / "flythrough.tum").exists()
+    assert "C2" in outputs[next(i for i, c in enumerate(commands) if c.startswith("camlie compare"))]
 
 
 def test_readme_python_runs(workdir, monkeypatch):
     monkeypatch.chdir(workdir)
+    (workdir / "out").mkdir()  # as the set-up and quick start made it
     code = blocks("python")[0]
     namespace: dict = {}
     exec(compile(code, "README.md", "exec"), namespace)
-    assert (workdir / "orbit.glb").exists()
+    assert (workdir / "out" / "orbit.glb").exists()
     assert namespace["path"].poses.shape == (61, 4, 4)
+
+
+def test_readme_commands_leave_a_clean_checkout(tmp_path, monkeypatch):
+    """The set-up's command, the quick start and the Python example, run as written in a git
+    checkout of the examples and the .gitignore, leave `git status` clean (they once left six
+    untracked files)."""
+    git = shutil.which("git")
+    if git is None:
+        pytest.skip("git is not installed")
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    shutil.copy(ROOT / ".gitignore", tmp_path / ".gitignore")
+    env = {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t", "GIT_COMMITTER_EMAIL": "t@t",
+           "HOME": str(tmp_path), "PATH": os.environ["PATH"]}
+    for command in (["init", "-q"], ["add", "-A"], ["commit", "-qm", "checkout"]):
+        subprocess.run([git, *command], cwd=tmp_path, check=True, env=env)
+    for command in [main_job(), *quick_start()[1]]:
+        subprocess.run(command, shell=True, cwd=tmp_path, check=True, capture_output=True)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(blocks("python")[0], "README.md", "exec"), {})
+    assert len(list((tmp_path / "out").iterdir())) == 6
+    status = subprocess.run([git, "status", "--porcelain", "--untracked-files=all"], cwd=tmp_path, check=True,
+                            capture_output=True, text=True, env=env).stdout
+    assert status == ""
+
+
+def test_readme_picture_is_what_its_command_draws(tmp_path):
+    """The command under docs/orbit_methods.png draws that picture (it lacked --loop and the title):
+    the same size, and the same pixels but for anti-aliasing (at most 0.1% of them differ by more
+    than 5% in a channel, between matplotlib versions)."""
+    image = pytest.importorskip("matplotlib.image")
+    caption = re.search(r"\*`(camlie plot [^`]*-o docs/orbit_methods\.png[^`]*)`", README)
+    assert caption, "the picture's command is not under it"
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    (tmp_path / "docs").mkdir()
+    subprocess.run(" ".join(caption[1].split()), shell=True, cwd=tmp_path, check=True, capture_output=True)
+    drawn, shown = image.imread(tmp_path / "docs" / "orbit_methods.png"), image.imread(ROOT / "docs" / "orbit_methods.png")
+    assert drawn.shape == shown.shape
+    assert (np.abs(drawn - shown).max(axis=-1) > 0.05).mean() < 1e-3
 
 
 def test_readme_keyframe_format_block_is_a_valid_file():

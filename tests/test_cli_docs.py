@@ -1,0 +1,48 @@
+"""What the docs and --help say, checked against what is so."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+from camlie import cli as cli_module
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_submodules_after_a_plain_import_camlie():
+    """camlie.metrics.path_metrics and camlie.plot.plot_paths failed after `import camlie`: the
+    submodules are attributes, imported on first use, so `import camlie` itself stays light."""
+    code = (
+        "import sys, camlie\n"
+        "light = sorted(m for m in sys.modules if m.split('.')[0] in ('numpy', 'scipy', 'matplotlib', 'pydantic', 'camlie'))\n"
+        "print(light)\n"
+        "print(callable(camlie.metrics.path_metrics), callable(camlie.plot.plot_paths), callable(camlie.compare))\n"
+        "print('matplotlib' in sys.modules, 'metrics' in dir(camlie))\n"
+        "try:\n    camlie.no_such_thing\nexcept AttributeError as error:\n    print(error)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out[0] == "['camlie', 'camlie._version']"
+    assert out[1] == "True True True"  # camlie.compare stays the function
+    assert out[2] == "False True"  # plot_paths imports matplotlib only when it draws
+    assert out[3] == "module 'camlie' has no attribute 'no_such_thing'"
+
+
+def test_default_fov_is_documented(cli):
+    from camlie.export.intrinsics import DEFAULT_FOV
+
+    assert cli_module.DEFAULT_FOV == DEFAULT_FOV
+    command = __import__("typer").main.get_command(cli_module.app).commands["interp"]
+    help_text = next(p.help for p in command.params if p.name == "format")
+    assert f"else {DEFAULT_FOV:g} degrees" in help_text and all(f in help_text for f in ("colmap", "nerf", "nerfstudio", "gltf"))
+
+
+def test_bench_imports_lists_the_imports_only():
+    """`bench_interp.py --imports` ran the whole benchmark; it lists what `camlie interp` imports."""
+    proc = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_interp.py"), "--imports"], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("Imports of `camlie interp")
+    assert "camlie.cli" in proc.stdout and "scipy: not imported" in proc.stdout
+    assert "Benchmark time" not in proc.stdout and "M/s" not in proc.stdout  # no figure ran
