@@ -70,3 +70,15 @@ def test_timestamps_are_told_apart(cli, realworld, name, every):
     assert len(rows) == len(keys) and all(a != b for a, b in zip(labels, labels[1:]))
     # six significant digits of the offsets: the file's times to 1e-4 s
     np.testing.assert_allclose(origin + np.array(labels, dtype=float), keys.times, rtol=0, atol=1e-4)
+
+
+def test_duration_spreads_the_shown_times_as_interp_does(cli, write_keys):
+    keys_file = write_keys(HOLDS)
+    result = cli("validate", str(keys_file), "--duration", "9")
+    assert result.exit_code == 0, result.stderr
+    shown = [float(row[1]) for row in key_rows(result.stdout)]
+    assert shown == [0, 4, 9] and shown == pytest.approx(interpolate(load(keys_file), 10, duration=9).key_times, abs=1e-12)
+    timed = write_keys(HOLDS.replace("hold: 2}", "hold: 2, time: 3}").replace("hold: 1}", "hold: 1, time: 0}")
+                       .replace("-1]}", "-1], time: 6}"), "timed.yaml")
+    refused = cli("validate", str(timed), "--duration", "9")  # as interp refuses it
+    assert refused.exit_code == 2 and "--duration" in refused.stderr

@@ -419,11 +419,12 @@ def _progress(total: int, output: str | None, fmt: str) -> Iterator[Callable[[in
 def validate(keys: KeysArg, from_: FromOpt = None, every: EveryOpt = None, select: SelectOpt = None,
              in_axes: InAxesOpt = None, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None,
              dataparser: DataparserOpt = None, dataparser_inverse: DataparserInverseOpt = False,
-             file_order: FileOrderOpt = False) -> None:
-    """Check keyframes and print their keys and segments; exit 0 if valid, 2 if not."""
+             file_order: FileOrderOpt = False, duration: DurationOpt = None) -> None:
+    """Check keyframes and print their keys (at the times interp passes them) and segments; exit 0 if valid, 2 if not."""
     from camlie.report import print_report
 
-    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse), keys)
+    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse), keys,
+                 duration=duration)
 
 
 @app.command(epilog="Examples:\n\n  camlie compare examples/flythrough.yaml\n\n  camlie compare examples/flythrough.yaml -n 2000 --json > compare.json")

@@ -1,7 +1,8 @@
 """``camlie validate``'s report: a table of the keys and of the segments between them.
 
 Times are the ones ``camlie interp`` passes the keys at (:func:`camlie.timing.schedule`): the
-file's, else key ``k`` at ``k`` seconds with each ``hold`` added before the next leg. They are
+file's, else key ``k`` at ``k`` seconds with each ``hold`` added before the next leg (or, with a
+``duration``, the legs spread evenly over what the holds leave of it). They are
 printed with as many digits as tell neighbouring keys apart; timestamps that need more than
 :data:`ABSOLUTE_DIGITS` digits for that (a TUM file's 1.3e9 s) are printed from the first key's
 time, which the title gives in full. A segment's seconds are its moving time, holds left out.
@@ -22,10 +23,10 @@ ABSOLUTE_DIGITS = 8
 """Absolute key times are printed when this many significant digits tell them apart."""
 
 
-def segment_table(keys: Keyframes) -> list[dict[str, object]]:
+def segment_table(keys: Keyframes, duration: float | None = None) -> list[dict[str, object]]:
     """One row per segment: its keys, moving time (seconds), turning angle (degrees), centre
     distance, notes."""
-    plan = schedule(keys.times, keys.holds, len(keys))
+    plan = schedule(keys.times, keys.holds, len(keys), duration=duration)
     moving = plan.arrivals[1:] - plan.arrivals[:-1] - plan.holds[:-1]
     poses = keys.poses
     phi = relative_rotvecs(poses[:, :3, :3], keys.up)
@@ -52,18 +53,20 @@ def stdout_console() -> Any:
     return PipeConsole(highlight=False)
 
 
-def print_report(keys: Keyframes, name: str) -> None:
-    """Print the keys and segments of ``keys`` as rich tables on standard output."""
+def print_report(keys: Keyframes, name: str, duration: float | None = None) -> None:
+    """Print the keys and segments of ``keys`` as rich tables on standard output; ``duration``
+    spreads keys without times over that many seconds, as it does for interpolate()."""
     from rich.table import Table
 
     console = stdout_console()
-    times = schedule(keys.times, keys.holds, len(keys)).arrivals
+    times = schedule(keys.times, keys.holds, len(keys), duration=duration).arrivals
     labels, origin = time_labels(times)
     view = -keys.to_axes("opengl").poses[:, :3, 2]
     oriented = np.ones(len(keys), dtype=bool) if keys.oriented is None else keys.oriented
     title = f"{name}: {len(keys)} keyframes, camera axes {keys.axes}"
     if keys.times is None:
-        title += "; no times in the file: key k at k seconds, holds added"
+        title += "; no times in the file: " + ("key k at k seconds, holds added" if duration is None else
+                                                f"spread over --duration {duration:g} s, holds included")
     if origin is not None:
         title += f"; times from the first key's, {origin!r} s"
     table = Table(title=title, title_justify="left")
@@ -81,7 +84,7 @@ def print_report(keys: Keyframes, name: str) -> None:
     segments = Table(title="segments", title_justify="left")
     for column in ["keys", "seconds", "rotation (deg)", "distance", "notes"]:
         segments.add_column(column, justify="left" if column in ("keys", "notes") else "right")
-    for segment in segment_table(keys):
+    for segment in segment_table(keys, duration):
         segments.add_row(str(segment["keys"]), f"{segment['seconds']:g}", f"{segment['degrees']:.4g}",
                          f"{segment['distance']:.4g}", str(segment["notes"] or ""))
     console.print(segments)
