@@ -251,3 +251,23 @@ def test_interp_imports_nothing_heavy(sh, write_keys, tmp_path):
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_a_full_disk_under_an_output_file_is_said_so(cli, write_keys, tmp_path, monkeypatch):
+    """ENOSPC while writing -o FILE (a real full disk cannot be made here; /dev/full covers standard
+    output in test_cli_process.py): exit 1, said so, no "internal error", no file, no .part left."""
+    import errno
+    import os
+
+    out = tmp_path / "path.csv"
+
+    def full(path, stream, options):
+        stream.write(b"partial")
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr("camlie.export.csv.write", full)
+    result = cli("interp", str(write_keys(TWO_KEYS)), "-o", str(out))
+    assert result.exit_code == 1
+    assert f"error: no space left on device writing {out}; it was not written" in result.stderr
+    assert "internal error" not in result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keys.yaml"]

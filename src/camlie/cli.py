@@ -131,7 +131,8 @@ def _reporting(output: str | None = None) -> Iterator[None]:
             if error.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
                 raise _internal(error) from None
             to_file = error.filename or (output if output not in (None, "-") else None)
-            _silence_stdout()
+            if not to_file:
+                _silence_stdout()
             _say("error", f"{(error.strerror or str(error)).lower()} writing "
                           + (f"{to_file}; it was not written" if to_file else "standard output"))
             raise typer.Exit(1) from None
@@ -154,12 +155,12 @@ def _internal(error: Exception) -> typer.Exit:
 
 
 def _silence_stdout() -> None:
-    """Drop what is left in standard output's buffer, so that exiting does not fail on it again."""
+    """Point standard output at /dev/null, so that what is left in its buffer does not fail again
+    at exit (where it is a real file descriptor)."""
     try:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     except (OSError, ValueError):
         pass
-    sys.stdout = open(os.devnull, "w")
 
 
 def _reported(command: Callable[..., None]) -> Callable[..., None]:
