@@ -300,7 +300,8 @@ keyframes:
 
 
 def _table(text):
-    return np.array([[float(v) for v in line.split(",")] for line in text.strip().splitlines()[1:]])
+    lines = [line for line in text.strip().splitlines() if not line.startswith("#")]  # the axes comment
+    return np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
 
 
 def _csv_view(table):

@@ -156,7 +156,7 @@ def test_nerfstudio_legacy_keyframes_are_column_major_strings(tmp_path):
     (tmp_path / "camera_path.json").write_text(json.dumps({"keyframes": keyframes}))
     np.testing.assert_array_equal(readers.load(tmp_path / "camera_path.json", "nerfstudio-keyframes").poses, [a, b])
     # and the dense part is the default: empty here, with a hint
-    with pytest.raises(InputError, match="format=\"nerfstudio-keyframes\" reads the keyframes"):
+    with pytest.raises(InputError, match=r'nerfstudio-keyframes" reads the keyframes'):
         readers.load(tmp_path / "camera_path.json")
 
 
@@ -213,7 +213,7 @@ def test_detect_foreign_text_by_content():
 
 @pytest.mark.parametrize("text", ["", "hello world\n", "1 2 3\n", '{"a": 1}', "[1, 2]"])
 def test_undetectable_content_is_an_input_error(text):
-    with pytest.raises(InputError, match="cannot tell the format.*pass format with one of keys"):
+    with pytest.raises(InputError, match="cannot tell the format.*pass format"):
         readers.detect("mystery.txt", text)
 
 

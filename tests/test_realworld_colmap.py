@@ -150,6 +150,7 @@ def test_portrait_capture_gives_portrait_outputs_with_its_vertical_fov(realworld
     nerfstudio = json.loads((tmp_path / "camera_path.json").read_text())
     assert (nerfstudio["render_width"], nerfstudio["render_height"]) == (1080, 1920)
     np.testing.assert_allclose([frame["fov"] for frame in nerfstudio["camera_path"]], fov, rtol=REL)
+    assert {frame["aspect"] for frame in nerfstudio["camera_path"]} == {1080 / 1920}
     # the formats without intrinsics drop nothing worth a note
     run = sh("interp", str(source), "-n", "30", "-o", "p.csv", cwd=tmp_path)
     assert run.exit_code == 0 and "note:" not in run.stderr
@@ -195,7 +196,7 @@ def test_writing_into_the_input_model_is_refused_and_changes_nothing(realworld, 
     assert "Traceback" not in run.stderr and "internal error" not in run.stderr
     assert ("error: 'model/cameras.txt', 'model/points3D.txt', 'model/rigs.txt' and 'model/frames.txt' exist and were not "
             "written by camlie; writing 'model/images.txt' would replace them") in run.stderr
-    assert "--force" in run.stderr and "force=True" not in run.stderr  # the library says force=True
+    assert "or pass --force to replace them" in run.stderr and "force=True" not in run.stderr  # the CLI's spelling
     assert snapshot(model) == before  # byte for byte, and no temporary file left
 
 
@@ -246,7 +247,7 @@ def test_side_files_in_the_library(tmp_path):
     with pytest.raises(InputError) as caught:
         write(path, tmp_path / "images.txt")
     message = str(caught.value)
-    assert "points3D.txt' exists and was not written by camlie" in message and "force=True" in message
+    assert "points3D.txt' exists and was not written by camlie" in message and "pass force=True to replace it" in message
     assert "rigs.txt' is a directory" in message
     (tmp_path / "rigs.txt").rmdir()
     with pytest.raises(InputError, match="points3D.txt' exists"):
@@ -258,19 +259,32 @@ def test_side_files_in_the_library(tmp_path):
 
 
 def test_all_files_of_a_model_appear_together_or_not_at_all(tmp_path, monkeypatch):
-    from camlie.export import colmap
+    from camlie.export import atomic_output
 
     path = interpolate(readers.load(EXAMPLES / "orbit.yaml"), 8)
     write(path, tmp_path / "images.txt")
     before = snapshot(tmp_path)
-    real = colmap._file
+    open_side = atomic_output.open_side
 
-    def failing(stream, header, line, rows):
-        if header.startswith("Frame list"):  # the last side file: images.txt and three others are written
-            raise OSError(28, "No space left on device")
-        real(stream, header, line, rows)
+    class Full:
+        """frames.txt on a disk that fills up after its header, when images.txt and three side files are written."""
 
-    monkeypatch.setattr(colmap, "_file", failing)
+        def __init__(self, stream):
+            self.stream, self.writes = stream, 0
+
+        def write(self, data):
+            self.writes += 1
+            if self.writes > 1:
+                raise OSError(28, "No space left on device")
+            return self.stream.write(data)
+
+    monkeypatch.setattr(atomic_output, "open_side", lambda self, name: Full(open_side(self, name)) if name == "frames.txt" else open_side(self, name))
     with pytest.raises(OSError):
         write(interpolate(readers.load(EXAMPLES / "orbit.yaml"), 12), tmp_path / "images.txt")
     assert snapshot(tmp_path) == before  # no file changed, none added, no temporary file left
+
+
+def test_force_on_a_format_without_side_files_is_ignored_with_a_warning(tmp_path, cli):
+    run = cli("interp", str(EXAMPLES / "orbit.yaml"), "-n", "5", "-o", str(tmp_path / "p.csv"), "--force")
+    assert run.exit_code == 0
+    assert "warning: --force replaces side files written beside -o, and csv writes none; ignored here" in run.stderr

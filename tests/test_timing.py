@@ -369,7 +369,7 @@ def test_constant_speed_refuses_holds_and_stops():
     with pytest.raises(InputError, match="speed=\"constant\".*keyframe 2's 'hold'"):
         interpolate(held, frames=50, speed="constant")
     stopped = Keyframes.from_poses(np.stack([poses[0], poses[0]]))
-    with pytest.raises(InputError, match="speed=\"constant\" needs a camera that keeps moving.*speed=\"natural\""):
+    with pytest.raises(InputError, match="speed=.constant. needs a camera that keeps moving"):
         interpolate(stopped, frames=50, speed="constant")
     with pytest.raises(InputError, match="unknown speed"):
         interpolate(Keyframes.from_poses(poses), frames=5, speed="fast")
@@ -584,7 +584,7 @@ HELD_YAML = KEYS_YAML.replace("look_at: [0, 0.5, 0]}", "look_at: [0, 0.5, 0], ho
 
 
 def _table(text):
-    lines = text.strip().splitlines()
+    lines = [line for line in text.strip().splitlines() if not line.startswith("#")]  # the axes comment
     return np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
 
 

@@ -11,11 +11,12 @@ import functools
 import os
 import sys
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Annotated, Any, Literal, Optional
 
 import typer
+from typer._click.types import FloatRange  # typer's own click (camlie needs typer < 0.29)
 
 from camlie._version import __version__
 
@@ -37,6 +38,12 @@ Speed = Literal["natural", "constant"]
 Ease = Literal["none", "smooth", "smoother"]
 Orient = Literal["keys", "target", "path"]
 Ends = Literal["natural", "chord"]
+
+MAX_FRAMES = 20_000_000
+"""camlie.timing.MAX_FRAMES, the most frames camlie makes at once (tests/test_cli.py checks that they agree)."""
+
+DEFAULT_FOV = 50.0
+"""camlie.export.intrinsics.DEFAULT_FOV, the vertical fov (degrees) of keys without one, for --help."""
 
 PROGRESS_FRAMES = {"csv": 200_000, "tum": 200_000, "kitti": 200_000, "colmap": 100_000, "json": 40_000, "nerf": 40_000, "nerfstudio": 40_000}
 """Outputs of at least this many frames (about a second of writing) show a progress bar, when
@@ -77,10 +84,23 @@ whose flags are not ``--`` + the name with ``-`` for ``_`` (``length_scale`` is 
 how the library's messages name options while a command runs (:func:`camlie.errors.option`)."""
 
 
+class Terminated(BaseException):
+    """SIGTERM (a timeout, a CI cancel, ``kill``), raised like KeyboardInterrupt so that what is
+    being written is removed on the way out."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
 @contextmanager
-def _reporting() -> Iterator[None]:
-    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes; messages name
-    options by their flags."""
+def _reporting(output: str | None = None) -> Iterator[None]:
+    """Show CamlieWarnings on stderr as they happen; turn errors into exit codes (``output``, the
+    command's ``-o`` file, names what a full disk stopped); messages name options by their flags."""
+    import errno
+    import signal
+    import threading
+
     from camlie.errors import CamlieNotice, CamlieWarning, InputError, spelled_as_flags
 
     def show(message: Any, category: type, *args: Any, **kwargs: Any) -> None:
@@ -89,33 +109,65 @@ def _reporting() -> Iterator[None]:
     with warnings.catch_warnings(), spelled_as_flags(FLAGS):
         warnings.simplefilter("always", CamlieWarning)
         warnings.showwarning = show
+        main = threading.current_thread() is threading.main_thread()  # only it may set handlers
+        previous = signal.signal(signal.SIGTERM, _terminate) if main else None
         try:
             yield
+            sys.stdout.flush()  # a full disk or a closed pipe shows here, not at exit
         except InputError as error:
             _say("error", str(error))
             raise typer.Exit(2) from None
         except (typer.Exit, typer.Abort):
             raise
         except BrokenPipeError:  # the reader of standard output went away (| head): stop quietly
-            sys.stdout = open(os.devnull, "w")
+            _silence_stdout()
             raise typer.Exit(141) from None
         except KeyboardInterrupt:
             _say("error", "interrupted")
             raise typer.Exit(130) from None
+        except Terminated:
+            _say("error", "terminated")
+            raise typer.Exit(143) from None
+        except OSError as error:
+            if error.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+                raise _internal(error) from None
+            to_file = error.filename or (output if output not in (None, "-") else None)
+            if not to_file:
+                _silence_stdout()
+            _say("error", f"{(error.strerror or str(error)).lower()} writing "
+                          + (f"{to_file}; it was not written" if to_file else "standard output"))
+            raise typer.Exit(1) from None
         except MemoryError:
             _say("error", "out of memory; ask for fewer frames (-n) or a lower --fps")
             raise typer.Exit(1) from None
         except Exception as error:  # an internal error: short message, traceback with --debug
-            if _state["debug"]:
-                raise
-            _say("error", f"internal error: {type(error).__name__}: {error} (run 'camlie --debug ...' for the traceback)")
-            raise typer.Exit(1) from None
+            raise _internal(error) from None
+        finally:
+            if main:
+                signal.signal(signal.SIGTERM, previous)
+
+
+def _internal(error: Exception) -> typer.Exit:
+    """Report an internal error (exit 1), or re-raise it with ``--debug``."""
+    if _state["debug"]:
+        raise error
+    _say("error", f"internal error: {type(error).__name__}: {error} (run 'camlie --debug ...' for the traceback)")
+    return typer.Exit(1)
+
+
+def _silence_stdout() -> None:
+    """Point standard output at /dev/null, so that what is left in its buffer does not fail again
+    at exit (where it is a real file descriptor)."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 def _reported(command: Callable[..., None]) -> Callable[..., None]:
     @functools.wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> None:
-        with _reporting():
+        with _reporting(kwargs.get("output")):
             command(*args, **kwargs)
 
     return wrapper
@@ -149,13 +201,13 @@ EveryOpt = Annotated[Optional[int], typer.Option("--every", min=1, rich_help_pan
 SelectOpt = Annotated[Optional[str], typer.Option("--select", metavar="START:STOP", rich_help_panel=IN,
     help="Use the poses START to STOP (numbered from 0, STOP excluded, negative from the end), before --every.")]
 InAxesOpt = Annotated[Optional[Axes], typer.Option("--in-axes", rich_help_panel=IN,
-    help="Camera axes of KEYS when its format does not say (TUM, EuRoC, camlie CSV); overrides the axes "
+    help="Camera axes of the input when its format does not say (TUM, EuRoC, camlie CSV); overrides the axes "
          "line of a TUM or CSV file camlie wrote. \\[default: that line, else opencv for TUM and EuRoC, opengl for CSV]")]
 RepairOpt = Annotated[
     bool, typer.Option("--repair", rich_help_panel=IN, help="Project rotations that are off orthonormal onto the nearest rotation (SVD), with a warning.")
 ]
 MaxBytesOpt = Annotated[
-    Optional[int], typer.Option("--max-bytes", min=1, rich_help_panel=IN, help="Refuse keyframe files larger than this many bytes. \\[default: 64 MiB]")
+    Optional[int], typer.Option("--max-bytes", min=1, rich_help_panel=IN, help="Refuse input files larger than this many bytes. \\[default: 64 MiB]")
 ]
 DataparserOpt = Annotated[Optional[str], typer.Option("--dataparser-transforms", metavar="FILE", rich_help_panel=IN,
     help="Move the poses into the world nerfstudio trained and renders in: apply its dataparser_transforms.json "
@@ -164,10 +216,61 @@ DataparserInverseOpt = Annotated[bool, typer.Option("--dataparser-inverse", rich
     help="With --dataparser-transforms, go back instead: from nerfstudio's render world to the dataset's.")]
 FileOrderOpt = Annotated[bool, typer.Option("--file-order", rich_help_panel=IN,
     help="Keep a transforms.json's frames in file order. \\[default: sorted by file_path, as nerfstudio does]")]
-LoopOpt = Annotated[Optional[bool], typer.Option("--loop/--no-loop", rich_help_panel="Shape of the path",
+SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
+POSITIVE = FloatRange(min=0.0, min_open=True)
+"""A float above 0 (its help reads ``x>0``)."""
+
+# The options that shape and time a path, the same in every command that makes paths (interp,
+# compare, plot); _path_keywords turns them into interpolate()'s keywords.
+DurationOpt = Annotated[Optional[float], typer.Option("--duration", click_type=POSITIVE, rich_help_panel=TIME,
+    help="Spread keys without times evenly over this many seconds (holds included).")]
+TimingOpt = Annotated[Timing, typer.Option("--timing", rich_help_panel=TIME,
+    help="Leg durations: the keys' times (given), equal (uniform), or in proportion to the distance between keys "
+         "(chord) or its square root (centripetal), over the same span.")]
+LengthScaleOpt = Annotated[Optional[float], typer.Option("--length-scale", click_type=POSITIVE, rich_help_panel=TIME,
+    help="Metres per radian that weigh turning against moving in distances (chord timing, constant speed, the "
+         "measures of compare). \\[default: median key distance / median key turn]")]
+SpeedOpt = Annotated[Speed, typer.Option("--speed", rich_help_panel=TIME,
+    help="constant: re-time the path so the camera moves at constant speed (turning and moving, through "
+         "--length-scale); natural: as the curve goes.")]
+EaseOpt = Annotated[Ease, typer.Option("--ease", rich_help_panel=TIME,
+    help="Start and stop gently over the whole path: smooth (C1) or smoother (C2).")]
+TensionOpt = Annotated[float, typer.Option("--tension", rich_help_panel=SHAPE, help="Kochanek-Bartels tension (catmull-rom).")]
+ContinuityOpt = Annotated[float, typer.Option("--continuity", rich_help_panel=SHAPE,
+    help="Kochanek-Bartels continuity (catmull-rom; not 0 makes corners on purpose).")]
+BiasOpt = Annotated[float, typer.Option("--bias", rich_help_panel=SHAPE, help="Kochanek-Bartels bias (catmull-rom).")]
+EndsOpt = Annotated[Ends, typer.Option("--ends", rich_help_panel=SHAPE,
+    help="c2's end conditions: natural (no acceleration) or chord (the first and last chord's rates).")]
+LoopOpt = Annotated[Optional[bool], typer.Option("--loop/--no-loop", rich_help_panel=SHAPE,
     help="Close the path smoothly back to the first key (the last frame is the first key again), or not. "
          "\\[default: as the keys' file says (a nerfstudio is_cycle path loops), else not]")]
-SHAPE, TIME, OUT = "Shape of the path", "Timing", "Output"
+LoopSecondsOpt = Annotated[Optional[float], typer.Option("--loop-seconds", click_type=POSITIVE, rich_help_panel=SHAPE,
+    help="Duration of the closing leg. \\[default: the mean of the other legs]")]
+OrientOpt = Annotated[Orient, typer.Option("--orient", rich_help_panel=SHAPE,
+    help="keys: the keys' orientations, interpolated; target: aim at the keys' look_at targets all along; "
+         "path: look along the motion.")]
+PATH_OPTIONS = ("duration", "timing", "length_scale", "speed", "ease", "tension", "continuity", "bias", "ends", "loop",
+                "loop_seconds", "orient")
+"""The path options, by their parameter name in the commands and in interpolate()."""
+
+
+def _path_keywords(values: dict[str, Any], curves: Sequence[str], measured: bool = False) -> dict[str, Any]:
+    """interpolate()'s keywords from a command's path options (``values``: its ``locals()``), with
+    a warning for each option that none of the ``curves`` uses (``measured``: the command
+    measures in the length scale, so it always applies)."""
+    options = {name: values[name] for name in PATH_OPTIONS}
+    ignored = [
+        options["loop_seconds"] is not None and options["loop"] is False and "--loop-seconds shapes a --loop",
+        (options["tension"] or options["continuity"] or options["bias"]) and "catmull-rom" not in curves
+        and "--tension, --continuity and --bias shape --curve catmull-rom",
+        options["ends"] != "natural" and "c2" not in curves and "--ends shapes --curve c2",
+        options["length_scale"] is not None and not measured and options["timing"] not in ("chord", "centripetal")
+        and options["speed"] != "constant"
+        and "--length-scale weighs distances for --timing chord or centripetal and --speed constant",
+    ]
+    for reason in filter(None, ignored):
+        _say("warning", f"{reason}; ignored here")
+    return options
 
 
 @app.command(
@@ -186,51 +289,39 @@ def interp(
     every: EveryOpt = None,
     select: SelectOpt = None,
     in_axes: InAxesOpt = None,
-    frames: Annotated[Optional[int], typer.Option("-n", "--frames", min=2, rich_help_panel=TIME,
+    frames: Annotated[Optional[int], typer.Option("-n", "--frames", min=2, max=MAX_FRAMES, rich_help_panel=TIME,
         help="Frames in total, from the path's start to its end (both exactly).")] = None,
-    fps: Annotated[Optional[float], typer.Option("--fps", rich_help_panel=TIME,
+    fps: Annotated[Optional[float], typer.Option("--fps", click_type=POSITIVE, rich_help_panel=TIME,
         help="Frames per second from the start, instead of -n. \\[default: 30 when -n is not given]")] = None,
-    duration: Annotated[Optional[float], typer.Option("--duration", rich_help_panel=TIME,
-        help="Spread keys without times evenly over this many seconds (holds included).")] = None,
-    timing: Annotated[Timing, typer.Option("--timing", rich_help_panel=TIME,
-        help="Leg durations: the keys' times (given), equal (uniform), or in proportion to the distance between keys "
-             "(chord) or its square root (centripetal), over the same span.")] = "given",
-    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0, rich_help_panel=TIME,
-        help="Metres per radian that weigh turning against moving in distances (chord timing, constant speed). "
-             "\\[default: median key distance / median key turn]")] = None,
-    speed: Annotated[Speed, typer.Option("--speed", rich_help_panel=TIME,
-        help="constant: re-time the path so the camera moves at constant speed (turning and moving, through "
-             "--length-scale); natural: as the curve goes.")] = "natural",
-    ease: Annotated[Ease, typer.Option("--ease", rich_help_panel=TIME,
-        help="Start and stop gently over the whole path: smooth (C1) or smoother (C2).")] = "none",
+    duration: DurationOpt = None,
+    timing: TimingOpt = "given",
+    length_scale: LengthScaleOpt = None,
+    speed: SpeedOpt = "natural",
+    ease: EaseOpt = "none",
     method: Annotated[Method, typer.Option("-m", "--method", rich_help_panel=SHAPE,
         help="lie: screw motions in SE(3) (the paper's); quaternion: slerp + lerp; linear: matrix lerp (not rigid).")] = "lie",
     curve: Annotated[CurveName, typer.Option("-c", "--curve", rich_help_panel=SHAPE,
         help="catmull-rom: C1 through every key, local; c2: C2, global; piecewise: the paper's key-to-key chaining (kinks).")] = "catmull-rom",
-    tension: Annotated[float, typer.Option("--tension", rich_help_panel=SHAPE, help="Kochanek-Bartels tension (catmull-rom).")] = 0.0,
-    continuity: Annotated[float, typer.Option("--continuity", rich_help_panel=SHAPE,
-        help="Kochanek-Bartels continuity (catmull-rom; not 0 makes corners on purpose).")] = 0.0,
-    bias: Annotated[float, typer.Option("--bias", rich_help_panel=SHAPE, help="Kochanek-Bartels bias (catmull-rom).")] = 0.0,
-    ends: Annotated[Ends, typer.Option("--ends", rich_help_panel=SHAPE,
-        help="c2's end conditions: natural (no acceleration) or chord (the first and last chord's rates).")] = "natural",
+    tension: TensionOpt = 0.0,
+    continuity: ContinuityOpt = 0.0,
+    bias: BiasOpt = 0.0,
+    ends: EndsOpt = "natural",
     loop: LoopOpt = None,
-    loop_seconds: Annotated[Optional[float], typer.Option("--loop-seconds", rich_help_panel=SHAPE,
-        help="Duration of the closing leg. \\[default: the mean of the other legs]")] = None,
+    loop_seconds: LoopSecondsOpt = None,
     open_seam: Annotated[bool, typer.Option("--open-seam", rich_help_panel=SHAPE,
         help="With --loop, leave out the repeated last frame (for players that loop).")] = False,
-    orient: Annotated[Orient, typer.Option("--orient", rich_help_panel=SHAPE,
-        help="keys: the keys' orientations, interpolated; target: aim at the keys' look_at targets all along; "
-             "path: look along the motion.")] = "keys",
+    orient: OrientOpt = "keys",
     output: Annotated[Optional[str], typer.Option("-o", "--output", rich_help_panel=OUT,
         help="Output file; '-' or none for standard output.")] = None,
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
-        help="Output format. \\[default: from -o's extension; csv on standard output]")] = None,
+        help=f"Output format. colmap, nerf, nerfstudio, gltf and glb cameras take the keys' vertical fov, else "
+             f"{DEFAULT_FOV:g} degrees. \\[default: from -o's extension; csv on standard output]")] = None,
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
         help="Camera axes of the output poses (csv, json, tum, npy); csv and tum record them in their first line. "
              "\\[default: opencv for tum, the optical frame as TUM RGB-D defines it; the input's for csv, json, npy]")] = None,
     size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
         help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). "
-             "\\[default: the input's image size (COLMAP cameras, transforms.json), else 1920x1080]")] = None,
+             "\\[default: the input's image size (COLMAP cameras, transforms.json, camera_path.json), else 1920x1080]")] = None,
     world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,
         help="glTF: the world's up axis; z turns a Z-up world (Blender, nerfstudio) to glTF's Y-up.")] = "y",
     scene: Annotated[Optional[str], typer.Option("--scene", metavar="SCENE.glb", rich_help_panel=OUT,
@@ -246,19 +337,17 @@ def interp(
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.errors import InputError, warnings_named
-    from camlie.export import format_for, write
+    from camlie.export import format_for, side_file_names, write
     from camlie.solver import interpolate
 
+    options = _path_keywords(locals(), [curve])
     fmt = format_for(output, format)
     ignored = [
-        (loop_seconds is not None or open_seam) and loop is False and "--loop-seconds and --open-seam shape a --loop",
-        (tension or continuity or bias) and curve != "catmull-rom" and "--tension, --continuity and --bias shape --curve catmull-rom",
-        ends != "natural" and curve != "c2" and "--ends shapes --curve c2",
-        length_scale is not None and timing not in ("chord", "centripetal") and speed != "constant"
-        and "--length-scale weighs distances for --timing chord or centripetal and --speed constant",
+        open_seam and loop is False and "--open-seam shapes a --loop",
         out_axes is not None and fmt in FIXED_AXES and f"--out-axes: {fmt} cameras always use {FIXED_AXES[fmt]} axes",
         size is not None and fmt not in ("colmap", "nerf", "nerfstudio") and "--size is for formats with intrinsics (colmap, nerf, nerfstudio)",
         (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb") and "--world-up and --scene are for glTF output (gltf, glb)",
+        force and not side_file_names(fmt) and f"--force replaces side files written beside -o, and {fmt} writes none",
     ]
     for reason in filter(None, ignored):
         _say("warning", f"{reason}; ignored here")
@@ -273,10 +362,7 @@ def interp(
                         "dataparser_transforms.json, or the path lands off the scene")
     try:
         with warnings_named(source):  # as its errors do, the path's warnings name the keys' file
-            path = interpolate(
-                keyframes, frames, fps=fps, duration=duration, method=method, curve=curve, timing=timing,
-                length_scale=length_scale, speed=speed, ease=ease, loop=loop, loop_seconds=loop_seconds,
-                open_seam=open_seam, orient=orient, tension=tension, continuity=continuity, bias=bias, ends=ends)
+            path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
     except InputError as error:
         raise error.with_source(source) from None
     with _progress(len(path), output, fmt) as advance:
@@ -338,25 +424,32 @@ def _progress(total: int, output: str | None, fmt: str) -> Iterator[Callable[[in
 def validate(keys: KeysArg, from_: FromOpt = None, every: EveryOpt = None, select: SelectOpt = None,
              in_axes: InAxesOpt = None, repair: RepairOpt = False, max_bytes: MaxBytesOpt = None,
              dataparser: DataparserOpt = None, dataparser_inverse: DataparserInverseOpt = False,
-             file_order: FileOrderOpt = False) -> None:
-    """Check keyframes and print their keys and segments; exit 0 if valid, 2 if not."""
+             file_order: FileOrderOpt = False, duration: DurationOpt = None) -> None:
+    """Check keyframes and print their keys (at the times interp passes them) and segments; exit 0 if valid, 2 if not."""
     from camlie.report import print_report
 
-    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse), keys)
+    print_report(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse), keys,
+                 duration=duration)
 
 
 @app.command(epilog="Examples:\n\n  camlie compare examples/flythrough.yaml\n\n  camlie compare examples/flythrough.yaml -n 2000 --json > compare.json")
 @_reported
 def compare(
     keys: KeysArg,
-    frames: Annotated[int, typer.Option("-n", "--frames", min=8, help="Frames of every path.")] = 1000,
+    frames: Annotated[int, typer.Option("-n", "--frames", min=8, max=MAX_FRAMES, help="Frames of every path.")] = 1000,
     json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
-    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
-        help="Metres per radian in the screw metric. \\[default: from the keys]")] = None,
-    loop: Annotated[Optional[bool], typer.Option("--loop/--no-loop",
-        help="Compare the closed loops, or the open paths. \\[default: as the keys' file says, else open]")] = None,
-    timing: Annotated[Timing, typer.Option("--timing", help="Leg durations, as for interp.")] = "given",
-    speed: Annotated[Speed, typer.Option("--speed", help="natural, or constant (re-timed by length), as for interp.")] = "natural",
+    duration: DurationOpt = None,
+    timing: TimingOpt = "given",
+    length_scale: LengthScaleOpt = None,
+    speed: SpeedOpt = "natural",
+    ease: EaseOpt = "none",
+    tension: TensionOpt = 0.0,
+    continuity: ContinuityOpt = 0.0,
+    bias: BiasOpt = 0.0,
+    ends: EndsOpt = "natural",
+    loop: LoopOpt = None,
+    loop_seconds: LoopSecondsOpt = None,
+    orient: OrientOpt = "keys",
     from_: FromOpt = None,
     every: EveryOpt = None,
     select: SelectOpt = None,
@@ -369,10 +462,11 @@ def compare(
 ) -> None:
     """Measure every method and curve on the same keys, side by side (rigidity, length, speed, jerk, jumps at keys)."""
     from camlie.compare import compare as run
+    from camlie.curves import CURVE_NAMES
 
+    options = _path_keywords(locals(), CURVE_NAMES, measured=True)
     results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse),
-                  frames, length_scale=length_scale,
-                  loop=loop, timing=timing, speed=speed)
+                  frames, **options)
     _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
 
 
@@ -382,9 +476,10 @@ def metrics(
     path: Annotated[str, typer.Argument(metavar="PATH",
         help="A dense camera path: camlie CSV/JSON/TUM output, a TUM file, a nerfstudio camera_path.json, ...")],
     json_: Annotated[bool, typer.Option("--json", help="Print JSON for scripts instead of a table.")] = False,
-    length_scale: Annotated[Optional[float], typer.Option("--length-scale", min=0.0,
+    length_scale: Annotated[Optional[float], typer.Option("--length-scale", click_type=POSITIVE,
         help="Metres per radian in the screw metric. \\[default: the one a camlie JSON path records, else from the path's steps]")] = None,
-    fps: Annotated[Optional[float], typer.Option("--fps", help="Frame rate of a path whose file has no times (KITTI, COLMAP).")] = None,
+    fps: Annotated[Optional[float], typer.Option("--fps", click_type=POSITIVE,
+        help="Frame rate of a path whose file has no times (KITTI, COLMAP).")] = None,
     from_: Annotated[Optional[Source], typer.Option("--from", help="Format of PATH. \\[default: from the file name, else the content]")] = None,
     in_axes: InAxesOpt = None,
     max_bytes: MaxBytesOpt = None,
@@ -437,12 +532,12 @@ def _print_results(results: dict[str, dict[str, Any]], as_json: bool, title: str
 
         typer.echo(json.dumps(results, indent=2))
         return
-    from rich.console import Console
     from rich.table import Table
 
     from camlie.metrics import table_rows
+    from camlie.report import stdout_console
 
-    console = Console(highlight=False)
+    console = stdout_console()
     console.print(title)
     groups: dict[str, dict[str, dict[str, Any]]] = {}
     for name, numbers in results.items():
@@ -473,8 +568,18 @@ def plot(
     frustum_every: Annotated[Optional[int], typer.Option("--frustum-every", min=0,
         help="Draw a camera every K frames (0: none). \\[default: about 12 per path]")] = None,
     title: Annotated[Optional[str], typer.Option("--title", help="Title of the picture.")] = None,
-    loop: Annotated[Optional[bool], typer.Option("--loop/--no-loop",
-        help="Close the paths back to the first key, or not. \\[default: as the keys' file says, else not]")] = None,
+    duration: DurationOpt = None,
+    timing: TimingOpt = "given",
+    length_scale: LengthScaleOpt = None,
+    speed: SpeedOpt = "natural",
+    ease: EaseOpt = "none",
+    tension: TensionOpt = 0.0,
+    continuity: ContinuityOpt = 0.0,
+    bias: BiasOpt = 0.0,
+    ends: EndsOpt = "natural",
+    loop: LoopOpt = None,
+    loop_seconds: LoopSecondsOpt = None,
+    orient: OrientOpt = "keys",
     from_: FromOpt = None,
     every: EveryOpt = None,
     select: SelectOpt = None,
@@ -489,12 +594,13 @@ def plot(
     from camlie.plot import format_for, plot_paths
     from camlie.solver import interpolate
 
+    curves = [c.strip() for c in curve.split(",")]
+    options = _path_keywords(locals(), curves)
     format_for(output)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
-        paths = [interpolate(keyframes, frames, method=m.strip(), curve=c.strip(), loop=loop)
-                 for m in method.split(",") for c in curve.split(",")]
+        paths = [interpolate(keyframes, frames, method=m.strip(), curve=c, **options) for m in method.split(",") for c in curves]
     plot_paths(paths, output, keys=keyframes, views=views, frustum_every=frustum_every, title=title)
 
 

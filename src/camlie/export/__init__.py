@@ -16,10 +16,14 @@ output is written to its temporary file first, then all are renamed, companions 
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import importlib
 import os
+import secrets
+import signal
 import sys
-import tempfile
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -69,12 +73,12 @@ FORMATS: dict[str, tuple[str, bool]] = {
 }
 """Format name -> (module, binary?)."""
 
-DEFAULT_AXES: dict[str, str] = {"tum": "opencv", "kitti": "opencv"}
-"""Formats whose poses are in given camera axes unless the caller asks for others: TUM and KITTI
-poses are of the camera's optical frame (OpenCV axes), as the TUM RGB-D and KITTI datasets define
-them, whatever the path's axes (KITTI is always OpenCV; its writer ignores ``axes``). The other
-formats keep the path's axes (csv, json, npy) or have fixed axes of their own (gltf, glb, colmap,
-nerf, nerfstudio)."""
+DEFAULT_AXES: dict[str, str] = {"tum": "opencv"}
+"""Formats whose poses are in given camera axes unless the caller asks for others: TUM poses are of
+the camera's optical frame (OpenCV axes), as the TUM RGB-D benchmark and the SLAM systems that
+write TUM files define them, whatever the path's axes. The other formats keep the path's axes (csv,
+json, npy) or have fixed axes of their own, whatever ``axes`` says (kitti and colmap OpenCV; gltf,
+glb, nerf and nerfstudio OpenGL)."""
 
 EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb", ".kitti": "kitti"}
 NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
@@ -126,8 +130,14 @@ def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: b
         raise InputError(problems)
 
 
+def side_file_names(fmt: str) -> tuple[str, ...]:
+    """The side files format ``fmt`` writes beside its output file: its module's ``SIDE_FILES``."""
+    return tuple(getattr(importlib.import_module(FORMATS[fmt][0]), "SIDE_FILES", ()))
+
+
 def format_for(target: str | Path | None, format: str | None = None) -> str:
-    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`) or
+    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`, and
+    ``transforms_*.json``, the NeRF synthetic scenes' splits, as the readers take them) or
     extension, else ``csv``."""
     if format is not None:
         if format not in FORMATS:
@@ -137,6 +147,8 @@ def format_for(target: str | Path | None, format: str | None = None) -> str:
         return "csv"
     if Path(target).name.lower() in NAMES:
         return NAMES[Path(target).name.lower()]
+    if Path(target).name.lower().startswith("transforms_") and Path(target).suffix.lower() == ".json":
+        return "nerf"
     suffix = Path(target).suffix.lower()
     if suffix not in EXTENSIONS:
         raise InputError(
@@ -181,7 +193,7 @@ def write(
         writer.write(path, stream, options)
         stream.flush()
     elif isinstance(target, (str, Path)):
-        names = getattr(writer, "SIDE_FILES", ())
+        names = side_file_names(fmt)
         check_side_files(Path(target), names, fmt, force=force)
         output = atomic_output(Path(target))
         with output as stream:
@@ -195,24 +207,46 @@ class atomic_output:
     """A binary file that appears at ``target`` only once it is completely written, with any side
     files added by :meth:`open`: each goes to a temporary file beside its target; when the block
     ends without error all are renamed over their targets (the side files first), else all are
-    removed."""
+    removed.
+
+    An exception (KeyboardInterrupt included) at any moment removes the temporary files, each
+    named before it is created. So does SIGTERM: where the process would die of it (its default
+    disposition), a handler installed while the files are open removes them and then dies of
+    SIGTERM as it would have; a handler of the program's own (the CLI's raises an exception) is
+    left alone.
+    """
 
     def __init__(self, target: Path) -> None:
         self.target = target
         self.files: list[tuple[Path, str, BinaryIO]] = []
+        self.temps: list[str] = []
+        self.handled = False
 
     def __enter__(self) -> BinaryIO:
-        return self.open(self.target)
+        self.handled = _handle_sigterm()
+        try:
+            return self.open(self.target)
+        except BaseException:
+            self._remove()
+            raise
 
     def open(self, target: Path) -> BinaryIO:
         """The stream of one more file of this output, at ``target``."""
         directory = target.parent if str(target.parent) else Path(".")
         if not directory.is_dir():
             raise InputError(f"cannot write '{target}': no such directory '{directory}'")
-        try:
-            fd, temp = tempfile.mkstemp(dir=directory, prefix=f".{target.name}.", suffix=".part")
-        except OSError as error:
-            raise InputError(f"cannot write '{target}': {error.strerror}") from None
+        while True:  # .NAME.<pid><random>.part: only this process makes such names
+            temp = str(directory / f".{target.name}.{os.getpid()}{secrets.token_hex(4)}.part")
+            self.temps.append(temp)  # before it exists, so that a signal at any moment leaves nothing
+            _OPEN.add(temp)
+            try:
+                fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o600)
+                break
+            except FileExistsError:
+                self.temps.remove(temp)
+                _OPEN.discard(temp)
+            except OSError as error:
+                raise InputError(f"cannot write '{target}': {error.strerror}") from None
         stream = os.fdopen(fd, "wb")
         self.files.append((target, temp, stream))
         return stream
@@ -236,11 +270,46 @@ class atomic_output:
                 current = target
                 os.replace(temp, target)
         except OSError as error_:
+            if error_.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):  # not the input's fault: the CLI says so
+                raise
             raise InputError(f"cannot write '{current}': {error_.strerror}") from None
         finally:
-            for _, temp, _ in self.files:
-                if os.path.exists(temp):
-                    os.unlink(temp)
+            self._remove()
+
+    def _remove(self) -> None:
+        """Remove the temporary files that have not become their targets; restore SIGTERM."""
+        for _, _, stream in self.files:
+            if not stream.closed:
+                with contextlib.suppress(OSError):
+                    stream.close()
+        for temp in self.temps:
+            _OPEN.discard(temp)
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(temp)
+        if self.handled:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            self.handled = False
+
+
+_OPEN: set[str] = set()
+"""The temporary files of the atomic outputs being written."""
+
+
+def _handle_sigterm() -> bool:
+    """Install :func:`_on_sigterm` if SIGTERM would kill the process as it is; whether it did."""
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGTERM) != signal.SIG_DFL:
+        return False
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    return True
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    """Remove the partial outputs, then die of SIGTERM as without the handler."""
+    for temp in list(_OPEN):
+        with contextlib.suppress(OSError):
+            os.unlink(temp)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    os.kill(os.getpid(), signal.SIGTERM)
 
 
 def _umask() -> int:
