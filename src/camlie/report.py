@@ -67,7 +67,7 @@ def print_report(keys: Keyframes, name: str, duration: float | None = None) -> N
     title = f"{name}: {len(keys)} keyframes, camera axes {keys.axes}"
     if keys.times is None:
         title += "; no times in the file: " + ("key k at k seconds, holds added" if duration is None else
-                                                f"spread over --duration {duration:g} s, holds included")
+                                                f"spread over {option('duration', float(duration))} s, holds included")
     if origin is not None:
         title += f"; times from the first key's, {origin!r} s"
     table = Table(title=title, title_justify="left")
