@@ -712,7 +712,7 @@ def test_cli_options_that_do_not_apply_warn(cli, write_keys, args):
 
 
 @pytest.mark.parametrize("args,message", [
-    (["--loop", "--loop-seconds", "0"], "--loop-seconds must be a positive number"),
+    (["--loop", "--loop-seconds", "0"], "not in the range x>0.0"),
     (["--curve", "cubic"], "cubic"),
     (["--ends", "clamped"], "clamped"),
 ])

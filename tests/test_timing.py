@@ -621,7 +621,7 @@ def test_cli_hold(cli, write_keys):
 
 @pytest.mark.parametrize("yaml,args,message", [
     ("held", ["--speed", "constant"], "--speed constant keeps the camera moving, so it cannot rest at keyframe 1's 'hold'"),
-    ("plain", ["--length-scale", "0", "--timing", "chord"], "--length-scale must be a positive number"),
+    ("plain", ["--length-scale", "0", "--timing", "chord"], "not in the range x>0.0"),
     ("plain", ["--timing", "arc"], "arc"),
     ("plain", ["--ease", "bounce"], "bounce"),
     ("plain", ["--speed", "fast"], "fast"),
