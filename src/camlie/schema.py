@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Any, Literal
+from collections.abc import Callable
+from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
@@ -30,7 +31,7 @@ def _number(value: Any, where: str) -> float:
     return float(value)
 
 
-def _matrix_parser(n: int):
+def _matrix_parser(n: int) -> Callable[[Any], tuple[float, ...]]:
     """Parse an ``n x n`` matrix given as ``n`` rows of ``n`` numbers or ``n*n`` numbers row-major."""
     shape = f"a {n}x{n} matrix: {n} rows of {n} numbers, or {n * n} numbers in row-major order"
 
@@ -50,36 +51,49 @@ def _matrix_parser(n: int):
             raise ValueError(f"has {len(value)} numbers; expected {shape}")
         return tuple(_number(x, f"entry ({i // n}, {i % n})") for i, x in enumerate(flat))
 
+    return parse
+
+
+def _matrix_schema(n: int) -> dict[str, Any]:
+    """JSON Schema of what :func:`_matrix_parser` accepts: ``n`` rows of ``n`` numbers, or ``n*n`` numbers."""
     rows = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
-    schema = {
+    return {
         "anyOf": [
             {"type": "array", "items": rows, "minItems": n, "maxItems": n},
             {"type": "array", "items": {"type": "number"}, "minItems": n * n, "maxItems": n * n},
         ]
     }
-    return Annotated[tuple[float, ...], BeforeValidator(parse), WithJsonSchema(schema)]
 
 
-def _vector_parser(n: int):
+def _vector_parser(n: int) -> Callable[[Any], tuple[float, ...]]:
+    """Parse a vector of exactly ``n`` finite numbers."""
+
     def parse(value: Any) -> tuple[float, ...]:
         if not isinstance(value, (list, tuple)) or len(value) != n:
             got = f"{len(value)} numbers" if isinstance(value, (list, tuple)) else type(value).__name__
             raise ValueError(f"must be {n} numbers, not {got}")
         return tuple(_number(x, f"entry {i}") for i, x in enumerate(value))
 
-    schema = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
-    return Annotated[tuple[float, ...], BeforeValidator(parse), WithJsonSchema(schema)]
+    return parse
+
+
+def _vector_schema(n: int) -> dict[str, Any]:
+    """JSON Schema of what :func:`_vector_parser` accepts."""
+    return {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
 
 
 def _scalar(value: Any) -> float:
     return _number(value, "value")
 
 
-Number = Annotated[float, BeforeValidator(_scalar), WithJsonSchema({"type": "number"})]
+Number: TypeAlias = Annotated[float, BeforeValidator(_scalar), WithJsonSchema({"type": "number"})]
 """A finite JSON number (strings and booleans are not numbers)."""
-Matrix4 = _matrix_parser(4)
-Matrix3 = _matrix_parser(3)
-Vector3 = _vector_parser(3)
+Matrix4: TypeAlias = Annotated[tuple[float, ...], BeforeValidator(_matrix_parser(4)), WithJsonSchema(_matrix_schema(4))]
+"""A 4x4 matrix, row-major as 16 floats."""
+Matrix3: TypeAlias = Annotated[tuple[float, ...], BeforeValidator(_matrix_parser(3)), WithJsonSchema(_matrix_schema(3))]
+"""A 3x3 matrix, row-major as 9 floats."""
+Vector3: TypeAlias = Annotated[tuple[float, ...], BeforeValidator(_vector_parser(3)), WithJsonSchema(_vector_schema(3))]
+"""Three finite numbers."""
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=False)
 
