@@ -43,6 +43,7 @@ def compare(
                     warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
                 path = interpolate(keys, frames, **settings)
                 numbers = metrics.path_metrics(path.times, path.poses, length_scale)
+                assert path.key_times is not None  # interpolate sets them
                 jumps = metrics.classify_jumps(
                     lambda t: interpolate(keys, times=t, **settings).poses, path.key_times,
                     length_scale=length_scale, mean_speed=numbers, closed=keys.loop if options.get("loop") is None else bool(options["loop"]))

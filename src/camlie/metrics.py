@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -178,7 +179,24 @@ def _cv(speed: np.ndarray, dt: np.ndarray, still: bool) -> float | None:
     return math.sqrt(variance) / mean
 
 
-def _step_measures(poses: np.ndarray, length_scale: float) -> dict[str, np.ndarray | bool]:
+@dataclass
+class _Steps:
+    """Per-step measures of rigid poses (see :func:`_step_measures`)."""
+
+    xi: np.ndarray
+    rotation: np.ndarray
+    translation: np.ndarray
+    screw: np.ndarray
+    rho2: np.ndarray
+    still_rotation: bool
+    still_translation: bool
+
+    @property
+    def still_screw(self) -> bool:
+        return self.still_rotation and self.still_translation
+
+
+def _step_measures(poses: np.ndarray, length_scale: float) -> _Steps:
     """Per-step rotation angle, centre distance and screw length of rigid poses, and stillness."""
     xi = relative_twists(poses)
     centre = poses[:, :3, 3]
@@ -188,11 +206,7 @@ def _step_measures(poses: np.ndarray, length_scale: float) -> dict[str, np.ndarr
     screw = np.sqrt(length_scale**2 * rotation**2 + rho2)
     still_rotation = float(np.mean(rotation)) <= STILL_ULPS * EPS
     still_translation = float(np.mean(translation)) <= STILL_ULPS * EPS * (1.0 + float(np.max(np.abs(centre))))
-    return {
-        "xi": xi, "rotation": rotation, "translation": translation, "screw": screw, "rho2": rho2,
-        "still_rotation": still_rotation, "still_translation": still_translation,
-        "still_screw": still_rotation and still_translation,
-    }
+    return _Steps(xi, rotation, translation, screw, rho2, still_rotation, still_translation)
 
 
 def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | None = None, *,
@@ -251,8 +265,8 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
     rigid = se3.nearest_rigid(poses)
     steps = _step_measures(rigid, 1.0 if length_scale is None else float(length_scale))
     if length_scale is None:
-        scale = _length_scale(steps["rotation"], steps["translation"], rigid[:, :3, 3])
-        steps["screw"] = np.sqrt(scale**2 * steps["rotation"] ** 2 + steps["rho2"])
+        scale = _length_scale(steps.rotation, steps.translation, rigid[:, :3, 3])
+        steps.screw = np.sqrt(scale**2 * steps.rotation**2 + steps.rho2)
     else:
         scale = float(length_scale)
     if not (np.isfinite(scale) and scale > 0):
@@ -260,26 +274,28 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
     duration = float(times[-1] - times[0])
     mid = 0.5 * (times[1:] + times[:-1])
 
-    omega = steps["xi"][:, 3:] / dt[:, None]
+    omega = steps.xi[:, 3:] / dt[:, None]
     velocity = np.diff(rigid[:, :3, 3], axis=0) / dt[:, None]
     out: dict[str, Any] = {"frames": len(times), "duration": duration,
                            "uniform": bool(np.ptp(dt) <= 1e-9 * float(np.mean(dt))), "length_scale": scale}
     out.update(_rigidity(poses, orthonormality, det) if raw is None else rigidity(raw))
     out.update({
-        "rotation_length": float(np.sum(steps["rotation"])),
-        "translation_length": float(np.sum(steps["translation"])),
-        "screw_length": float(np.sum(steps["screw"])),
-        "step_angle_max": float(np.max(steps["rotation"])),
+        "rotation_length": float(np.sum(steps.rotation)),
+        "translation_length": float(np.sum(steps.translation)),
+        "screw_length": float(np.sum(steps.screw)),
+        "step_angle_max": float(np.max(steps.rotation)),
     })
     out.update({
         "angular_speed_mean": out["rotation_length"] / duration,
         "linear_speed_mean": out["translation_length"] / duration,
         "screw_speed_mean": out["screw_length"] / duration,
-        "angular_speed_max": float(np.max(steps["rotation"] / dt)),
-        "linear_speed_max": float(np.max(steps["translation"] / dt)),
+        "angular_speed_max": float(np.max(steps.rotation / dt)),
+        "linear_speed_max": float(np.max(steps.translation / dt)),
     })
-    for channel in ("screw", "rotation", "translation"):
-        out[f"cv_{channel}"] = _cv(steps[channel] / dt, dt, steps[f"still_{channel}"])
+    for channel, length, still in (("screw", steps.screw, steps.still_screw),
+                                   ("rotation", steps.rotation, steps.still_rotation),
+                                   ("translation", steps.translation, steps.still_translation)):
+        out[f"cv_{channel}"] = _cv(length / dt, dt, still)
     for name, first in (("angular", omega), ("linear", velocity)):
         acceleration, at = _derivative(first, mid)
         jerk, _ = _derivative(acceleration, at)
@@ -382,10 +398,11 @@ def _probe(evaluate: Evaluator, key_times: Any, steps: Sequence[np.ndarray], len
         dense_poses = poses[bounds[-2]:bounds[-1]]
         measures = _step_measures(dense_poses, scale)
         duration = float(key_times[-1] - key_times[0])
-        speeds = {n: float(np.sum(measures[n])) / duration for n in ("rotation", "translation", "screw")}
-        speeds = {"angular": speeds["rotation"], "linear": speeds["translation"], "screw": speeds["screw"]}
-        still = {"angular": measures["still_rotation"], "linear": measures["still_translation"],
-                 "screw": measures["still_screw"]}
+        speeds = {"angular": float(np.sum(measures.rotation)) / duration,
+                  "linear": float(np.sum(measures.translation)) / duration,
+                  "screw": float(np.sum(measures.screw)) / duration}
+        still = {"angular": measures.still_rotation, "linear": measures.still_translation,
+                 "screw": measures.still_screw}
     else:
         speeds = _mean_speeds(mean_speed)
         still = {n: not (v > 0) for n, v in speeds.items()}

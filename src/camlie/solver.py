@@ -110,7 +110,10 @@ def interpolate(
         from camlie.metrics import default_length_scale
 
         length_scale = default_length_scale(keys.poses)
-    distances = step_lengths(solver, points[:-1], points[1:], length_scale) if timing in ("chord", "centripetal") else None
+    distances = None
+    if timing in ("chord", "centripetal"):
+        assert length_scale is not None  # the default was set above
+        distances = step_lengths(solver, points[:-1], points[1:], length_scale)
     plan = clock.schedule(keys.times, holds, count, duration=duration, timing=timing, distances=distances,
                            loop_seconds=loop_seconds, closed=loop)
     if times is None and frames is None and fps is None and keys.fps is not None:  # the file's own frames
@@ -135,6 +138,7 @@ def interpolate(
             k = int(np.flatnonzero(still)[0])
             raise InputError(f"{option('speed', 'constant')} keeps the camera moving, so it cannot rest at keyframe {k}'s 'hold'; drop one of the two")
         samples = min(4096 * (len(points) - 1), max(ARC_SAMPLES, 16 * (len(points) - 1)))
+        assert length_scale is not None  # the default was set above
         motion, shares = clock.arc_length_knots(
             motion, plan.knots,
             lambda taus: step_lengths(solver, *_pairs(evaluate(solver, points, plan.knots, taus, keys.up, shape)), length_scale),
@@ -192,6 +196,7 @@ def _orientations(orient: str, solver: Method, evaluate, keys: Keyframes, points
     """The rotations of ``target`` (aim at the interpolated targets) or ``path`` (look ahead)."""
     centres = poses[:, :3, 3]
     if orient == "target":
+        assert keys.targets is not None  # _check_orientations refused keys without targets
         targets = keys.targets if not shape.closed else np.vstack([keys.targets, keys.targets[:1]])
         flat = get_method("quaternion")
         target_points = se3.compose(np.eye(3), targets)
@@ -227,12 +232,13 @@ def _check_orientations(keys: Keyframes, orient: str) -> None:
             f"{'have' if len(missing) > 1 else 'has'} a position but no orientation: add one of 'quaternion', "
             f"'euler', 'rotvec', 'rotation' or 'look_at', or let the camera look along its motion with {option('orient', 'path')}")
     if orient == "target":
-        missing = np.arange(len(keys)) if keys.targets is None else np.flatnonzero(np.isnan(keys.targets[:, 0]))
-        if len(missing):
+        targets = keys.targets
+        if targets is None or np.isnan(targets[:, 0]).any():
+            missing = np.arange(len(keys)) if targets is None else np.flatnonzero(np.isnan(targets[:, 0]))
             raise InputError(
                 f"{option('orient', 'target')} aims at the keys' 'look_at' targets, but keyframe{'s' if len(missing) > 1 else ''} "
                 f"{', '.join(map(str, missing[:20]))} {'have' if len(missing) > 1 else 'has'} none; give every key a look_at")
-        level = look_at_rotations(keys.positions, keys.targets, keys.up, keys.axes)
+        level = look_at_rotations(keys.positions, targets, keys.up, keys.axes)
         rolled = np.flatnonzero(np.abs(level - keys.poses[:, :3, :3]).max(axis=(1, 2)) > 1e-9)
         if len(rolled):
             warnings.warn(

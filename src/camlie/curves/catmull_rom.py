@@ -77,14 +77,12 @@ def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.nd
     legs = [method.log(x, y) for x, y in zip(starts, (c1, c2, points[1:]))]
     _check_legs(method, legs, len(points) - 1 if shape.closed else 0)
     segment, s = locate(knots, times)
-    out = None
+    out = np.empty((len(times),) + points.shape[1:])
     for lo in range(0, len(times), CHUNK):  # a chunk's intermediate points stay in cache
         part = slice(lo, lo + CHUNK)
         level = [method.geodesic(x, leg, s[part], segment[part]) for x, leg in zip(starts, legs)]
         while len(level) > 1:
             level = [method.between(x, y, s[part]) for x, y in zip(level[:-1], level[1:])]
-        if out is None:
-            out = np.empty((len(times),) + level[0].shape[1:])
         out[part] = level[0]
     return out
 

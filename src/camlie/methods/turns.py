@@ -40,7 +40,7 @@ def relative_rotvecs(rotations: np.ndarray, up: np.ndarray) -> np.ndarray:
     phi = so3.log(np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:])
     theta = np.linalg.norm(phi, axis=-1)
     up = np.asarray(up, dtype=float) / np.linalg.norm(up)
-    for k in np.flatnonzero(theta > np.pi - NEAR_PI):
+    for k in np.flatnonzero(theta > np.pi - NEAR_PI).tolist():
         degrees = np.degrees(theta[k])
         where = f"segment {k} (keyframes {k} -> {k + 1})"
         if theta[k] <= np.pi - TIE:
