@@ -36,7 +36,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO, cast
 
 import numpy as np
 
@@ -47,6 +47,7 @@ from camlie.path import CameraPath
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
     from matplotlib.figure import Figure
 
 VIEWS: tuple[str, ...] = ("3d", "top", "side")
@@ -227,8 +228,9 @@ def draw_paths(
             colour = f"C{col % 10}"
             index = row * cols + col + 1
             if view == "3d":
-                ax = figure.add_subplot(rows, cols, index, projection="3d")
-                panel.artists[view] = _draw_3d(ax, panel, keyset, colour, limits, up_vec, display, elev, azim)
+                ax3d = cast("Axes3D", figure.add_subplot(rows, cols, index, projection="3d"))
+                panel.artists[view] = _draw_3d(ax3d, panel, keyset, colour, limits, up_vec, display, elev, azim)
+                ax: Axes = ax3d
             else:
                 ax = figure.add_subplot(rows, cols, index)
                 panel.artists[view] = _draw_2d(ax, panel, keyset, colour, limits, _plane(view, up_vec))
@@ -331,10 +333,10 @@ def _views(views: str | Sequence[str]) -> tuple[str, ...]:
 def _key_sets(keys: Keyframes | Sequence[Keyframes] | None, n: int) -> list[Keyframes | None]:
     if keys is None or isinstance(keys, Keyframes):
         return [keys] * n
-    keys = list(keys)
-    if len(keys) != n or not all(isinstance(k, Keyframes) for k in keys):
-        raise InputError(f"keys must be one Keyframes, or one per path ({n}), not {len(keys)} items")
-    return keys
+    sets: list[Keyframes | None] = list(keys)
+    if len(sets) != n or not all(isinstance(k, Keyframes) for k in sets):
+        raise InputError(f"keys must be one Keyframes, or one per path ({n}), not {len(sets)} items")
+    return sets
 
 
 def _labels(paths: list[CameraPath], labels: Sequence[str] | None) -> list[str]:
@@ -350,7 +352,7 @@ def _labels(paths: list[CameraPath], labels: Sequence[str] | None) -> list[str]:
     return [f"{p.method}, {p.curve}" if len(curves) > 1 else p.method for p in paths]
 
 
-def _up(up: Sequence[float] | None, key_sets: list[Keyframes | None]) -> np.ndarray:
+def _up(up: Sequence[float] | np.ndarray | None, key_sets: list[Keyframes | None]) -> np.ndarray:
     if up is None:
         first = next((k for k in key_sets if k is not None), None)
         up = (0.0, 1.0, 0.0) if first is None else first.up
@@ -447,7 +449,7 @@ def _segments(frustum: np.ndarray) -> np.ndarray:
     return np.array([apex, tl, tr, br, bl, tl, gap, apex, tr, gap, apex, br, gap, apex, bl, gap, tl, tip, tr])
 
 
-def _draw_3d(ax: Axes, panel: Panel, keyset: Keyframes | None, colour: str, limits: np.ndarray,
+def _draw_3d(ax: Axes3D, panel: Panel, keyset: Keyframes | None, colour: str, limits: np.ndarray,
              up: np.ndarray, display: np.ndarray, elev: float, azim: float) -> dict[str, list[Any]]:
     def show(points: np.ndarray) -> np.ndarray:
         return points if identity else points @ display.T
