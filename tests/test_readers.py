@@ -320,8 +320,8 @@ def test_tum_bad_lines_name_the_line(tmp_path):
     assert "line 5" in message and "'qw'" in message and "'x1' is not a number" in message
     message = error_of(tmp_path, "a.tum", TUM_OK + "2 2 0 0 0 0 1\n")
     assert "line 4: has 7 values, not 8" in message and "timestamp tx ty tz qx qy qz qw" in message
-    message = error_of(tmp_path, "a.tum", TUM_OK + "1 2 0 0 0 0 0 1\n")
-    assert "line 4" in message and "field 'time'" in message and "not after" in message
+    message = error_of(tmp_path, "a.tum", TUM_OK + "0.5 2 0 0 0 0 0 1\n")
+    assert "line 4" in message and "field 'time'" in message and "time 0.5 is before keyframe 1's time 1;" in message
     message = error_of(tmp_path, "a.tum", TUM_OK + "2 2 0 0 0 0 0 0\n")
     assert "line 4" in message and "quaternion is zero" in message
     message = error_of(tmp_path, "a.tum", TUM_OK + "2 nan 0 0 0 0 0 1\n")

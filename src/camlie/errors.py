@@ -59,3 +59,22 @@ class InputError(ValueError):
 
 
 MAX_SHOWN = 20
+
+
+class KeyWarning(CamlieWarning):
+    """A warning about one keyframe's field, held as a :class:`Problem`; ``source`` names the file.
+
+    The keyframe checks do not know the file: a reader re-issues the warning with its ``source``
+    and the line the keyframe came from (:func:`camlie.readers._common.keyed_by_lines`)."""
+
+    def __init__(self, problem: Problem, source: str | None = None) -> None:
+        self.problem = problem
+        self.source = source
+        super().__init__(f"{source}: {problem}" if source else str(problem))
+
+
+def shown_time(seconds: float) -> str:
+    """A time in seconds as its shortest exact decimal (``repr``), so that two different times never
+    print alike (``1403715572.2121432``, where ``:g`` gives ``1.40372e+09`` for every key of a TUM file)."""
+    text = repr(float(seconds))
+    return text[:-2] if text.endswith(".0") else text

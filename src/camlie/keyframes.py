@@ -16,13 +16,26 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import InputError, KeyWarning, Problem, shown_time
 
-ORTHONORMAL_TOL = 1e-6
-"""Largest ``|R^T R - I|_F`` accepted without ``repair``."""
 RIGID_TOL = se3.RIGID_TOL
-"""Rotations off orthonormal by more than this (and at most ``ORTHONORMAL_TOL``, such as matrices
-rounded to 8 decimals in a text file) are projected onto SO(3) silently, so outputs are rigid."""
+"""Rotations off orthonormal (``|R^T R - I|_F``) by at most this are kept as they are."""
+ROUNDING_TOL = 1e-5
+"""Rotations off orthonormal by more than ``RIGID_TOL`` and at most this are projected onto SO(3)
+silently, so outputs are rigid to 1e-12: the rounding of a rotation that another tool wrote.
+
+An error ``E`` in the entries of ``R`` makes ``|R^T R - I|_F`` at most about ``2 |E|_F``. Stored in
+float32 (relative error 2**-24 = 6e-8 per entry) that is ``2 sqrt(3) 6e-8 = 2e-7``; written with 7
+significant digits (``%e``; up to 5e-7 on an entry near 1, 5e-8 below) about 1e-6; computed in
+float32 a few roundings more. Measured on the real files of ``tests/test_realworld_checks.py``:
+at most 1.7e-6 (instant-ngp's fox transforms.json; KITTI 00 from ORB-SLAM2 9.5e-7, a float32
+camera_path.json 2.8e-7), so 1e-5 leaves a margin of 6."""
+ORTHONORMAL_TOL = 1e-2
+"""Largest ``|R^T R - I|_F`` accepted without ``repair``. Above ``ROUNDING_TOL`` and up to this the
+rotation is projected with a warning (a rotation written with 3 decimals, such as ``0.866`` for
+cos 30 degrees, is off by up to about 6 * 5e-4 = 3e-3; measured 6.2e-5); further off, its singular
+values are more than about 0.5% from 1: a scale, a shear or a typo, not a rounded rotation, which
+is refused unless ``repair`` projects it."""
 BOTTOM_ROW_TOL = 1e-9
 QUATERNION_NORM_WARN = 0.01
 """A quaternion whose norm is off 1 by more than this is normalised with a warning."""
@@ -207,7 +220,7 @@ def orientations(
         for i in np.flatnonzero(norms < 1e-12):
             problems.append(Problem("is zero; a rotation quaternion needs a non-zero norm (identity is {x: 0, y: 0, z: 0, w: 1})", int(keys[i]), "quaternion"))
         for i in np.flatnonzero((norms >= 1e-12) & (np.abs(norms - 1.0) > QUATERNION_NORM_WARN)):
-            warnings.warn(f"keyframe {keys[i]}, field 'quaternion': norm is {norms[i]:.6g}, not 1; normalised", CamlieWarning, stacklevel=3)
+            warnings.warn(KeyWarning(Problem(f"norm is {norms[i]:.6g}, not 1; normalised", int(keys[i]), "quaternion")), stacklevel=3)
         return so3.matrix_from_quat(np.where(norms[:, None] < 1e-12, [0.0, 0.0, 0.0, 1.0], value)), problems
     ups = np.tile(world_up, (m, 1)) if own_up is None else np.where(np.isnan(own_up), world_up, own_up)
     has_own = np.zeros(m, dtype=bool) if own_up is None else ~np.isnan(own_up[:, 0])
@@ -252,16 +265,25 @@ def check_poses(
 def check_rotations(
     rotations: np.ndarray, name: str, keys: np.ndarray, repair: bool
 ) -> tuple[list[Problem], np.ndarray]:
-    """Problems with rotation matrices, and the rotations: projected onto SO(3) where ``repair``
-    fixed them or where they were within ``ORTHONORMAL_TOL`` but not rigid to ``RIGID_TOL``."""
+    """Problems with rotation matrices, and the rotations: projected onto SO(3) where they were
+    off orthonormal by more than ``RIGID_TOL`` and at most ``ORTHONORMAL_TOL`` (with one warning
+    for those over ``ROUNDING_TOL``), or further off where ``repair`` fixed them (with a warning)."""
     error = so3.orthonormality_error(rotations)
     det = np.linalg.det(rotations)
     problems: list[Problem] = []
-    bad = np.flatnonzero((error > ORTHONORMAL_TOL) | (det <= 0.0))
+    rotation = det > 0.0
+    bad = np.flatnonzero((error > ORTHONORMAL_TOL) | ~rotation)
     fixed = rotations.copy()
-    nearly = (error > RIGID_TOL) & (error <= ORTHONORMAL_TOL) & (det > 0.0)
+    nearly = (error > RIGID_TOL) & (error <= ORTHONORMAL_TOL) & rotation
     if np.any(nearly):
         fixed[nearly] = so3.project(rotations[nearly])
+    rounded = np.flatnonzero(nearly & (error > ROUNDING_TOL))
+    if len(rounded):
+        worst = rounded[np.argmax(error[rounded])]
+        more = f" (and {len(rounded) - 1} more key(s), from {error[rounded].min():.2g})" if len(rounded) > 1 else ""
+        warnings.warn(KeyWarning(Problem(
+            f"rotation part is off orthonormal by {error[worst]:.2g} (|R^T R - I|){more}, more than the "
+            f"{ROUNDING_TOL:g} that rounding explains; projected onto the nearest rotation", int(keys[worst]), name)), stacklevel=3)
     for i in bad:
         k = int(keys[i])
         if det[i] <= 0.0:
@@ -270,23 +292,26 @@ def check_rotations(
                 "(a flipped axis? check the file's camera 'axes'); --repair cannot fix this", k, name))
         elif repair:
             fixed[i] = so3.project(rotations[i])
-            warnings.warn(
-                f"keyframe {k}, field '{name}': rotation part was off orthonormal by {error[i]:.2g} "
-                f"(|R^T R - I|); projected onto the nearest rotation (--repair)", CamlieWarning, stacklevel=2)
+            warnings.warn(KeyWarning(Problem(
+                f"rotation part was off orthonormal by {error[i]:.2g} (|R^T R - I|); projected onto the "
+                "nearest rotation (--repair)", k, name)), stacklevel=3)
         else:
             problems.append(Problem(
                 f"rotation part is not orthonormal: |R^T R - I| = {error[i]:.2g}, det = {det[i]:.6g} "
-                f"(tolerance {ORTHONORMAL_TOL:g}); fix the matrix, or pass --repair (repair=True) to project "
-                "it onto the nearest rotation", k, name))
+                f"(more than {ORTHONORMAL_TOL:g}: not a rotation with rounded entries); fix the matrix, or pass "
+                "--repair (repair=True) to project it onto the nearest rotation", k, name))
     return problems, fixed
 
 
 def check_times(times: np.ndarray) -> list[Problem]:
-    """Problems with key times: they must increase strictly."""
+    """Problems with key times: they must increase strictly. Times are shown in full
+    (:func:`camlie.errors.shown_time`), so that two that differ never print alike."""
     steps = np.diff(times)
     return [
-        Problem(f"time {times[k + 1]:g} is not after keyframe {k}'s time {times[k]:g}; times must increase strictly", int(k + 1), "time")
-        for k in np.flatnonzero(~(steps > 0))
+        Problem(
+            f"time {shown_time(times[k + 1])} {'repeats' if steps[k] == 0 else 'is before'} keyframe {k}'s time "
+            f"{shown_time(times[k])}; times must increase strictly", int(k + 1), "time")
+        for k in np.flatnonzero(~(steps > 0)) if np.isfinite(steps[k])
     ]
 
 

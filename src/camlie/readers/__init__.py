@@ -1,10 +1,13 @@
 """Readers: camera poses from the files other tools write, one module per format.
 
-Each reader module has ``parse(text, name, *, repair=False, axes=None) -> Keyframes`` and puts the
-poses into a :class:`~camlie.keyframes.Keyframes` once, in the file's own camera axes (each
-module's docstring states its conventions: axes, order, times, field of view), checked as keyframe
-files are. :func:`load` reads a file, finds its format (:func:`detect`) unless told, and keeps a
-range of the poses and every K-th of them (a dense SLAM trajectory is far too many keys).
+Each reader module has ``parse(text, name, *, repair=False, axes=None, pick=None) -> Keyframes``
+and puts the poses into a :class:`~camlie.keyframes.Keyframes` once, in the file's own camera axes
+(each module's docstring states its conventions: axes, order, times, field of view), checked as
+keyframe files are. :func:`load` reads a file, finds its format (:func:`detect`) unless told, and
+keeps a range of the poses and every K-th of them (a dense SLAM trajectory is far too many keys):
+``pick`` (a :data:`Pick`) chooses them from the file's rows before any check. The syntax of the
+whole file is checked (a line that is not a pose at all refuses it); the values of the poses kept
+are (a rotation, finite numbers, increasing times).
 
 ========================  ====================================================  ==========
 name                      file                                                  axes
@@ -37,6 +40,7 @@ from camlie.errors import InputError
 from camlie.export import NAMES  # the file names that say their format, for reading as for writing
 from camlie.keyframes import Keyframes
 from camlie.load import Source, read_text
+from camlie.readers._common import Pick
 
 READERS: dict[str, tuple[str, str]] = {
     "keys": ("camlie.readers.keys", "parse"),
@@ -117,10 +121,11 @@ def _from_content(text: str) -> str | None:
 def parse(
     text: str, name: str = "<keys>", format: str | None = None, *, repair: bool = False,
     axes: str | None = None, cameras: str | None = None, cameras_name: str = "cameras.txt",
+    pick: Pick | None = None,
 ) -> Keyframes:
     """Keys from the text of a file in ``format`` (default: :func:`detect`). ``axes`` gives the
     camera axes of a format that does not say (tum, csv); ``cameras`` is the text of a COLMAP
-    ``cameras.txt``, for the field of view."""
+    ``cameras.txt``, for the field of view; ``pick`` chooses the poses to keep (see :data:`Pick`)."""
     fmt = detect(name, text) if format is None else format
     if fmt not in READERS:
         raise InputError(f"unknown format {fmt!r} to read; choose one of {', '.join(READERS)}")
@@ -132,8 +137,8 @@ def parse(
     module_name, function = READERS[fmt]
     reader = getattr(importlib.import_module(module_name), function)
     if fmt == "colmap":
-        return reader(text, name, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
-    return reader(text, name, repair=repair, axes=axes)
+        return reader(text, name, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, pick=pick)
+    return reader(text, name, repair=repair, axes=axes, pick=pick)
 
 
 def load(
@@ -147,8 +152,10 @@ def load(
     axes: str | None = None,
 ) -> Keyframes:
     """Read keys from ``source`` (a path, ``"-"`` for standard input, or an open file) in ``format``
-    (a name in :data:`READERS`; default: :func:`detect`), then keep ``select`` and every ``every``-th
-    of those (see :func:`subsample`).
+    (a name in :data:`READERS`; default: :func:`detect`), keeping the poses in ``select`` and every
+    ``every``-th of those (see :func:`picker`). They are picked from the file's poses before any
+    check, so a bad pose that is not kept does not refuse the file; messages still name the
+    file's own lines and keys.
 
     A COLMAP ``images.txt`` read from a path takes the field of view from the ``cameras.txt``
     beside it, if there is one. ``repair`` projects near-rotations onto SO(3) with a warning;
@@ -156,6 +163,7 @@ def load(
     is as in :func:`parse`. Every problem is an :class:`InputError` naming the file, and the line
     or key and the field.
     """
+    pick = picker(every=every, select=select)
     name, text = read_text(source, max_bytes)
     fmt = detect(name, text) if format is None else format
     cameras, cameras_name = None, "cameras.txt"
@@ -163,30 +171,46 @@ def load(
         beside = Path(source).with_name("cameras.txt")
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
-    keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name)
-    try:
-        return subsample(keys, every=every, select=select)
-    except InputError as error:
-        raise error.with_source(name) from None
+    return parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, pick=pick)
+
+
+def picker(*, every: int | None = None, select: slice | str | None = None) -> Pick | None:
+    """The :data:`Pick` of ``select`` and ``every`` (see :func:`indices`), or ``None`` to keep all.
+    The options are checked at once, before any file is read."""
+    if every is None and select is None:
+        return None
+    if select is not None:
+        _slice(select)
+    _check_every(every)
+    return lambda n: indices(n, every=every, select=select)
 
 
 def subsample(keys: Keyframes, *, every: int | None = None, select: slice | str | None = None) -> Keyframes:
-    """The keys in ``select`` (a slice, or ``"START:STOP"`` with keys numbered from 0, negative from
-    the end, either end optional), then every ``every``-th of those, always keeping the last one
-    selected so that the path ends where the trajectory does. Times, fov and the rest follow
-    their keys (:meth:`Keyframes.select`)."""
-    n = len(keys)
+    """The keys in ``select``, then every ``every``-th of those (see :func:`indices`), for keys
+    already built. Times, fov and the rest follow their keys (:meth:`Keyframes.select`)."""
+    index = indices(len(keys), every=every, select=select)
+    return keys if len(index) == len(keys) else keys.select(index)
+
+
+def indices(n: int, *, every: int | None = None, select: slice | str | None = None) -> np.ndarray:
+    """The indices of ``n`` poses in ``select`` (a slice, or ``"START:STOP"`` with poses numbered
+    from 0, negative from the end, either end optional), then every ``every``-th of those, always
+    keeping the last one selected so that the path ends where the trajectory does."""
     index = np.arange(n)
     if select is not None:
         index = index[_slice(select)]
         if len(index) < 2:
             raise InputError(f"--select {_shown(select)} keeps {len(index)} of the {n} poses (numbered from 0); a camera path needs at least 2")
-    if every is not None:
-        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-            raise InputError(f"--every must be a whole number of at least 1, not {every!r}")
+    _check_every(every)
+    if every is not None and len(index):
         picked = index[:: int(every)]
         index = picked if picked[-1] == index[-1] else np.append(picked, index[-1])
-    return keys if len(index) == n else keys.select(index)
+    return index
+
+
+def _check_every(every: Any) -> None:
+    if every is not None and (isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1):
+        raise InputError(f"--every must be a whole number of at least 1, not {every!r}")
 
 
 def _slice(select: slice | str) -> slice:

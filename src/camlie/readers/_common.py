@@ -17,8 +17,42 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieWarning, InputError, KeyWarning, Problem
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
+
+
+Pick = Callable[[int], np.ndarray]
+"""How a reader is told which poses to keep: given the number of poses the file holds (in the
+reader's own order: COLMAP's by name), the indices to keep, increasing. A reader applies it to the
+raw rows before it checks their values or builds the :class:`Keyframes`, and names the file's own
+lines and key numbers in its messages (:func:`camlie.readers._common.keyed_by_lines`)."""
+
+
+def picked(pick: Pick | None, n: int, name: str) -> np.ndarray:
+    """The indices of the rows to keep of the ``n`` of file ``name`` (all of them without a ``pick``)."""
+    if pick is None:
+        return np.arange(n)
+    try:
+        return np.asarray(pick(n), dtype=int)
+    except InputError as error:
+        raise error.with_source(name) from None
+
+
+def unrepeated(times: np.ndarray, labels: np.ndarray, name: str, unit: str = "line") -> np.ndarray:
+    """Which rows to keep of a trajectory whose ``times`` may repeat: a row whose time equals the
+    previous row's is dropped, with one warning naming the file and the ``labels`` (line numbers)
+    of the rows dropped. Tools that resample or merge trajectories write such rows (EuRoC
+    converted by evo repeats 4 stamps with slightly different poses); times that go backwards are
+    left for the keyframe checks to refuse."""
+    repeat = np.concatenate([[False], np.diff(times) == 0])
+    if np.any(repeat):
+        dropped = labels[repeat]
+        shown = ", ".join(str(n) for n in dropped[:8]) + (f" (+{len(dropped) - 8} more)" if len(dropped) > 8 else "")
+        one = len(dropped) == 1
+        warnings.warn(
+            f"{name}: {unit}{'' if one else 's'} {shown} repeat{'s' if one else ''} the timestamp of the {unit} before; "
+            f"kept the first pose of each", CamlieWarning, stacklevel=3)
+    return ~repeat
 
 
 def data_lines(text: str, comment: str = "#") -> Iterator[tuple[int, str]]:
@@ -87,20 +121,37 @@ def unit_quaternions(q: np.ndarray, field: str, where: Callable[[int], str], nam
 
 
 @contextmanager
-def keyed_by_lines(name: str, lines: np.ndarray | None = None) -> Iterator[None]:
-    """Re-raise an :class:`InputError` from inside with ``name`` as its source and, where
-    ``lines`` maps key ``k`` to a line number, "line N" added to the problems of key ``k``."""
+def keyed_by_lines(name: str, lines: np.ndarray | None = None, keys: np.ndarray | None = None) -> Iterator[None]:
+    """Re-raise an :class:`InputError` from inside with ``name`` as its source, and re-issue the
+    :class:`~camlie.errors.KeyWarning` s from inside naming ``name``: where ``lines`` maps key ``k``
+    to a line number, "line N" is added to the problems of key ``k``; where ``keys`` maps key ``k``
+    to the file's own key number (the keys were picked from the file's), ``k`` becomes that."""
     try:
-        yield
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield
     except InputError as error:
-        problems = error.problems
-        if lines is not None:
-            problems = [
-                Problem(f"line {lines[p.key]}: {p.message}", p.key, p.field)
-                if p.key is not None and 0 <= p.key < len(lines) and not p.message.startswith("line ") else p
-                for p in problems
-            ]
-        raise InputError(problems, error.source or name) from None
+        raise InputError([_relabel(p, lines, keys) for p in error.problems], error.source or name) from None
+    finally:
+        _reissue(caught, name, lines, keys)
+
+
+def _reissue(caught: list[warnings.WarningMessage], name: str, lines: np.ndarray | None, keys: np.ndarray | None) -> None:
+    for w in caught:
+        message = w.message
+        if isinstance(message, KeyWarning) and message.source is None:
+            message = KeyWarning(_relabel(message.problem, lines, keys), name)
+        warnings.warn_explicit(message, w.category, w.filename, w.lineno, source=w.source)
+
+
+def _relabel(problem: Problem, lines: np.ndarray | None, keys: np.ndarray | None) -> Problem:
+    k = problem.key
+    if k is None or not 0 <= k < len(lines if lines is not None else keys if keys is not None else ()):
+        return problem
+    message = problem.message
+    if lines is not None and not message.startswith("line "):
+        message = f"line {lines[k]}: {message}"
+    return Problem(message, int(keys[k]) if keys is not None else k, problem.field)
 
 
 def check_axes(axes: str | None, format: str, own: str) -> None:

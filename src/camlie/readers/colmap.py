@@ -29,7 +29,7 @@ import numpy as np
 from camlie import so3
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import check_axes, keyed_by_lines, unit_quaternions
+from camlie.readers._common import Pick, check_axes, keyed_by_lines, picked, unit_quaternions
 
 AXES = "opencv"
 UP = (0.0, -1.0, 0.0)
@@ -43,7 +43,7 @@ PARAM_COUNT = {"SIMPLE_PINHOLE": 3, "PINHOLE": 4, "SIMPLE_RADIAL": 4, "RADIAL": 
 
 def parse(
     text: str, name: str = "<images.txt>", *, repair: bool = False, axes: str | None = None,
-    cameras: str | None = None, cameras_name: str = "cameras.txt",
+    cameras: str | None = None, cameras_name: str = "cameras.txt", pick: Pick | None = None,
 ) -> Keyframes:
     """Keys from the text of an ``images.txt``; ``cameras`` is the text of its ``cameras.txt``,
     if any, for the field of view (see the module docstring for the conventions)."""
@@ -54,9 +54,11 @@ def parse(
     if not images:
         raise InputError(f"has no images; {IMAGE_LINE}, followed by a line of 2D points", name)
     images.sort(key=lambda image: (_natural(image[3]), image[1][0]))
+    index = picked(pick, len(images), name)
+    images = [images[i] for i in index]
     numbers = np.array([image[0] for image in images])
     values = np.array([image[1] for image in images])
-    with keyed_by_lines(name, numbers):
+    with keyed_by_lines(name, numbers, index):
         q = unit_quaternions(values[:, [2, 3, 4, 1]], "QW QX QY QZ", lambda k: f"line {numbers[k]}", name)
         extrinsics = np.tile(np.eye(4), (len(images), 1, 1))
         extrinsics[:, :3, :3] = so3.matrix_from_quat(q)

@@ -2,7 +2,8 @@
 :mod:`camlie.export.csv` writes it.
 
 - Camera-to-world: the camera centre ``x, y, z`` and the camera-to-world quaternion, scalar last.
-- Times: the ``time`` column; fov: the ``fov`` column (vertical degrees) when there is one.
+- Times: the ``time`` column (a row repeating the time of the row before is dropped, with a
+  warning, as in :mod:`camlie.readers.tum`); fov: the ``fov`` column (vertical degrees) when there is one.
 - Camera axes: the CSV does not record them. It holds the path in the axes it was written in
   (``--out-axes``, by default the keyframe file's); camlie's default is **opengl**, which is what is
   assumed. ``axes=`` (``--in-axes``) says otherwise.
@@ -15,13 +16,15 @@ import numpy as np
 
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.readers._common import data_lines, keyed_by_lines, numeric_rows, unit_quaternions
+from camlie.readers._common import Pick, data_lines, keyed_by_lines, numeric_rows, picked, unit_quaternions, unrepeated
 
 REQUIRED = ["time", "x", "y", "z", "qx", "qy", "qz", "qw"]
 DEFAULT_AXES = "opengl"
 
 
-def parse(text: str, name: str = "<csv>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+def parse(
+    text: str, name: str = "<csv>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+) -> Keyframes:
     """Keys from the text of a camlie CSV path (see the module docstring for the conventions)."""
     del repair  # quaternions are always rotations; nothing to repair
     lines = list(data_lines(text))
@@ -38,8 +41,11 @@ def parse(text: str, name: str = "<csv>", *, repair: bool = False, axes: str | N
     what = f"a row has {len(header)} comma-separated numbers, one per header column"
     with keyed_by_lines(name):
         values, numbers = numeric_rows(lines[1:], header, what, separator=",")
+    index = picked(pick, len(values), name)
+    index = index[unrepeated(values[index, header.index("time")], numbers[index], name)]
+    values, numbers = values[index], numbers[index]
     column = {c: values[:, header.index(c)] for c in REQUIRED + (["fov"] if "fov" in header else [])}
-    with keyed_by_lines(name, numbers):
+    with keyed_by_lines(name, numbers, index):
         q = unit_quaternions(np.stack([column[c] for c in ("qx", "qy", "qz", "qw")], -1), "qx qy qz qw", lambda k: f"line {numbers[k]}", name)
         positions = np.stack([column[c] for c in "xyz"], -1)
         return Keyframes.from_positions(

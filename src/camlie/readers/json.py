@@ -18,17 +18,20 @@ import numpy as np
 from camlie import axes as axes_mod
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import check_axes, keyed_by_lines, mapping, matrix, number, parse_json, plain_array, rigid, unit_quaternions
+from camlie.readers._common import Pick, check_axes, keyed_by_lines, mapping, matrix, number, parse_json, picked, plain_array, rigid, unit_quaternions
 
 
-def parse(text: str, name: str = "<json>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+def parse(
+    text: str, name: str = "<json>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+) -> Keyframes:
     """Keys from the text of a camlie JSON path (see the module docstring for the conventions)."""
     document = parse_json(text, name)
     with keyed_by_lines(name):
-        return from_document(document, repair=repair, axes=axes, name=name)
+        return from_document(document, repair=repair, axes=axes, name=name, pick=pick)
 
 
-def from_document(document: Any, *, repair: bool = False, axes: str | None = None, name: str = "<json>") -> Keyframes:
+def from_document(document: Any, *, repair: bool = False, axes: str | None = None, name: str = "<json>", pick: Pick | None = None) -> Keyframes:
+    """Keys from a parsed camlie JSON path, the frames ``pick`` chooses (all by default)."""
     top = mapping(document, "a camlie JSON path")
     own = top.get("axes")
     if own not in axes_mod.AXES:
@@ -38,6 +41,13 @@ def from_document(document: Any, *, repair: bool = False, axes: str | None = Non
     if not isinstance(frames, list) or len(frames) < 2:
         have = f"{len(frames)} frame(s)" if isinstance(frames, list) else "no 'frames' list"
         raise InputError([Problem(f"has {have}; a camera path needs at least 2", field="frames")])
+    index = picked(pick, len(frames), name)
+    with keyed_by_lines(name, keys=index):
+        return _from_frames(top, [frames[i] for i in index], own, repair, name)
+
+
+def _from_frames(top: dict[str, Any], frames: list[Any], own: str, repair: bool, name: str) -> Keyframes:
+    """Keys from the frames kept of a camlie JSON path (``top``, in camera axes ``own``)."""
     is_rigid = top.get("rigid", True) is not False
     if is_rigid and all(isinstance(frame, dict) for frame in frames):  # the common case, at numpy's speed
         poses = plain_array([frame.get("pose") for frame in frames], (4, 4))

@@ -1,25 +1,26 @@
 """``keys``: camlie's own keyframe files (YAML or JSON), read by :mod:`camlie.load`.
 
-The file says its camera axes itself (``axes:``, default opengl).
+The file says its camera axes itself (``axes:``, default opengl). A ``pick`` keeps some of the
+``keyframes`` before the document is checked; messages name the file's own keyframe numbers.
 """
 
 from __future__ import annotations
 
-from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.load import parse_keyframes
-from camlie.readers._common import check_axes
+from camlie.load import parse_document, validate_document
+from camlie.readers._common import Pick, check_axes, keyed_by_lines, picked
 
 
-def parse(text: str, name: str = "<keyframes>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
-    """Keys from the text of a keyframe file (see :func:`camlie.load.parse_keyframes`)."""
-    try:
-        keys = parse_keyframes(text, name, repair=repair)
-    except InputError:
-        raise
-    except ValueError as error:  # camlie.load lets Python's digit limit for integers through
-        if "integer string conversion" not in str(error):
-            raise
-        raise InputError(f"has a number too long to read: {error}", name) from None
+def parse(
+    text: str, name: str = "<keyframes>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+) -> Keyframes:
+    """Keys from the text of a keyframe file (as :func:`camlie.load.parse_keyframes` reads it)."""
+    document = parse_document(text, name)
+    index = None
+    if pick is not None and isinstance(document, dict) and isinstance(document.get("keyframes"), list) and len(document["keyframes"]) >= 2:
+        index = picked(pick, len(document["keyframes"]), name)
+        document = {**document, "keyframes": [document["keyframes"][i] for i in index]}
+    with keyed_by_lines(name, keys=index):
+        keys = Keyframes.from_document(validate_document(document, name), repair=repair)
     check_axes(axes, "keyframe", keys.axes)
     return keys

@@ -28,7 +28,7 @@ import numpy as np
 
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, plain_array, rigid
+from camlie.readers._common import Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, picked, plain_array, rigid
 
 AXES = "opengl"
 UP = (0.0, 0.0, 1.0)
@@ -36,21 +36,30 @@ INTRINSICS = {"w", "h", "fl_x", "fl_y", "camera_angle_x", "camera_angle_y"}
 """The intrinsics that decide the fov, at the top level or on a frame."""
 
 
-def parse(text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+def parse(
+    text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+) -> Keyframes:
     """Keys from the text of a ``transforms.json`` (see the module docstring for the conventions)."""
     check_axes(axes, "nerf", AXES)
     document = parse_json(text, name)
     with keyed_by_lines(name):
-        return from_document(document, repair=repair, name=name)
+        return from_document(document, repair=repair, name=name, pick=pick)
 
 
-def from_document(document: Any, *, repair: bool = False, name: str = "<transforms.json>") -> Keyframes:
-    """Keys from a parsed ``transforms.json``."""
+def from_document(document: Any, *, repair: bool = False, name: str = "<transforms.json>", pick: Pick | None = None) -> Keyframes:
+    """Keys from a parsed ``transforms.json``, the frames ``pick`` chooses (all by default)."""
     top = mapping(document, "a transforms.json document")
     frames = top.get("frames")
     if not isinstance(frames, list) or len(frames) < 2:
         have = f"{len(frames)} frame(s)" if isinstance(frames, list) else "no 'frames' list"
         raise InputError([Problem(f"has {have}; a transforms.json holds 'frames' with a 'transform_matrix' each, at least 2", field="frames")])
+    index = picked(pick, len(frames), name)
+    with keyed_by_lines(name, keys=index):
+        return _from_frames(top, [frames[i] for i in index], repair, name)
+
+
+def _from_frames(top: dict[str, Any], frames: list[Any], repair: bool, name: str) -> Keyframes:
+    """Keys from the frames kept of a ``transforms.json`` (``top``)."""
     plain = all(isinstance(frame, dict) and INTRINSICS.isdisjoint(frame) for frame in frames)
     poses = plain_array([frame.get("transform_matrix") for frame in frames], (4, 4)) if plain else None
     if poses is not None:  # the common case: one set of intrinsics, at the top level

@@ -31,46 +31,56 @@ import numpy as np
 
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, plain_array, rigid
+from camlie.readers._common import Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, picked, plain_array, rigid
 
 AXES = "opengl"
 UP = (0.0, 0.0, 1.0)
 _BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
 
 
-def parse(text: str, name: str = "<camera_path.json>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+def parse(
+    text: str, name: str = "<camera_path.json>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+) -> Keyframes:
     """Keys from the dense ``camera_path`` of a nerfstudio camera path file."""
     check_axes(axes, "nerfstudio", AXES)
     document = parse_json(text, name)
     with keyed_by_lines(name):
-        return from_document(document, repair=repair)
+        return from_document(document, repair=repair, name=name, pick=pick)
 
 
-def parse_keyframes(text: str, name: str = "<camera_path.json>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+def parse_keyframes(
+    text: str, name: str = "<camera_path.json>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+) -> Keyframes:
     """Keys from the ``keyframes`` of a nerfstudio camera path file (the viewer's own keys)."""
     check_axes(axes, "nerfstudio", AXES)
     document = parse_json(text, name)
     with keyed_by_lines(name):
-        return from_document(document, repair=repair, part="keyframes", name=name)
+        return from_document(document, repair=repair, part="keyframes", name=name, pick=pick)
 
 
-def from_document(document: Any, *, repair: bool = False, part: str = "camera_path", name: str = "<camera_path.json>") -> Keyframes:
-    """Keys from a parsed camera path file's ``camera_path`` or ``keyframes``."""
+def from_document(
+    document: Any, *, repair: bool = False, part: str = "camera_path", name: str = "<camera_path.json>", pick: Pick | None = None,
+) -> Keyframes:
+    """Keys from a parsed camera path file's ``camera_path`` or ``keyframes``, the items ``pick``
+    chooses (all by default; their times are those of the whole path)."""
     top = mapping(document, "a nerfstudio camera path document")
     items = top.get(part)
     if not isinstance(items, list) or len(items) < 2:
         have = f"{len(items)} item(s)" if isinstance(items, list) else f"no '{part}' list"
         hint = " (--from nerfstudio-keyframes reads the keyframes instead)" if part == "camera_path" and isinstance(top.get("keyframes"), list) else ""
         raise InputError([Problem(f"has {have}; a camera path needs at least 2{hint}", field=part)])
+    times = _path_times(top, len(items)) if part == "camera_path" else _key_times(top, items, name)
+    index = picked(pick, len(items), name)
+    items = [items[i] for i in index]
     field = "camera_to_world" if part == "camera_path" else "matrix"
     plain = part == "camera_path" and all(isinstance(item, dict) for item in items)
     poses = plain_array([item.get(field) for item in items], (16,)) if plain else None
     fov = plain_array([item.get("fov") for item in items], ()) if poses is not None else None
-    if poses is None or fov is None:
-        poses, fov = _items(items, part, field)
-    poses = rigid(poses.reshape(-1, 4, 4), field, repair)
-    times = _path_times(top, len(items)) if part == "camera_path" else _key_times(top, items, name)
-    return Keyframes(poses=poses, times=times, fov=fov, axes=AXES, up=np.array(UP))
+    with keyed_by_lines(name, keys=index):
+        if poses is None or fov is None:
+            poses, fov = _items(items, part, field)
+        poses = rigid(poses.reshape(-1, 4, 4), field, repair)
+        return Keyframes(poses=poses, times=None if times is None else times[index], fov=fov, axes=AXES, up=np.array(UP))
 
 
 def _items(items: list[Any], part: str, field: str) -> tuple[np.ndarray, np.ndarray]:
