@@ -78,3 +78,19 @@ def shown_time(seconds: float) -> str:
     print alike (``1403715572.2121432``, where ``:g`` gives ``1.40372e+09`` for every key of a TUM file)."""
     text = repr(float(seconds))
     return text[:-2] if text.endswith(".0") else text
+
+
+def shown_value(value: object, most: int = 40) -> str:
+    """A value from a file for a message: its ``repr``, cut to ``most`` characters; an integer too
+    large for a float (400 digits, say) as how many digits it has."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        try:
+            float(value)
+        except OverflowError:
+            try:
+                digits = str(len(str(abs(value))))
+            except ValueError:  # past Python's limit on converting integers to text
+                digits = f"about {int(value.bit_length() * 0.30103) + 1}"
+            return f"an integer of {digits} digits, too large for a floating-point number"
+    text = repr(value)
+    return text if len(text) <= most else text[: most - 3] + "..."

@@ -67,7 +67,7 @@ class Keyframes:
     size: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
-        poses = np.array(self.poses, dtype=float)
+        poses = floats(self.poses, "poses")
         if poses.ndim != 3 or poses.shape[1:] != (4, 4):
             raise InputError(f"poses must have shape (K, 4, 4), not {poses.shape}")
         if len(poses) < 2:
@@ -76,7 +76,7 @@ class Keyframes:
             raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
         n = len(poses)
         problems, poses = check_poses(poses, "pose")
-        up = np.array(self.up, dtype=float)
+        up = floats(self.up, "up")
         if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) < 1e-12:
             problems.append(Problem(f"must be a non-zero vector of 3 numbers, not {self.up!r}", field="up"))
         times = _optional_array(self.times, n, "time", problems)
@@ -88,7 +88,7 @@ class Keyframes:
             problems += [Problem(f"{fov[k]:g} is not between 0 and 180 degrees", int(k), "fov") for k in np.flatnonzero(~((fov > 0) & (fov < 180)))]
         if holds is not None:
             problems += [Problem(f"{holds[k]:g} seconds is negative; a hold is how long the camera rests", int(k), "hold") for k in np.flatnonzero(holds < 0)]
-        targets = None if self.targets is None else np.array(self.targets, dtype=float).reshape(n, 3)
+        targets = None if self.targets is None else floats(self.targets, "targets").reshape(n, 3)
         oriented = None if self.oriented is None else np.array(self.oriented, dtype=bool).reshape(n)
         if self.size is not None:
             size = tuple(self.size)
@@ -133,7 +133,7 @@ class Keyframes:
         """Keys from camera-to-world matrices ``(K, 4, 4)``; ``kwargs`` as for the class.
 
         ``repair=True`` projects rotation parts off orthonormal onto SO(3), with a warning."""
-        problems, poses = check_poses(np.asarray(poses, dtype=float), "pose", repair=repair)
+        problems, poses = check_poses(floats(poses, "poses"), "pose", repair=repair)
         if problems:
             raise InputError(problems)
         return cls(poses=poses, **kwargs)
@@ -141,7 +141,7 @@ class Keyframes:
     @classmethod
     def from_extrinsics(cls, extrinsics: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
         """Keys from world-to-camera matrices ``(K, 4, 4)`` (the paper's extrinsics)."""
-        problems, extrinsics = check_poses(np.asarray(extrinsics, dtype=float), "extrinsic", repair=repair)
+        problems, extrinsics = check_poses(floats(extrinsics, "extrinsics"), "extrinsic", repair=repair)
         if problems:
             raise InputError(problems)
         return cls(poses=se3.inverse(extrinsics), **kwargs)
@@ -166,18 +166,18 @@ class Keyframes:
         (all camera-to-world), or ``look_at`` ``(K, 3)`` target points (or one point for every
         key); with none, the keys have positions only (for ``orient="path"``). Checked like a file.
         """
-        positions = np.asarray(positions, dtype=float)
+        positions = floats(positions, "positions")
         given = {k: v for k, v in dict(quaternion=quaternions, rotation=rotations, rotvec=rotvecs, look_at=look_at).items() if v is not None}
         if len(given) > 1:
             raise InputError("give at most one of quaternions, rotations, rotvecs, look_at")
         if positions.ndim != 2 or positions.shape[1] != 3:
             raise InputError(f"positions must have shape (K, 3), not {positions.shape}")
         kind, value = next(iter(given.items()), ("position", None))
-        value = None if value is None else np.asarray(value, dtype=float)
+        value = None if value is None else floats(value, kind)
         if kind == "look_at":
             value = np.broadcast_to(value, positions.shape).copy()
         members = np.arange(len(positions))
-        world_up = np.asarray(up, dtype=float)
+        world_up = floats(up, "up")
         rotations_, problems = orientations(kind, value, positions, members, world_up, None, axes, repair)
         if problems:
             raise InputError(problems)
@@ -330,10 +330,19 @@ def look_at_rotations(positions: np.ndarray, targets: np.ndarray, up: np.ndarray
     return rotations * axes_mod.FLIP[:3] if axes == "opencv" else rotations
 
 
+def floats(value: Any, name: str) -> np.ndarray:
+    """``value`` as a float array, or an :class:`InputError` naming ``name`` when it is not numbers
+    (or holds an integer too large for a float)."""
+    try:
+        return np.array(value, dtype=float)
+    except (TypeError, ValueError, OverflowError) as error:
+        raise InputError(f"{name} must be numbers: {error}") from None
+
+
 def _optional_array(value: Any, n: int, name: str, problems: list[Problem]) -> np.ndarray | None:
     if value is None:
         return None
-    array = np.array(value, dtype=float)
+    array = floats(value, name)
     if array.shape != (n,):
         problems.append(Problem(f"must have one value per key, shape ({n},), not {array.shape}", field=name))
         return None

@@ -81,10 +81,26 @@ def _key(key: Any) -> SimpleNamespace:
     return SimpleNamespace(**out)
 
 
+def finite(value: Any) -> float | None:
+    """``value`` as a float when it is a finite number (an int or float, not a bool), else ``None``;
+    also ``None`` for an integer too large for a float (JSON and YAML read 400 digits as an int,
+    which ``float()`` and ``math.isfinite`` cannot take)."""
+    if type(value) is float:
+        return value if math.isfinite(value) else None
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            number = float(value)
+        except OverflowError:
+            return None
+        return number if math.isfinite(number) else None
+    return None
+
+
 def _number(value: Any) -> float:
-    if (type(value) is not float and type(value) is not int) or not math.isfinite(value):
+    number = finite(value) if type(value) is float or type(value) is int else None
+    if number is None:
         raise _Defer
-    return float(value)
+    return number
 
 
 def _vector(value: Any) -> tuple[float, ...]:

@@ -10,11 +10,13 @@ bottom row, a look-at target on the camera) run vectorised over all keys in :mod
 
 from __future__ import annotations
 
-import math
 import re
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+
+from camlie.errors import shown_value
+from camlie.plain import finite
 
 ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
 """The ways a key with a ``position`` gives its orientation; exactly one per key."""
@@ -22,10 +24,11 @@ ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
 
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{where} is {value!r}, not a number")
-    if not math.isfinite(value):
-        raise ValueError(f"{where} is {value}, not a finite number")
-    return float(value)
+        raise ValueError(f"{where} is {shown_value(value)}, not a number")
+    number = finite(value)
+    if number is None:
+        raise ValueError(f"{where} is {shown_value(value)}" + ("" if isinstance(value, int) else ", not a finite number"))
+    return number
 
 
 def _matrix_parser(n: int):

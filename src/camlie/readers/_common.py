@@ -9,7 +9,6 @@ an error names the file, the line and the field.
 from __future__ import annotations
 
 import json
-import math
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -17,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, KeyWarning, Problem
+from camlie.errors import CamlieWarning, InputError, KeyWarning, Problem, shown_value
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
+from camlie.plain import finite
 
 
 Pick = Callable[[int], np.ndarray]
@@ -98,7 +98,7 @@ def numeric_rows(
                 try:
                     values[k, j] = float(part)
                 except ValueError:
-                    problems.append(Problem(f"line {number}: {_short(part.strip())} is not a number; {what}", k, fields[j]))
+                    problems.append(Problem(f"line {number}: {shown_value(part.strip())} is not a number; {what}", k, fields[j]))
     if problems:
         raise InputError(problems)
     return values, np.array([number for number, _ in lines], dtype=int)
@@ -196,34 +196,42 @@ def plain_array(values: list[Any], shape: tuple[int, ...]) -> np.ndarray | None:
 
 
 def is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """Whether ``value`` is a number a float can hold (an int or float, not a bool; ``nan`` and
+    ``inf`` are numbers here, which the keyframe checks refuse by name; an integer of 400 digits
+    is not)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        float(value)
+    except OverflowError:
+        return False
+    return True
 
 
 def number(value: Any, where: str, key: int | None, field: str, positive: bool = False) -> float:
     """``value`` as a finite float (and > 0 if ``positive``), else an :class:`InputError`."""
-    if not is_number(value) or not math.isfinite(value) or (positive and not value > 0):
+    result = finite(value)
+    if result is None or (positive and not result > 0):
         need = "a positive number" if positive else "a finite number"
-        raise InputError([Problem(f"{where}should be {need}, not {_short(value)}", key, field)])
-    return float(value)
+        raise InputError([Problem(f"{where}should be {need}, not {shown_value(value)}", key, field)])
+    return result
 
 
 def matrix(value: Any, where: str, key: int | None, field: str) -> np.ndarray:
     """A 4x4 matrix from JSON: 16 numbers (row-major), or 4 (or 3, the bottom row implied) rows of 4."""
     if isinstance(value, list):
-        if len(value) == 16 and all(is_number(x) for x in value):
-            return np.array(value, dtype=float).reshape(4, 4)
-        if len(value) in (3, 4) and all(isinstance(row, list) and len(row) == 4 and all(is_number(x) for x in row) for row in value):
-            rows = np.array(value, dtype=float)
-            return rows if len(rows) == 4 else np.vstack([rows, [0.0, 0.0, 0.0, 1.0]])
-    raise InputError([Problem(f"{where}should be a 4x4 matrix (4 rows of 4 numbers, or 16 numbers), not {_short(value)}", key, field)])
+        rows = value if len(value) in (3, 4) and all(isinstance(row, list) and len(row) == 4 for row in value) else None
+        flat = value if len(value) == 16 else [x for row in rows for x in row] if rows is not None else None
+        if flat is not None and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in flat):
+            big = next((i for i, x in enumerate(flat) if not is_number(x)), None)
+            if big is not None:
+                raise InputError([Problem(f"{where}entry ({big // 4}, {big % 4}) is {shown_value(flat[big])}", key, field)])
+            array = np.array(flat, dtype=float).reshape(-1, 4)
+            return array if len(array) == 4 else np.vstack([array, [0.0, 0.0, 0.0, 1.0]])
+    raise InputError([Problem(f"{where}should be a 4x4 matrix (4 rows of 4 numbers, or 16 numbers), not {shown_value(value)}", key, field)])
 
 
 def mapping(value: Any, what: str, key: int | None = None, field: str | None = None) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise InputError([Problem(f"should be {what} (a JSON object), not {type(value).__name__} {_short(value)}", key, field)])
+        raise InputError([Problem(f"should be {what} (a JSON object), not {type(value).__name__} {shown_value(value)}", key, field)])
     return value
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."

@@ -91,7 +91,7 @@ def _images(text: str) -> list[tuple[int, list[float], int, str]]:
         for field, part in zip(IMAGE_FIELDS, parts[:9]):
             try:
                 value = float(int(part)) if field.endswith("_ID") else float(part)
-            except ValueError:
+            except (ValueError, OverflowError):  # OverflowError: an id of 400 digits
                 kind = "an integer" if field.endswith("_ID") else "a number"
                 problems.append(Problem(f"line {number}: {part[:40]!r} is not {kind}; {IMAGE_LINE}", field=field))
                 break
@@ -115,8 +115,10 @@ def _cameras(text: str) -> dict[int, tuple[str, int, list[float], int]]:
         try:
             if len(parts) < 4:
                 raise ValueError(f"has {len(parts)} values")
-            camera_id, model, _width, height = int(parts[0]), parts[1].upper(), int(parts[2]), int(parts[3])
+            camera_id, model, width, height = int(parts[0]), parts[1].upper(), int(parts[2]), int(parts[3])
             params = [float(x) for x in parts[4:]]
+            if not (0 < width < 2**31 and 0 < height < 2**31):
+                raise ValueError("has a WIDTH or HEIGHT that is not a positive number of pixels")
         except ValueError as error:
             reason = str(error) if str(error).startswith("has ") else "has a value that is not a number"
             problems.append(Problem(f"line {number}: {reason}; {CAMERA_LINE}"))
