@@ -108,8 +108,12 @@ def unit_quaternions(q: np.ndarray, field: str, where: Callable[[int], str], nam
     """Quaternions ``(N, 4)`` normalised; a zero one is an error, norms off 1 by more than
     ``QUATERNION_NORM_WARN`` give one warning (naming file ``name`` and the first such key, located
     by ``where``), as keyframe files do."""
-    norms = np.linalg.norm(q, axis=1)
-    zero = np.flatnonzero(~(np.isfinite(norms) & (norms >= 1e-12)))
+    scale = np.abs(q).max(axis=1)
+    with np.errstate(invalid="ignore"):  # scaled first, so that a norm of 1e300 does not overflow
+        unit = np.linalg.norm(q / np.where(scale > 0, scale, 1.0)[:, None], axis=1)
+    with np.errstate(over="ignore"):
+        norms = unit * scale
+    zero = np.flatnonzero(~(np.isfinite(scale) & np.isfinite(unit) & (norms >= 1e-12)))
     if len(zero):
         raise InputError([Problem(f"{where(int(k))}: the quaternion is zero (or not finite); a rotation needs a unit quaternion", int(k), field) for k in zero])
     off = np.flatnonzero(np.abs(norms - 1.0) > QUATERNION_NORM_WARN)
@@ -117,7 +121,7 @@ def unit_quaternions(q: np.ndarray, field: str, where: Callable[[int], str], nam
         k = int(off[0])
         more = f" and {len(off) - 1} more" if len(off) > 1 else ""
         warnings.warn(f"{name}: {where(k)}{more}: quaternion norm is {norms[k]:.6g}, not 1; normalised", CamlieWarning, stacklevel=3)
-    return q / norms[:, None]
+    return q / np.where(scale > 0, scale, 1.0)[:, None] / unit[:, None]
 
 
 @contextmanager
