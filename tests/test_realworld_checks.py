@@ -13,7 +13,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from camlie import readers, so3
-from camlie.readers import colmap as _colmap
+from camlie.readers._common import natural_key
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import ORTHONORMAL_TOL, ROUNDING_TOL, Keyframes
 from camlie.load import parse_keyframes
@@ -183,7 +183,7 @@ def test_select_skips_a_bad_pose_in_every_format(realworld, tmp_path, relative, 
     elif "colmap" in relative:  # the image third in name order, the reader's order
         rows = text.splitlines()
         images = [i for i, row in enumerate(rows) if re.search(r"\.(jpe?g|png)$", row.strip(), re.IGNORECASE) and len(row.split()) == 10]
-        third = sorted(images, key=lambda i: _colmap._natural(rows[i].split()[9]))[2]
+        third = sorted(images, key=lambda i: natural_key(rows[i].split()[9]))[2]
         parts = rows[third].split()
         rows[third] = " ".join(parts[:5] + ["inf"] + parts[6:])
         text = "\n".join(rows) + "\n"

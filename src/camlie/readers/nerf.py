@@ -2,9 +2,13 @@
 
 - ``frames[].transform_matrix``: camera-to-world 4x4 (rows; 3 rows with the bottom row implied are
   accepted too), in OpenGL camera axes (x right, y up, looking down -z): **opengl**.
-- Order: the frames in file order (not sorted by ``file_path``): the order the file lists them in
-  is the order its writer meant, and sorting names is a guess that :mod:`camlie.readers.colmap`
-  needs but this format does not.
+- Order: the frames sorted by ``file_path`` in natural order (``frame_2`` before ``frame_10``), as
+  nerfstudio's dataparser sorts them (by path; the same order for zero-padded names) and as camlie's
+  COLMAP reader does: ns-process-data and instant-ngp's colmap2nerf list frames in COLMAP's
+  registration order, which zig-zags through the capture. A
+  :class:`~camlie.errors.CamlieNotice` says when this changed the order. Frames whose ``time``
+  values increase strictly in file order (camlie's own output), frames without a ``file_path``
+  each, and ``order="file"`` keep the file order.
 - Times: a ``time`` on every frame, in seconds, when they increase strictly (camlie's nerf writer
   puts them there); otherwise none, with a warning if they were there but out of order (D-NeRF's
   normalised times of shuffled frames). Without times key ``k`` is at ``k`` seconds.
@@ -14,6 +18,11 @@
   (radians); ``camera_angle_x`` (radians) with ``w`` and ``h`` (``2 atan(tan(x / 2) h / w)``), or
   alone, assuming square images as the NeRF synthetic scenes have, with a warning; ``fl_x`` with
   ``h`` (square pixels). No intrinsics: no fov.
+- Image size: ``w`` x ``h`` (a frame's own overriding the top level) is
+  :attr:`~camlie.keyframes.Keyframes.size`, the default render size (the first frame's, with a
+  notice, when the frames differ). What camlie's ideal pinhole outputs drop of the lens (distortion
+  ``k1 k2 k3 k4 p1 p2``, the principal point ``cx cy`` off the image centre, ``fl_x != fl_y``,
+  fisheye) is :attr:`~camlie.keyframes.Keyframes.dropped`, which those writers say once.
 - The world up is ``+z`` (nerfstudio's and the NeRF synthetic scenes'); it only breaks the tie of
   an exact half turn between two keys.
 """
@@ -26,40 +35,54 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem
+from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, picked, plain_array, rigid
+from camlie.readers._common import (Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number, parse_json,
+                                    picked, plain_array, rigid)
 
 AXES = "opengl"
 UP = (0.0, 0.0, 1.0)
 INTRINSICS = {"w", "h", "fl_x", "fl_y", "camera_angle_x", "camera_angle_y"}
 """The intrinsics that decide the fov, at the top level or on a frame."""
+DISTORTION = ("k1", "k2", "k3", "k4", "p1", "p2")
+"""Lens distortion coefficients of a transforms.json (OpenCV's and instant-ngp's names)."""
+ORDERS = ("name", "file")
 
 
 def parse(
-    text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+    text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None, order: str = "name",
+    pick: Pick | None = None,
 ) -> Keyframes:
-    """Keys from the text of a ``transforms.json`` (see the module docstring for the conventions)."""
+    """Keys from the text of a ``transforms.json`` (see the module docstring for the conventions);
+    ``order`` ``"name"`` (natural ``file_path`` order) or ``"file"``; ``pick`` chooses frames in that order."""
     check_axes(axes, "nerf", AXES)
+    if order not in ORDERS:
+        raise InputError(f"unknown order {order!r}; choose one of {', '.join(ORDERS)}")
     document = parse_json(text, name)
     with keyed_by_lines(name):
-        return from_document(document, repair=repair, name=name, pick=pick)
+        return from_document(document, repair=repair, name=name, order=order, pick=pick)
 
 
-def from_document(document: Any, *, repair: bool = False, name: str = "<transforms.json>", pick: Pick | None = None) -> Keyframes:
-    """Keys from a parsed ``transforms.json``, the frames ``pick`` chooses (all by default)."""
+def from_document(
+    document: Any, *, repair: bool = False, name: str = "<transforms.json>", order: str = "name", pick: Pick | None = None,
+) -> Keyframes:
+    """Keys from a parsed ``transforms.json``: its frames in ``order``, those ``pick`` chooses (all by
+    default); messages name the frames by their place in the file."""
     top = mapping(document, "a transforms.json document")
     frames = top.get("frames")
     if not isinstance(frames, list) or len(frames) < 2:
         have = f"{len(frames)} frame(s)" if isinstance(frames, list) else "no 'frames' list"
         raise InputError([Problem(f"has {have}; a transforms.json holds 'frames' with a 'transform_matrix' each, at least 2", field="frames")])
+    times = _times(frames, name)
+    ordered = _name_order(frames, name) if order == "name" and times is None else None
     index = picked(pick, len(frames), name)
+    index = index if ordered is None else ordered[index]
     with keyed_by_lines(name, keys=index):
-        return _from_frames(top, [frames[i] for i in index], repair, name)
+        return _from_frames(top, [frames[i] for i in index], None if times is None else times[index], repair, name)
 
 
-def _from_frames(top: dict[str, Any], frames: list[Any], repair: bool, name: str) -> Keyframes:
-    """Keys from the frames kept of a ``transforms.json`` (``top``)."""
+def _from_frames(top: dict[str, Any], frames: list[Any], times: np.ndarray | None, repair: bool, name: str) -> Keyframes:
+    """Keys from the frames kept of a ``transforms.json`` (``top``), in order, at ``times``."""
     plain = all(isinstance(frame, dict) and INTRINSICS.isdisjoint(frame) for frame in frames)
     poses = plain_array([frame.get("transform_matrix") for frame in frames], (4, 4)) if plain else None
     if poses is not None:  # the common case: one set of intrinsics, at the top level
@@ -75,7 +98,59 @@ def _from_frames(top: dict[str, Any], frames: list[Any], repair: bool, name: str
     if 0 < len(have) < len(fov):
         warnings.warn(f"{name}: only some frames have intrinsics (frame {have[0]} does, frame {fov.index(None)} does not); the keys get no field of view", CamlieWarning, stacklevel=3)
     fovs = np.array(fov, dtype=float) if len(have) == len(fov) else None
-    return Keyframes(poses=poses, times=_times(frames, name), fov=fovs, axes=AXES, up=np.array(UP))
+    return Keyframes(poses=poses, times=times, fov=fovs, axes=AXES, up=np.array(UP), size=_size(frames, top, name),
+                     dropped=_dropped(frames, top, name))
+
+
+def _name_order(frames: list[Any], name: str) -> np.ndarray | None:
+    """The frames' indices in natural ``file_path`` order, or ``None`` when that is file order
+    (or some frame has no ``file_path``); a notice when it is not."""
+    paths = [frame.get("file_path") if isinstance(frame, dict) else None for frame in frames]
+    if not all(isinstance(p, str) for p in paths):
+        return None
+    index = np.array(sorted(range(len(paths)), key=lambda k: natural_key(paths[k])))
+    if np.array_equal(index, np.arange(len(paths))):
+        return None
+    moved = int(np.count_nonzero(index != np.arange(len(paths))))
+    warnings.warn(
+        f"{name}: frames re-ordered by file_path ({moved} of {len(paths)} moved; the first is now {paths[index[0]]!r}), as "
+        "nerfstudio's dataparser does; keep file order with --file-order / order='file'", CamlieNotice, stacklevel=4)
+    return index
+
+
+def _size(frames: list[Any], top: dict[str, Any], name: str) -> tuple[int, int] | None:
+    """The images' ``(w, h)``: a frame's own or the top level's; the first frame's when they differ."""
+    sizes = {(frame.get("w", top.get("w")), frame.get("h", top.get("h"))) if isinstance(frame, dict) else (None, None) for frame in frames}
+    usable = [s for s in sizes if all(is_number(v) and float(v).is_integer() and 0 < v < 1e6 for v in s)]
+    if len(usable) != len(sizes) or not usable:
+        return None
+    first = frames[0]
+    size = (int(first.get("w", top.get("w"))), int(first.get("h", top.get("h"))))
+    if len(usable) > 1:
+        warnings.warn(f"{name}: the frames have {len(usable)} image sizes; outputs default to the first frame's, "
+                      f"{size[0]}x{size[1]} (--size to choose)", CamlieNotice, stacklevel=4)
+    return size
+
+
+def _dropped(frames: list[Any], top: dict[str, Any], name: str) -> tuple[str, ...]:
+    """What camlie's ideal pinhole outputs drop of this capture's lens, as notes naming the file."""
+    found: dict[str, None] = {}
+    for frame in frames if isinstance(frames, list) else []:
+        if not isinstance(frame, dict):
+            continue
+        get = lambda key: frame.get(key, top.get(key))  # noqa: E731
+        value = lambda key: float(get(key)) if is_number(get(key)) and math.isfinite(get(key)) else None  # noqa: E731
+        coefficients = [key for key in DISTORTION if value(key) not in (None, 0.0)]
+        if coefficients:
+            found["distortion " + " ".join(coefficients)] = None
+        if get("is_fisheye") is True or str(get("camera_model")).upper().startswith(("OPENCV_FISHEYE", "FISHEYE")):
+            found["a fisheye projection"] = None
+        w, h, cx, cy, fx, fy = (value(key) for key in ("w", "h", "cx", "cy", "fl_x", "fl_y"))
+        if None not in (w, cx) and abs(cx - w / 2) > 1e-6 * w or None not in (h, cy) and abs(cy - h / 2) > 1e-6 * h:
+            found["the principal point off the image centre"] = None
+        if None not in (fx, fy) and abs(fx - fy) > 1e-9 * fy:
+            found["fl_x != fl_y (non-square pixels)"] = None
+    return (f"{name}: {', '.join(found)}",) if found else ()
 
 
 def _frames(frames: list[Any], top: dict[str, Any]) -> tuple[np.ndarray, list[float | None], bool]:
@@ -124,7 +199,7 @@ def _fov(frame: dict[str, Any], top: dict[str, Any], k: int | None) -> tuple[flo
 
 
 def _times(frames: list[dict[str, Any]], name: str) -> np.ndarray | None:
-    if not all("time" in frame and is_number(frame["time"]) for frame in frames):
+    if not all(isinstance(frame, dict) and is_number(frame.get("time")) for frame in frames):
         return None
     times = np.array([frame["time"] for frame in frames], dtype=float)
     if np.all(np.isfinite(times)) and np.all(np.diff(times) > 0):
