@@ -121,9 +121,14 @@ def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: b
         them = f"{', '.join(foreign[:-1])} and {foreign[-1]} exist and were" if len(foreign) > 1 else f"{foreign[0]} exists and was"
         it = "them" if len(foreign) > 1 else "it"
         problems.append(Problem(f"{them} not written by camlie; writing '{target}' would replace {it}: write the output "
-                                f"into another folder, or pass --force (library: force=True) to replace {it}"))
+                                f"into another folder, or pass {option('force', True)} to replace {it}"))
     if problems:
         raise InputError(problems)
+
+
+def side_file_names(fmt: str) -> tuple[str, ...]:
+    """The side files format ``fmt`` writes beside its output file: its module's ``SIDE_FILES``."""
+    return tuple(getattr(importlib.import_module(FORMATS[fmt][0]), "SIDE_FILES", ()))
 
 
 def format_for(target: str | Path | None, format: str | None = None) -> str:
@@ -181,7 +186,7 @@ def write(
         writer.write(path, stream, options)
         stream.flush()
     elif isinstance(target, (str, Path)):
-        names = getattr(writer, "SIDE_FILES", ())
+        names = side_file_names(fmt)
         check_side_files(Path(target), names, fmt, force=force)
         output = atomic_output(Path(target))
         with output as stream:
