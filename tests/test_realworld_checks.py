@@ -264,3 +264,13 @@ def test_a_400_digit_integer_in_a_transforms_json(realworld, tmp_path, cli):
     result = cli("interp", str(tmp_path / "transforms.json"), "-n", "3")
     assert result.exit_code == 2
     assert "keyframe 5, field 'transform_matrix': entry (1, 3) is an integer of 400 digits" in result.stderr
+
+
+def test_keys_too_close_in_time_say_so_with_full_times(cli, tmp_path):
+    """Two stamps 0.2 microseconds apart at 1.4e9 s increase (so they are no repeat) but are within
+    the times' rounding: the message says so, in full digits (``:g`` printed both as 1.40372e+09),
+    rather than speak of a hold the keys do not have."""
+    (tmp_path / "a.tum").write_text("1403715572.2121432 0 0 0 0 0 0 1\n1403715572.2121434 1 0 0 0 0 0 1\n")
+    result = cli("interp", str(tmp_path / "a.tum"))
+    assert result.exit_code == 2
+    assert "keyframe 1's time 1403715572.2121434 is too close to keyframe 0's time 1403715572.2121432" in result.stderr

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camlie.errors import InputError, option
+from camlie.errors import InputError, option, shown_time
 
 DEFAULT_FPS = 30.0
 MAX_FRAMES = 20_000_000
@@ -131,9 +131,13 @@ def schedule(
             raise InputError(f"{option('duration')} spreads the keys evenly, but the keys have their own times; drop one of the two")
         legs = np.diff(times) - holds[:-1]
         for k in np.flatnonzero(legs <= _TIME_TOL * np.maximum(1.0, np.abs(times[1:]))):
+            if holds[k] == 0:
+                raise InputError(
+                    f"keyframe {k + 1}'s time {shown_time(times[k + 1])} is too close to keyframe {k}'s time "
+                    f"{shown_time(times[k])} to move between them; move the keys apart")
             raise InputError(
-                f"keyframe {k} holds {holds[k]:g} s from time {times[k]:g}, which does not end before keyframe "
-                f"{k + 1}'s time {times[k + 1]:g}; shorten the hold or move the next key later")
+                f"keyframe {k} holds {holds[k]:g} s from time {shown_time(times[k])}, which does not end before keyframe "
+                f"{k + 1}'s time {shown_time(times[k + 1])}; shorten the hold or move the next key later")
     elif duration is not None:
         if not np.isfinite(duration) or duration <= 0:
             raise InputError(f"{option('duration')} must be a positive number of seconds, not {duration:g}")
