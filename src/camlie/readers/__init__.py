@@ -137,7 +137,7 @@ def parse(
     pick: Pick | None = None,
 ) -> Keyframes:
     """Keys from the text of a file in ``format`` (default: :func:`detect`). ``axes`` gives the
-    camera axes of a format that does not say (tum, csv); ``cameras`` is the text of a COLMAP
+    camera axes of a format that does not say (tum, euroc, csv); ``cameras`` is the text of a COLMAP
     ``cameras.txt``, for the field of view; ``order="file"`` keeps a transforms.json's frames in
     file order rather than sorted by ``file_path`` (see :mod:`camlie.readers.nerf`); ``pick``
     chooses the poses to keep (see :data:`~camlie.readers._common.Pick`)."""
@@ -156,7 +156,7 @@ def parse(
     if fmt == "nerf":
         return reader(text, name, repair=repair, axes=axes, order=order, pick=pick)
     if order != "name":
-        warnings.warn(f"{name}: order={order!r} (--file-order) is for a transforms.json's frames; a {fmt} file is read in its own order",
+        warnings.warn(f"{name}: {option('order')} is for a transforms.json's frames; a {fmt} file is read in its own order",
                       CamlieWarning, stacklevel=3)
     return reader(text, name, repair=repair, axes=axes, pick=pick)
 
