@@ -78,8 +78,6 @@ REFUSED: dict[str, tuple[str, str]] = {
 """Corpus files camlie cannot make a path of: file -> (why, what the exit-2 message says)."""
 
 PENDING: dict[tuple[str, str | None], str] = {
-    ("nerf/fox/transforms.json", None): "issue 7 item 8 (checks): 8 rotations off orthonormal by 1.1-1.7e-6 are refused",
-    ("tum/V102.txt", None): "issue 7 item 9 (checks): 4 repeated timestamps refuse the whole file",
 }
 """(input, output format or None for every test of the input) that fail today for an item another
 branch fixes: strict xfail, so remove the line once that is merged and the case passes."""
@@ -169,7 +167,7 @@ def test_a_file_that_cannot_serve_is_refused_with_a_clear_message(cli, tmp_path,
     out = tmp_path / "path.csv"
     for result in (cli("validate", str(file)), cli("interp", str(file), "-n", "5", "-o", str(out))):
         assert result.exit_code == 2, (relative, result.stdout, result.stderr)
-        assert result.stderr.startswith("error:") and str(file) in result.stderr, result.stderr
+        assert "\nerror: " in "\n" + result.stderr and str(file) in result.stderr, result.stderr  # warnings may come first
         assert re.search(message, result.stderr), result.stderr
         assert "Traceback" not in result.stderr and "internal error" not in result.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
