@@ -231,7 +231,7 @@ keyframes:
     mixed = parse_keyframes(text, "keys.yaml")
     with pytest.raises(InputError, match=r"keyframe 1 has a position but no orientation"):
         interpolate(mixed, frames=10)
-    with pytest.raises(InputError, match=r"--orient target .*keyframes 1, 2 have none"):
+    with pytest.raises(InputError, match=r'orient="target" .*keyframes 1, 2 have none'):
         interpolate(mixed, frames=10, orient="target")
     quiet(interpolate, mixed, frames=10, orient="path")
 

@@ -76,7 +76,8 @@ def _say(kind: str, message: str) -> None:
 
 FLAGS = {
     "frames": "-n", "format": "-f", "target": "-o", "axes": "--out-axes",
-    "load.format": "--from", "load.axes": "--in-axes", "dataparser": "--dataparser-transforms", "order": "--file-order",
+    "load.format": "--from", "load.axes": "--in-axes", "order=file": "--file-order",
+    "dataparser": "--dataparser-transforms",
 }
 """The library's parameter names (``function.name`` where a name's flag depends on the function)
 whose flags are not ``--`` + the name with ``-`` for ``_`` (``length_scale`` is ``--length-scale``):
@@ -335,7 +336,7 @@ def interp(
     file_order: FileOrderOpt = False,
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
-    from camlie.errors import InputError
+    from camlie.errors import InputError, warnings_named
     from camlie.export import format_for, side_file_names, write
     from camlie.solver import interpolate
 
@@ -351,6 +352,7 @@ def interp(
     for reason in filter(None, ignored):
         _say("warning", f"{reason}; ignored here")
     dimensions = _size(size)
+    source = "<stdin>" if keys == "-" else keys
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     if (loop_seconds is not None or open_seam) and loop is None and not keyframes.loop:
         _say("warning", "--loop-seconds and --open-seam shape a --loop; ignored here")
@@ -359,9 +361,10 @@ def interp(
                         "its dataparser (re-oriented, centred and scaled); pass the model's --dataparser-transforms "
                         "dataparser_transforms.json, or the path lands off the scene")
     try:
-        path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
+        with warnings_named(source):  # as its errors do, the path's warnings name the keys' file
+            path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
     except InputError as error:
-        raise error.with_source("<stdin>" if keys == "-" else keys) from None
+        raise error.with_source(source) from None
     with _progress(len(path), output, fmt) as advance:
         write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene, force=force)
     if output not in (None, "-") and sys.stderr.isatty():

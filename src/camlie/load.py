@@ -4,6 +4,11 @@ Hostile input is refused before it costs time or memory: a file over ``max_bytes
 past the limit; YAML aliases that would expand the document far beyond its own size (an alias
 "bomb") and recursive aliases are refused before validation walks them; nesting deeper than the
 parsers allow is an error, not a crash.
+
+Each failure is reported as what it is: a YAML or JSON syntax error with its line and column (and
+PyYAML's own account of it), an empty file, an alias bomb, a document nested too deeply, a value the
+parsers cannot convert; and a schema problem in camlie's words (not pydantic's), naming the keyframe
+and the field, with a "did you mean" for an unknown field at any depth.
 """
 
 from __future__ import annotations
@@ -252,13 +257,13 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
                 "or all upper case (intrinsic), neighbours different: e.g. 'xyz' or 'ZYX'")
     if kind == "model_type":
         what = "a keyframe" if key is not None and len(rest) == 0 else "a keyframe file" if not rest else f"'{name}'"
-        return f"should be a mapping of fields for {what}, not {_typed(value)}"
+        return f"should be a mapping of fields for {what}, not {_typed(value)}{_EXAMPLES.get(str(name), '')}"
     if kind == "too_short" and name == "keyframes" and key is None:
-        return f"has {len(value)} key(s); a camera path needs at least 2"
+        return f"has {ctx.get('actual_length', 'fewer than 2')} key(s); a camera path needs at least 2"
     if kind in ("too_short", "too_long"):
         bound = f"at least {ctx['min_length']}" if kind == "too_short" else f"at most {ctx['max_length']}"
         need = "one angle per axis of 'order'" if name == "angles" else f"{bound} entries"
-        return f"has {ctx.get('actual_length', len(value))} entries; give {need} ({bound})"
+        return f"has {ctx['actual_length']} entries; give {need} ({bound})"
     if kind in _BOUNDS:
         limit = ctx[_BOUNDS[kind][0]]
         if name == "fov":
@@ -273,6 +278,8 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
     return f"{item['msg'][:1].lower()}{item['msg'][1:]}"
 
 
+_EXAMPLES = {"quaternion": "; write it by component, {x: 0, y: 0, z: 0, w: 1}, so that no one has to guess the order",
+             "euler": "; e.g. {angles: [0, 90, 0], order: xyz}"}
 _BOUNDS = {"greater_than": ("gt", "greater than"), "greater_than_equal": ("ge", "at least"),
            "less_than": ("lt", "less than"), "less_than_equal": ("le", "at most")}
 _TYPES = {"string_type": "text (a string)", "list_type": "a list", "bool_type": "true or false",

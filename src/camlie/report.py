@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from camlie.errors import option
 from camlie.keyframes import Keyframes
 from camlie.methods.turns import relative_rotvecs, turn_note
 from camlie.timing import schedule
@@ -66,7 +67,7 @@ def print_report(keys: Keyframes, name: str, duration: float | None = None) -> N
     title = f"{name}: {len(keys)} keyframes, camera axes {keys.axes}"
     if keys.times is None:
         title += "; no times in the file: " + ("key k at k seconds, holds added" if duration is None else
-                                                f"spread over --duration {duration:g} s, holds included")
+                                                f"spread over {option('duration', float(duration))} s, holds included")
     if origin is not None:
         title += f"; times from the first key's, {origin!r} s"
     table = Table(title=title, title_justify="left")
@@ -76,7 +77,7 @@ def print_report(keys: Keyframes, name: str, duration: float | None = None) -> N
         table.add_column(column, justify="left" if column in ("position", "looking towards") else "right")
     for k in range(len(keys)):
         row = [str(k), labels[k]] + ([f"{keys.holds[k]:g}"] if keys.holds is not None else [])
-        row += [_vector(keys.positions[k]), _vector(view[k]) if oriented[k] else "(none: --orient path)"]
+        row += [_vector(keys.positions[k]), _vector(view[k]) if oriented[k] else f"(none: {option('orient', 'path')})"]
         if keys.fov is not None:
             row.append(f"{keys.fov[k]:g}")
         table.add_row(*row)

@@ -156,7 +156,7 @@ def parse(
     if fmt == "nerf":
         return reader(text, name, repair=repair, axes=axes, order=order, pick=pick)
     if order != "name":
-        warnings.warn(f"{name}: {option('order')} is for a transforms.json's frames; a {fmt} file is read in its own order",
+        warnings.warn(f"{name}: {option('order', order)} is for a transforms.json's frames; a {fmt} file is read in its own order",
                       CamlieWarning, stacklevel=3)
     return reader(text, name, repair=repair, axes=axes, pick=pick)
 
@@ -197,7 +197,10 @@ def load(
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
     with warnings_named(name, cameras_name):
-        keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, order=order, pick=pick)
+        try:  # every error names the file, also those of checks that do not know its name
+            keys = parse(text, name, fmt, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, order=order, pick=pick)
+        except InputError as error:
+            raise error.with_source(name) from None
     if dataparser is None:
         if dataparser_inverse:
             raise InputError(f"{option('dataparser_inverse')} undoes a {option('dataparser')}; give the file too")

@@ -114,14 +114,8 @@ def _name_order(frames: list[Any], name: str) -> np.ndarray | None:
     moved = int(np.count_nonzero(index != np.arange(len(paths))))
     warnings.warn(
         f"{name}: frames re-ordered by file_path ({moved} of {len(paths)} moved; the first is now {paths[index[0]]!r}), as "
-        f"nerfstudio's dataparser does; keep file order with {_file_order()}", CamlieNotice, stacklevel=4)
+        f"nerfstudio's dataparser does; keep file order with {option('order', 'file')}", CamlieNotice, stacklevel=4)
     return index
-
-
-def _file_order() -> str:
-    """``order="file"`` as the caller spells it: the CLI's switch names the option alone."""
-    spelled = option("order")
-    return 'order="file"' if spelled == "order" else spelled
 
 
 def _finite(value: Any) -> float | None:
