@@ -16,13 +16,26 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import mistakes, se3, so3
-from camlie.errors import CamlieWarning, InputError, Problem, option
+from camlie.errors import InputError, KeyWarning, Problem, option, shown_time
 
-ORTHONORMAL_TOL = 1e-6
-"""Largest ``|R^T R - I|_F`` accepted without ``repair``."""
 RIGID_TOL = se3.RIGID_TOL
-"""Rotations off orthonormal by more than this (and at most ``ORTHONORMAL_TOL``, such as matrices
-rounded to 8 decimals in a text file) are projected onto SO(3) silently, so outputs are rigid."""
+"""Rotations off orthonormal (``|R^T R - I|_F``) by at most this are kept as they are."""
+ROUNDING_TOL = 1e-5
+"""Rotations off orthonormal by more than ``RIGID_TOL`` and at most this are projected onto SO(3)
+silently, so outputs are rigid to 1e-12: the rounding of a rotation that another tool wrote.
+
+An error ``E`` in the entries of ``R`` makes ``|R^T R - I|_F`` at most about ``2 |E|_F``. Stored in
+float32 (relative error 2**-24 = 6e-8 per entry) that is ``2 sqrt(3) 6e-8 = 2e-7``; written with 7
+significant digits (``%e``; up to 5e-7 on an entry near 1, 5e-8 below) about 1e-6; computed in
+float32 a few roundings more. Measured on the real files of ``tests/test_realworld_checks.py``:
+at most 1.7e-6 (instant-ngp's fox transforms.json; KITTI 00 from ORB-SLAM2 9.5e-7, a float32
+camera_path.json 2.8e-7), so 1e-5 leaves a margin of 6."""
+ORTHONORMAL_TOL = 1e-2
+"""Largest ``|R^T R - I|_F`` accepted without ``repair``. Above ``ROUNDING_TOL`` and up to this the
+rotation is projected with a warning (a rotation written with 3 decimals, such as ``0.866`` for
+cos 30 degrees, is off by up to about 6 * 5e-4 = 3e-3; measured 6.2e-5); further off, its singular
+values are more than about 0.5% from 1: a scale, a shear or a typo, not a rounded rotation, which
+is refused unless ``repair`` projects it."""
 BOTTOM_ROW_TOL = 1e-9
 QUATERNION_NORM_WARN = 0.01
 """A quaternion whose norm is off 1 by more than this is normalised with a warning."""
@@ -65,7 +78,7 @@ class Keyframes:
     fps: float | None = None
 
     def __post_init__(self) -> None:
-        poses = np.array(self.poses, dtype=float)
+        poses = floats(self.poses, "poses")
         if poses.ndim != 3 or poses.shape[1:] != (4, 4):
             raise InputError(f"poses must have shape (K, 4, 4), not {poses.shape}")
         if len(poses) < 2:
@@ -74,7 +87,7 @@ class Keyframes:
             raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
         n = len(poses)
         problems, poses = check_poses(poses, "pose")
-        up = np.array(self.up, dtype=float)
+        up = floats(self.up, "up")
         if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) < 1e-12:
             problems.append(Problem(f"must be a non-zero vector of 3 numbers, not {self.up!r}", field="up"))
         times = _optional_array(self.times, n, "time", problems)
@@ -86,7 +99,7 @@ class Keyframes:
             problems += [Problem(f"{fov[k]:g} is not between 0 and 180 degrees", int(k), "fov") for k in np.flatnonzero(~((fov > 0) & (fov < 180)))]
         if holds is not None:
             problems += [Problem(f"{holds[k]:g} seconds is negative; a hold is how long the camera rests", int(k), "hold") for k in np.flatnonzero(holds < 0)]
-        targets = None if self.targets is None else np.array(self.targets, dtype=float).reshape(n, 3)
+        targets = None if self.targets is None else floats(self.targets, "targets").reshape(n, 3)
         oriented = None if self.oriented is None else np.array(self.oriented, dtype=bool).reshape(n)
         if self.size is not None:
             size = tuple(self.size)
@@ -139,7 +152,7 @@ class Keyframes:
         """Keys from camera-to-world matrices ``(K, 4, 4)``; ``kwargs`` as for the class.
 
         ``repair=True`` projects rotation parts off orthonormal onto SO(3), with a warning."""
-        problems, poses = check_poses(np.asarray(poses, dtype=float), "pose", repair=repair)
+        problems, poses = check_poses(floats(poses, "poses"), "pose", repair=repair)
         if problems:
             raise InputError(problems)
         return cls(poses=poses, **kwargs)
@@ -147,7 +160,7 @@ class Keyframes:
     @classmethod
     def from_extrinsics(cls, extrinsics: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
         """Keys from world-to-camera matrices ``(K, 4, 4)`` (the paper's extrinsics)."""
-        problems, extrinsics = check_poses(np.asarray(extrinsics, dtype=float), "extrinsic", repair=repair)
+        problems, extrinsics = check_poses(floats(extrinsics, "extrinsics"), "extrinsic", repair=repair)
         if problems:
             raise InputError(problems)
         return cls(poses=se3.inverse(extrinsics), **kwargs)
@@ -172,18 +185,18 @@ class Keyframes:
         (all camera-to-world), or ``look_at`` ``(K, 3)`` target points (or one point for every
         key); with none, the keys have positions only (for ``orient="path"``). Checked like a file.
         """
-        positions = np.asarray(positions, dtype=float)
+        positions = floats(positions, "positions")
         given = {k: v for k, v in dict(quaternion=quaternions, rotation=rotations, rotvec=rotvecs, look_at=look_at).items() if v is not None}
         if len(given) > 1:
             raise InputError("give at most one of quaternions, rotations, rotvecs, look_at")
         if positions.ndim != 2 or positions.shape[1] != 3:
             raise InputError(f"positions must have shape (K, 3), not {positions.shape}")
         kind, value = next(iter(given.items()), ("position", None))
-        value = None if value is None else np.asarray(value, dtype=float)
+        value = None if value is None else floats(value, kind)
         if kind == "look_at":
             value = np.broadcast_to(value, positions.shape).copy()
         members = np.arange(len(positions))
-        world_up = np.asarray(up, dtype=float)
+        world_up = floats(up, "up")
         rotations_, problems = orientations(kind, value, positions, members, world_up, None, axes, repair)
         if problems:
             raise InputError(problems)
@@ -226,7 +239,7 @@ def orientations(
         for i in np.flatnonzero(norms < 1e-12):
             problems.append(Problem("is zero; a rotation quaternion needs a non-zero norm (identity is {x: 0, y: 0, z: 0, w: 1})", int(keys[i]), "quaternion"))
         for i in np.flatnonzero((norms >= 1e-12) & (np.abs(norms - 1.0) > QUATERNION_NORM_WARN)):
-            warnings.warn(f"keyframe {keys[i]}, field 'quaternion': norm is {norms[i]:.6g}, not 1; normalised", CamlieWarning, stacklevel=3)
+            warnings.warn(KeyWarning(Problem(f"norm is {norms[i]:.6g}, not 1; normalised", int(keys[i]), "quaternion")), stacklevel=3)
         return so3.matrix_from_quat(np.where(norms[:, None] < 1e-12, [0.0, 0.0, 0.0, 1.0], value)), problems
     ups = np.tile(world_up, (m, 1)) if own_up is None else np.where(np.isnan(own_up), world_up, own_up)
     has_own = np.zeros(m, dtype=bool) if own_up is None else ~np.isnan(own_up[:, 0])
@@ -271,16 +284,25 @@ def check_poses(
 def check_rotations(
     rotations: np.ndarray, name: str, keys: np.ndarray, repair: bool
 ) -> tuple[list[Problem], np.ndarray]:
-    """Problems with rotation matrices, and the rotations: projected onto SO(3) where ``repair``
-    fixed them or where they were within ``ORTHONORMAL_TOL`` but not rigid to ``RIGID_TOL``."""
+    """Problems with rotation matrices, and the rotations: projected onto SO(3) where they were
+    off orthonormal by more than ``RIGID_TOL`` and at most ``ORTHONORMAL_TOL`` (with one warning
+    for those over ``ROUNDING_TOL``), or further off where ``repair`` fixed them (with a warning)."""
     error = so3.orthonormality_error(rotations)
     det = np.linalg.det(rotations)
     problems: list[Problem] = []
-    bad = np.flatnonzero((error > ORTHONORMAL_TOL) | (det <= 0.0))
+    rotation = det > 0.0
+    bad = np.flatnonzero((error > ORTHONORMAL_TOL) | ~rotation)
     fixed = rotations.copy()
-    nearly = (error > RIGID_TOL) & (error <= ORTHONORMAL_TOL) & (det > 0.0)
+    nearly = (error > RIGID_TOL) & (error <= ORTHONORMAL_TOL) & rotation
     if np.any(nearly):
         fixed[nearly] = so3.project(rotations[nearly])
+    rounded = np.flatnonzero(nearly & (error > ROUNDING_TOL))
+    if len(rounded):
+        worst = rounded[np.argmax(error[rounded])]
+        more = f" (and {len(rounded) - 1} more key(s), from {error[rounded].min():.2g})" if len(rounded) > 1 else ""
+        warnings.warn(KeyWarning(Problem(
+            f"rotation part is off orthonormal by {error[worst]:.2g} (|R^T R - I|){more}, more than the "
+            f"{ROUNDING_TOL:g} that rounding explains; projected onto the nearest rotation", int(keys[worst]), name)), stacklevel=3)
     for i in bad:
         k = int(keys[i])
         if det[i] <= 0.0:
@@ -289,23 +311,26 @@ def check_rotations(
                 f"(a flipped axis? check the file's camera 'axes'); {option('repair', True)} cannot fix this", k, name))
         elif repair:
             fixed[i] = so3.project(rotations[i])
-            warnings.warn(
-                f"keyframe {k}, field '{name}': rotation part was off orthonormal by {error[i]:.2g} "
-                f"(|R^T R - I|); projected onto the nearest rotation ({option('repair', True)})", CamlieWarning, stacklevel=2)
+            warnings.warn(KeyWarning(Problem(
+                f"rotation part was off orthonormal by {error[i]:.2g} (|R^T R - I|); projected onto the "
+                f"nearest rotation ({option('repair', True)})", k, name)), stacklevel=3)
         else:
             problems.append(Problem(
                 f"rotation part is not orthonormal: |R^T R - I| = {error[i]:.2g}, det = {det[i]:.6g} "
-                f"(tolerance {ORTHONORMAL_TOL:g}); fix the matrix, or pass {option('repair', True)} to project "
-                "it onto the nearest rotation", k, name))
+                f"(more than {ORTHONORMAL_TOL:g}: not a rotation with rounded entries); fix the matrix, or pass "
+                f"{option('repair', True)} to project it onto the nearest rotation", k, name))
     return problems, fixed
 
 
 def check_times(times: np.ndarray) -> list[Problem]:
-    """Problems with key times: they must increase strictly."""
+    """Problems with key times: they must increase strictly. Times are shown in full
+    (:func:`camlie.errors.shown_time`), so that two that differ never print alike."""
     steps = np.diff(times)
     return [
-        Problem(f"time {times[k + 1]:g} is not after keyframe {k}'s time {times[k]:g}; times must increase strictly", int(k + 1), "time")
-        for k in np.flatnonzero(~(steps > 0))
+        Problem(
+            f"time {shown_time(times[k + 1])} {'repeats' if steps[k] == 0 else 'is before'} keyframe {k}'s time "
+            f"{shown_time(times[k])}; times must increase strictly", int(k + 1), "time")
+        for k in np.flatnonzero(~(steps > 0)) if np.isfinite(steps[k])
     ]
 
 
@@ -324,10 +349,19 @@ def look_at_rotations(positions: np.ndarray, targets: np.ndarray, up: np.ndarray
     return rotations * axes_mod.FLIP[:3] if axes == "opencv" else rotations
 
 
+def floats(value: Any, name: str) -> np.ndarray:
+    """``value`` as a float array, or an :class:`InputError` naming ``name`` when it is not numbers
+    (or holds an integer too large for a float)."""
+    try:
+        return np.array(value, dtype=float)
+    except (TypeError, ValueError, OverflowError) as error:
+        raise InputError(f"{name} must be numbers: {error}") from None
+
+
 def _optional_array(value: Any, n: int, name: str, problems: list[Problem]) -> np.ndarray | None:
     if value is None:
         return None
-    array = np.array(value, dtype=float)
+    array = floats(value, name)
     if array.shape != (n,):
         problems.append(Problem(f"must have one value per key, shape ({n},), not {array.shape}", field=name))
         return None

@@ -9,7 +9,6 @@ an error names the file, the line and the field.
 from __future__ import annotations
 
 import json
-import math
 import re
 import warnings
 from collections.abc import Callable, Iterator
@@ -18,8 +17,43 @@ from typing import Any
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, InputError, Problem, option
+from camlie.errors import CamlieWarning, InputError, KeyWarning, Problem, option, shown_value
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
+from camlie.plain import finite
+
+
+Pick = Callable[[int], np.ndarray]
+"""How a reader is told which poses to keep: given the number of poses the file holds (in the
+reader's own order: COLMAP's by name), the indices to keep, increasing. A reader applies it to the
+raw rows before it checks their values or builds the :class:`Keyframes`, and names the file's own
+lines and key numbers in its messages (:func:`camlie.readers._common.keyed_by_lines`)."""
+
+
+def picked(pick: Pick | None, n: int, name: str) -> np.ndarray:
+    """The indices of the rows to keep of the ``n`` of file ``name`` (all of them without a ``pick``)."""
+    if pick is None:
+        return np.arange(n)
+    try:
+        return np.asarray(pick(n), dtype=int)
+    except InputError as error:
+        raise error.with_source(name) from None
+
+
+def unrepeated(times: np.ndarray, labels: np.ndarray, name: str, unit: str = "line") -> np.ndarray:
+    """Which rows to keep of a trajectory whose ``times`` may repeat: a row whose time equals the
+    previous row's is dropped, with one warning naming the file and the ``labels`` (line numbers)
+    of the rows dropped. Tools that resample or merge trajectories write such rows (EuRoC
+    converted by evo repeats 4 stamps with slightly different poses); times that go backwards are
+    left for the keyframe checks to refuse."""
+    repeat = np.concatenate([[False], np.diff(times) == 0])
+    if np.any(repeat):
+        dropped = labels[repeat]
+        shown = ", ".join(str(n) for n in dropped[:8]) + (f" (+{len(dropped) - 8} more)" if len(dropped) > 8 else "")
+        one = len(dropped) == 1
+        warnings.warn(
+            f"{name}: {unit}{'' if one else 's'} {shown} repeat{'s' if one else ''} the timestamp of the {unit} before; "
+            f"kept the first pose of each", CamlieWarning, stacklevel=3)
+    return ~repeat
 
 
 def data_lines(text: str, comment: str = "#") -> Iterator[tuple[int, str]]:
@@ -65,7 +99,7 @@ def numeric_rows(
                 try:
                     values[k, j] = float(part)
                 except ValueError:
-                    problems.append(Problem(f"line {number}: {_short(part.strip())} is not a number; {what}", k, fields[j]))
+                    problems.append(Problem(f"line {number}: {shown_value(part.strip())} is not a number; {what}", k, fields[j]))
     if problems:
         raise InputError(problems)
     return values, np.array([number for number, _ in lines], dtype=int)
@@ -75,8 +109,12 @@ def unit_quaternions(q: np.ndarray, field: str, where: Callable[[int], str], nam
     """Quaternions ``(N, 4)`` normalised; a zero one is an error, norms off 1 by more than
     ``QUATERNION_NORM_WARN`` give one warning (naming file ``name`` and the first such key, located
     by ``where``), as keyframe files do."""
-    norms = np.linalg.norm(q, axis=1)
-    zero = np.flatnonzero(~(np.isfinite(norms) & (norms >= 1e-12)))
+    scale = np.abs(q).max(axis=1)
+    with np.errstate(invalid="ignore"):  # scaled first, so that a norm of 1e300 does not overflow
+        unit = np.linalg.norm(q / np.where(scale > 0, scale, 1.0)[:, None], axis=1)
+    with np.errstate(over="ignore"):
+        norms = unit * scale
+    zero = np.flatnonzero(~(np.isfinite(scale) & np.isfinite(unit) & (norms >= 1e-12)))
     if len(zero):
         raise InputError([Problem(f"{where(int(k))}: the quaternion is zero (or not finite); a rotation needs a unit quaternion", int(k), field) for k in zero])
     off = np.flatnonzero(np.abs(norms - 1.0) > QUATERNION_NORM_WARN)
@@ -84,24 +122,41 @@ def unit_quaternions(q: np.ndarray, field: str, where: Callable[[int], str], nam
         k = int(off[0])
         more = f" and {len(off) - 1} more" if len(off) > 1 else ""
         warnings.warn(f"{name}: {where(k)}{more}: quaternion norm is {norms[k]:.6g}, not 1; normalised", CamlieWarning, stacklevel=3)
-    return q / norms[:, None]
+    return q / np.where(scale > 0, scale, 1.0)[:, None] / unit[:, None]
 
 
 @contextmanager
-def keyed_by_lines(name: str, lines: np.ndarray | None = None) -> Iterator[None]:
-    """Re-raise an :class:`InputError` from inside with ``name`` as its source and, where
-    ``lines`` maps key ``k`` to a line number, "line N" added to the problems of key ``k``."""
+def keyed_by_lines(name: str, lines: np.ndarray | None = None, keys: np.ndarray | None = None) -> Iterator[None]:
+    """Re-raise an :class:`InputError` from inside with ``name`` as its source, and re-issue the
+    :class:`~camlie.errors.KeyWarning` s from inside naming ``name``: where ``lines`` maps key ``k``
+    to a line number, "line N" is added to the problems of key ``k``; where ``keys`` maps key ``k``
+    to the file's own key number (the keys were picked from the file's), ``k`` becomes that."""
     try:
-        yield
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield
     except InputError as error:
-        problems = error.problems
-        if lines is not None:
-            problems = [
-                Problem(f"line {lines[p.key]}: {p.message}", p.key, p.field)
-                if p.key is not None and 0 <= p.key < len(lines) and not p.message.startswith("line ") else p
-                for p in problems
-            ]
-        raise InputError(problems, error.source or name) from None
+        raise InputError([_relabel(p, lines, keys) for p in error.problems], error.source or name) from None
+    finally:
+        _reissue(caught, name, lines, keys)
+
+
+def _reissue(caught: list[warnings.WarningMessage], name: str, lines: np.ndarray | None, keys: np.ndarray | None) -> None:
+    for w in caught:
+        message = w.message
+        if isinstance(message, KeyWarning) and message.source is None:
+            message = KeyWarning(_relabel(message.problem, lines, keys), name)
+        warnings.warn_explicit(message, w.category, w.filename, w.lineno, source=w.source)
+
+
+def _relabel(problem: Problem, lines: np.ndarray | None, keys: np.ndarray | None) -> Problem:
+    k = problem.key
+    if k is None or not 0 <= k < len(lines if lines is not None else keys if keys is not None else ()):
+        return problem
+    message = problem.message
+    if lines is not None and not message.startswith("line "):
+        message = f"line {lines[k]}: {message}"
+    return Problem(message, int(keys[k]) if keys is not None else k, problem.field)
 
 
 def check_axes(axes: str | None, format: str, own: str) -> None:
@@ -163,34 +218,42 @@ def natural_key(name: str) -> tuple[tuple[int, int, str], ...]:
 
 
 def is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """Whether ``value`` is a number a float can hold (an int or float, not a bool; ``nan`` and
+    ``inf`` are numbers here, which the keyframe checks refuse by name; an integer of 400 digits
+    is not)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        float(value)
+    except OverflowError:
+        return False
+    return True
 
 
 def number(value: Any, where: str, key: int | None, field: str, positive: bool = False) -> float:
     """``value`` as a finite float (and > 0 if ``positive``), else an :class:`InputError`."""
-    if not is_number(value) or not math.isfinite(value) or (positive and not value > 0):
+    result = finite(value)
+    if result is None or (positive and not result > 0):
         need = "a positive number" if positive else "a finite number"
-        raise InputError([Problem(f"{where}should be {need}, not {_short(value)}", key, field)])
-    return float(value)
+        raise InputError([Problem(f"{where}should be {need}, not {shown_value(value)}", key, field)])
+    return result
 
 
 def matrix(value: Any, where: str, key: int | None, field: str) -> np.ndarray:
     """A 4x4 matrix from JSON: 16 numbers (row-major), or 4 (or 3, the bottom row implied) rows of 4."""
     if isinstance(value, list):
-        if len(value) == 16 and all(is_number(x) for x in value):
-            return np.array(value, dtype=float).reshape(4, 4)
-        if len(value) in (3, 4) and all(isinstance(row, list) and len(row) == 4 and all(is_number(x) for x in row) for row in value):
-            rows = np.array(value, dtype=float)
-            return rows if len(rows) == 4 else np.vstack([rows, [0.0, 0.0, 0.0, 1.0]])
-    raise InputError([Problem(f"{where}should be a 4x4 matrix (4 rows of 4 numbers, or 16 numbers), not {_short(value)}", key, field)])
+        rows = value if len(value) in (3, 4) and all(isinstance(row, list) and len(row) == 4 for row in value) else None
+        flat = value if len(value) == 16 else [x for row in rows for x in row] if rows is not None else None
+        if flat is not None and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in flat):
+            big = next((i for i, x in enumerate(flat) if not is_number(x)), None)
+            if big is not None:
+                raise InputError([Problem(f"{where}entry ({big // 4}, {big % 4}) is {shown_value(flat[big])}", key, field)])
+            array = np.array(flat, dtype=float).reshape(-1, 4)
+            return array if len(array) == 4 else np.vstack([array, [0.0, 0.0, 0.0, 1.0]])
+    raise InputError([Problem(f"{where}should be a 4x4 matrix (4 rows of 4 numbers, or 16 numbers), not {shown_value(value)}", key, field)])
 
 
 def mapping(value: Any, what: str, key: int | None = None, field: str | None = None) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise InputError([Problem(f"should be {what} (a JSON object), not {type(value).__name__} {_short(value)}", key, field)])
+        raise InputError([Problem(f"should be {what} (a JSON object), not {type(value).__name__} {shown_value(value)}", key, field)])
     return value
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."

@@ -35,7 +35,7 @@ import numpy as np
 from camlie import so3
 from camlie.errors import CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
-from camlie.readers._common import check_axes, keyed_by_lines, natural_key, unit_quaternions
+from camlie.readers._common import Pick, check_axes, keyed_by_lines, natural_key, picked, unit_quaternions
 
 AXES = "opencv"
 UP = (0.0, -1.0, 0.0)
@@ -68,7 +68,7 @@ class Camera(NamedTuple):
 
 def parse(
     text: str, name: str = "<images.txt>", *, repair: bool = False, axes: str | None = None,
-    cameras: str | None = None, cameras_name: str = "cameras.txt",
+    cameras: str | None = None, cameras_name: str = "cameras.txt", pick: Pick | None = None,
 ) -> Keyframes:
     """Keys from the text of an ``images.txt``; ``cameras`` is the text of its ``cameras.txt``,
     if any, for the field of view (see the module docstring for the conventions)."""
@@ -79,9 +79,11 @@ def parse(
     if not images:
         raise InputError(f"has no images; {IMAGE_LINE}, followed by a line of 2D points", name)
     images.sort(key=lambda image: (natural_key(image[3]), image[1][0]))
+    index = picked(pick, len(images), name)
+    images = [images[i] for i in index]
     numbers = np.array([image[0] for image in images])
     values = np.array([image[1] for image in images])
-    with keyed_by_lines(name, numbers):
+    with keyed_by_lines(name, numbers, index):
         q = unit_quaternions(values[:, [2, 3, 4, 1]], "QW QX QY QZ", lambda k: f"line {numbers[k]}", name)
         extrinsics = np.tile(np.eye(4), (len(images), 1, 1))
         extrinsics[:, :3, :3] = so3.matrix_from_quat(q)
@@ -119,7 +121,7 @@ def _images(text: str) -> list[tuple[int, list[float], int, str]]:
         for field, part in zip(IMAGE_FIELDS, parts[:9]):
             try:
                 value = float(int(part)) if field.endswith("_ID") else float(part)
-            except ValueError:
+            except (ValueError, OverflowError):  # OverflowError: an id of 400 digits
                 kind = "an integer" if field.endswith("_ID") else "a number"
                 problems.append(Problem(f"line {number}: {part[:40]!r} is not {kind}; {IMAGE_LINE}", field=field))
                 break
@@ -145,6 +147,8 @@ def _cameras(text: str) -> dict[int, Camera]:
                 raise ValueError(f"has {len(parts)} values")
             camera_id, model, width, height = int(parts[0]), parts[1].upper(), int(parts[2]), int(parts[3])
             params = [float(x) for x in parts[4:]]
+            if not (0 < width < 2**31 and 0 < height < 2**31):
+                raise ValueError("has a WIDTH or HEIGHT that is not a positive number of pixels")
         except ValueError as error:
             reason = str(error) if str(error).startswith("has ") else "has a value that is not a number"
             problems.append(Problem(f"line {number}: {reason}; {CAMERA_LINE}"))

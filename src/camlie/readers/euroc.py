@@ -27,7 +27,7 @@ import numpy as np
 
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.readers._common import data_lines, keyed_by_lines, numeric_rows, unit_quaternions
+from camlie.readers._common import Pick, data_lines, keyed_by_lines, numeric_rows, picked, unit_quaternions, unrepeated
 
 POSITION = ["p_RS_R_x", "p_RS_R_y", "p_RS_R_z"]
 QUATERNION = ["q_RS_x", "q_RS_y", "q_RS_z", "q_RS_w"]
@@ -43,7 +43,9 @@ def is_euroc(text: str) -> bool:
     return HEADER.search(text[:4096]) is not None
 
 
-def parse(text: str, name: str = "<euroc>", *, repair: bool = False, axes: str | None = None) -> Keyframes:
+def parse(
+    text: str, name: str = "<euroc>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
+) -> Keyframes:
     """Keys from the text of an EuRoC / ASL pose CSV (see the module docstring for the conventions)."""
     del repair  # quaternions are always rotations; nothing to repair
     found = HEADER.search(text[:4096])
@@ -62,8 +64,11 @@ def parse(text: str, name: str = "<euroc>", *, repair: bool = False, axes: str |
     with keyed_by_lines(name):
         values, numbers = numeric_rows(lines, header, what, separator=",")
     times = _seconds([line.split(",", 1)[0] for _, line in lines], values[:, 0])
+    index = picked(pick, len(values), name)
+    index = index[unrepeated(times[index], numbers[index], name)]
+    values, numbers, times = values[index], numbers[index], times[index]
     column = {c: values[:, header.index(c)] for c in POSITION + QUATERNION}
-    with keyed_by_lines(name, numbers):
+    with keyed_by_lines(name, numbers, index):
         q = unit_quaternions(np.stack([column[c] for c in QUATERNION], -1), "q_RS_x q_RS_y q_RS_z q_RS_w",
                              lambda k: f"line {numbers[k]}", name)
         return Keyframes.from_positions(
