@@ -127,3 +127,38 @@ class InputError(ValueError):
 
 
 MAX_SHOWN = 20
+
+
+class KeyWarning(CamlieWarning):
+    """A warning about one keyframe's field, held as a :class:`Problem`; ``source`` names the file.
+
+    The keyframe checks do not know the file: a reader re-issues the warning with its ``source``
+    and the line the keyframe came from (:func:`camlie.readers._common.keyed_by_lines`)."""
+
+    def __init__(self, problem: Problem | str, source: str | None = None) -> None:
+        self.problem = Problem(problem) if isinstance(problem, str) else problem
+        self.source = source
+        super().__init__(f"{source}: {problem}" if source else str(problem))
+
+
+def shown_time(seconds: float) -> str:
+    """A time in seconds as its shortest exact decimal (``repr``), so that two different times never
+    print alike (``1403715572.2121432``, where ``:g`` gives ``1.40372e+09`` for every key of a TUM file)."""
+    text = repr(float(seconds))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def shown_value(value: object, most: int = 40) -> str:
+    """A value from a file for a message: its ``repr``, cut to ``most`` characters; an integer too
+    large for a float (400 digits, say) as how many digits it has."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        try:
+            float(value)
+        except OverflowError:
+            try:
+                digits = str(len(str(abs(value))))
+            except ValueError:  # past Python's limit on converting integers to text
+                digits = f"about {int(value.bit_length() * 0.30103) + 1}"
+            return f"an integer of {digits} digits, too large for a floating-point number"
+    text = repr(value)
+    return text if len(text) <= most else text[: most - 3] + "..."

@@ -37,8 +37,8 @@ import numpy as np
 
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
-from camlie.readers._common import (check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number, parse_json,
-                                    plain_array, rigid)
+from camlie.readers._common import (Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number, parse_json,
+                                    picked, plain_array, rigid)
 
 AXES = "opengl"
 UP = (0.0, 0.0, 1.0)
@@ -49,24 +49,40 @@ DISTORTION = ("k1", "k2", "k3", "k4", "p1", "p2")
 ORDERS = ("name", "file")
 
 
-def parse(text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None, order: str = "name") -> Keyframes:
+def parse(
+    text: str, name: str = "<transforms.json>", *, repair: bool = False, axes: str | None = None, order: str = "name",
+    pick: Pick | None = None,
+) -> Keyframes:
     """Keys from the text of a ``transforms.json`` (see the module docstring for the conventions);
-    ``order`` ``"name"`` (natural ``file_path`` order) or ``"file"``."""
+    ``order`` ``"name"`` (natural ``file_path`` order) or ``"file"``; ``pick`` chooses frames in that order."""
     check_axes(axes, "nerf", AXES)
     if order not in ORDERS:
         raise InputError(f"unknown order {order!r}; choose one of {', '.join(ORDERS)}")
     document = parse_json(text, name)
     with keyed_by_lines(name):
-        return from_document(document, repair=repair, name=name, order=order)
+        return from_document(document, repair=repair, name=name, order=order, pick=pick)
 
 
-def from_document(document: Any, *, repair: bool = False, name: str = "<transforms.json>", order: str = "name") -> Keyframes:
-    """Keys from a parsed ``transforms.json``."""
+def from_document(
+    document: Any, *, repair: bool = False, name: str = "<transforms.json>", order: str = "name", pick: Pick | None = None,
+) -> Keyframes:
+    """Keys from a parsed ``transforms.json``: its frames in ``order``, those ``pick`` chooses (all by
+    default); messages name the frames by their place in the file."""
     top = mapping(document, "a transforms.json document")
     frames = top.get("frames")
     if not isinstance(frames, list) or len(frames) < 2:
         have = f"{len(frames)} frame(s)" if isinstance(frames, list) else "no 'frames' list"
         raise InputError([Problem(f"has {have}; a transforms.json holds 'frames' with a 'transform_matrix' each, at least 2", field="frames")])
+    times = _times(frames, name)
+    ordered = _name_order(frames, name) if order == "name" and times is None else None
+    index = picked(pick, len(frames), name)
+    index = index if ordered is None else ordered[index]
+    with keyed_by_lines(name, keys=index):
+        return _from_frames(top, [frames[i] for i in index], None if times is None else times[index], repair, name)
+
+
+def _from_frames(top: dict[str, Any], frames: list[Any], times: np.ndarray | None, repair: bool, name: str) -> Keyframes:
+    """Keys from the frames kept of a ``transforms.json`` (``top``), in order, at ``times``."""
     plain = all(isinstance(frame, dict) and INTRINSICS.isdisjoint(frame) for frame in frames)
     poses = plain_array([frame.get("transform_matrix") for frame in frames], (4, 4)) if plain else None
     if poses is not None:  # the common case: one set of intrinsics, at the top level
@@ -82,11 +98,8 @@ def from_document(document: Any, *, repair: bool = False, name: str = "<transfor
     if 0 < len(have) < len(fov):
         warnings.warn(f"{name}: only some frames have intrinsics (frame {have[0]} does, frame {fov.index(None)} does not); the keys get no field of view", CamlieWarning, stacklevel=3)
     fovs = np.array(fov, dtype=float) if len(have) == len(fov) else None
-    times = _times(frames, name)
-    index = _name_order(frames, name) if order == "name" and times is None else None
-    keys = Keyframes(poses=poses, times=times, fov=fovs, axes=AXES, up=np.array(UP), size=_size(frames, top, name),
+    return Keyframes(poses=poses, times=times, fov=fovs, axes=AXES, up=np.array(UP), size=_size(frames, top, name),
                      dropped=_dropped(frames, top, name))
-    return keys if index is None else keys.select(index)
 
 
 def _name_order(frames: list[Any], name: str) -> np.ndarray | None:
@@ -192,7 +205,7 @@ def _fov(frame: dict[str, Any], top: dict[str, Any], k: int | None) -> tuple[flo
 
 
 def _times(frames: list[dict[str, Any]], name: str) -> np.ndarray | None:
-    if not all("time" in frame and is_number(frame["time"]) for frame in frames):
+    if not all(isinstance(frame, dict) and is_number(frame.get("time")) for frame in frames):
         return None
     times = np.array([frame["time"] for frame in frames], dtype=float)
     if np.all(np.isfinite(times)) and np.all(np.diff(times) > 0):
