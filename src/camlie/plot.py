@@ -47,8 +47,8 @@ from camlie.path import CameraPath
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
-    from mpl_toolkits.mplot3d.axes3d import Axes3D
     from matplotlib.figure import Figure
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 VIEWS: tuple[str, ...] = ("3d", "top", "side")
 """``3d``; ``top``: looking down the world up axis (the x-z plane of a Y-up world); ``side``:
