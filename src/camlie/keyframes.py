@@ -193,7 +193,7 @@ class Keyframes:
             raise InputError(f"positions must have shape (K, 3), not {positions.shape}")
         kind, value = next(iter(given.items()), ("position", None))
         value = None if value is None else floats(value, kind)
-        if kind == "look_at":
+        if kind == "look_at" and value is not None:
             value = np.broadcast_to(value, positions.shape).copy()
         members = np.arange(len(positions))
         world_up = floats(up, "up")
@@ -230,6 +230,7 @@ def orientations(
     problems: list[Problem] = []
     if kind == "position":
         return np.tile(np.eye(3), (m, 1, 1)), problems
+    assert value is not None  # every kind but a bare position gives its values
     if kind == "rotation":
         return check_rotations(value.reshape(m, 3, 3), "rotation", keys, repair)[::-1]
     if kind == "rotvec":

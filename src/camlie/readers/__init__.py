@@ -188,8 +188,11 @@ def load(
     in, or with ``dataparser_inverse`` back out of it (:mod:`camlie.readers.dataparser`). Every problem is an :class:`InputError` naming the file, and the line
     or key and the field.
     """
-    pick = picker(every=every, select=select)
     name, text = read_text(source, max_bytes)
+    try:
+        pick = picker(every=every, select=select)
+    except InputError as error:
+        raise error.with_source(name) from None
     fmt = detect(name, text) if format is None else format
     cameras, cameras_name = None, "cameras.txt"
     if fmt == "colmap" and isinstance(source, (str, Path)) and str(source) != "-":

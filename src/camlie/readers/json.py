@@ -53,9 +53,9 @@ def _from_frames(top: dict[str, Any], frames: list[Any], own: str, repair: bool,
         poses = plain_array([frame.get("pose") for frame in frames], (4, 4))
         times = plain_array([frame.get("time") for frame in frames], ())
         has_fov = ["fov" in frame for frame in frames]
-        fov = plain_array([frame["fov"] for frame in frames], ()) if all(has_fov) else None
-        if poses is not None and times is not None and (fov is not None or not any(has_fov)):
-            return Keyframes(poses=rigid(poses, "pose", repair), times=times, fov=fov, axes=own)
+        fovs = plain_array([frame["fov"] for frame in frames], ()) if all(has_fov) else None
+        if poses is not None and times is not None and (fovs is not None or not any(has_fov)):
+            return Keyframes(poses=rigid(poses, "pose", repair), times=times, fov=fovs, axes=own)
     n = len(frames)
     poses = np.tile(np.eye(4), (n, 1, 1))
     times = np.zeros(n)
