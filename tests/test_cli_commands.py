@@ -156,3 +156,35 @@ def test_metrics_measures_in_the_metric_interp_timed_with(cli, tmp_path):
     assert numbers["cv_screw"] < 1e-3
     other = json.loads(cli("metrics", str(out), "--json", "--length-scale", str(3 * recorded)).stdout)[str(out)]
     assert other["cv_screw"] > 10 * numbers["cv_screw"]  # the metric matters: the flag is the way to match it
+
+
+HALF_TURN = ROOT / "examples" / "paper" / "fig2i_rotate_z180_translate_xyz.yaml"
+
+
+@pytest.mark.parametrize("command", [["compare", "-n", "20"], ["interp", "-n", "5"]])
+def test_a_warning_of_many_paths_is_said_once_naming_the_file(cli, command):
+    """compare builds nine paths through the same keys; the 180-degree warning is one line, naming the file."""
+    result = cli(*command[:1], str(HALF_TURN), *command[1:])
+    assert result.exit_code == 0, result.stderr
+    warned = [line for line in result.stderr.splitlines() if line.startswith("warning:")]
+    assert len(warned) == 1 and warned[0].startswith(f"warning: {HALF_TURN}: segment 0")
+
+
+@pytest.mark.parametrize("command", [["compare"], ["plot", "-o", "p.png"], ["interp"]])
+def test_path_errors_name_the_keys_file_in_every_command(cli, write_keys, tmp_path, command):
+    pytest.importorskip("matplotlib") if command[0] == "plot" else None
+    keys = write_keys("keyframes:\n  - {position: [0, 0, 0]}\n  - {position: [1, 0, 0]}\n", "positions.yaml")
+    args = [str(tmp_path / a) if a.endswith(".png") else a for a in command[1:]]
+    result = cli(command[0], str(keys), *args)
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"error: {keys}: keyframes 0, 1 have a position but no orientation")
+    assert "--orient path" in result.stderr
+
+
+def test_metrics_takes_the_repair_it_suggests(cli, realworld):
+    hand_written = realworld("nerfstudio/bhoomika/camera_path.json")  # rotations off by 0.97-1.3
+    refused = cli("metrics", str(hand_written))
+    assert refused.exit_code == 2 and "--repair" in refused.stderr
+    repaired = cli("metrics", "--repair", "--json", str(hand_written))
+    assert repaired.exit_code == 0, repaired.stderr
+    assert json.loads(repaired.stdout)[str(hand_written)]["frames"] == 4

@@ -88,3 +88,28 @@ def test_100k_keys_in_json_and_yaml(tmp_path):
     assert path.poses.shape == (400_000, 4, 4)
     # the frames at the key times are the keys
     np.testing.assert_array_equal(interpolate(a, fps=1).poses, a.poses)
+
+
+@pytest.mark.parametrize("text,value", [("1e-3", 1e-3), ("1E+1", 10.0), ("-.5e1", -5.0), ("2e0", 2.0), ("1.5e-3", 1.5e-3)])
+def test_yaml_exponent_numbers_are_numbers(text, value):
+    """YAML 1.1 (PyYAML) reads ``1e-3`` as text; YAML 1.2 and JSON as the float camlie reads it as."""
+    keys = parse_keyframes(f"keyframes:\n  - {{position: [0, 0, {text}], look_at: [0, 0, -50]}}\n  - {{position: [1, 0, 5], look_at: [0, 0, 0]}}\n")
+    assert keys.positions[0, 2] == value
+
+
+def test_yaml_exponent_like_text_stays_text():
+    with pytest.raises(InputError, match="not a number"):
+        parse_keyframes("keyframes:\n  - {position: [0, 0, 'e3'], look_at: [0, 0, -5]}\n  - {position: [1, 0, 5], look_at: [0, 0, 0]}\n")
+
+
+@pytest.mark.parametrize("field,keys", [
+    ("position", '[{"position": [1e308, 0, 0], "look_at": [0, 0, 0]}, {"position": [-1e308, 0, 0], "look_at": [0, 0, 0]}]'),
+    ("position", '[{"pose": [1,0,0,1e200, 0,1,0,0, 0,0,1,0, 0,0,0,1]}, {"position": [0, 0, 0]}]'),
+    ("look_at", '[{"position": [1, 0, 0], "look_at": [1e308, 0, 0]}, {"position": [-1, 0, 0], "look_at": [0, 0, 0]}]'),
+])
+def test_coordinates_past_the_limit_are_input_errors(sh, write_keys, field, keys):
+    """Finite but huge numbers would overflow the arithmetic into NaN frames: refused, naming the key and field."""
+    result = sh("interp", str(write_keys('{"keyframes": %s}' % keys, "huge.json")), "-n", "3", "--orient", "path" if "pose" in keys else "keys")
+    assert result.exit_code == 2, result.stderr
+    assert f"keyframe 0, field '{field}'" in result.stderr and "1e+15" in result.stderr
+    assert "warning" not in result.stderr and "Traceback" not in result.stderr and result.stdout == ""

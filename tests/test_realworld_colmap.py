@@ -288,3 +288,20 @@ def test_force_on_a_format_without_side_files_is_ignored_with_a_warning(tmp_path
     run = cli("interp", str(EXAMPLES / "orbit.yaml"), "-n", "5", "-o", str(tmp_path / "p.csv"), "--force")
     assert run.exit_code == 0
     assert "warning: --force replaces side files written beside -o, and csv writes none; ignored here" in run.stderr
+
+
+def test_a_folder_with_a_binary_model_is_refused(realworld, tmp_path, sh):
+    """COLMAP and pycolmap read a folder's binary model before its text one: a text model written
+    there would be hidden, so camlie refuses, leaves the folder as it was, and says why."""
+    binary = tmp_path / "binary"
+    binary.mkdir()
+    pycolmap.Reconstruction(str(copy_model(realworld, "hexgp", tmp_path / "text"))).write_binary(str(binary))
+    before = {p.name: p.read_bytes() for p in binary.iterdir()}
+    run = sh("interp", str(tmp_path / "text" / "images.txt"), "-n", "30", "-o", str(binary / "images.txt"), "--force")
+    assert run.exit_code == 2 and "holds a binary COLMAP model" in run.stderr and "cameras.bin" in run.stderr
+    assert {p.name: p.read_bytes() for p in binary.iterdir()} == before
+
+
+def test_a_model_not_named_images_txt_warns(tmp_path, sh):
+    run = sh("interp", str(EXAMPLES / "orbit.yaml"), "-n", "5", "-f", "colmap", "-o", "poses.txt", cwd=tmp_path)
+    assert run.exit_code == 0 and "reads a text model's images from 'images.txt', not 'poses.txt'" in run.stderr

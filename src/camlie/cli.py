@@ -103,8 +103,12 @@ def _reporting(output: str | None = None) -> Iterator[None]:
 
     from camlie.errors import CamlieNotice, CamlieWarning, InputError, spelled_as_flags
 
+    shown: set[str] = set()
+
     def show(message: Any, category: type, *args: Any, **kwargs: Any) -> None:
-        _say("note" if issubclass(category, CamlieNotice) else "warning", str(message))
+        if str(message) not in shown:  # once: compare and plot build several paths through the same keys
+            shown.add(str(message))
+            _say("note" if issubclass(category, CamlieNotice) else "warning", str(message))
 
     with warnings.catch_warnings(), spelled_as_flags(FLAGS):
         warnings.simplefilter("always", CamlieWarning)
@@ -336,7 +340,6 @@ def interp(
     file_order: FileOrderOpt = False,
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
-    from camlie.errors import InputError, warnings_named
     from camlie.export import format_for, side_file_names, write
     from camlie.solver import interpolate
 
@@ -360,11 +363,8 @@ def interp(
         _say("warning", f"{keys} is a dataset's transforms.json, but nerfstudio renders a camera_path.json in the world of "
                         "its dataparser (re-oriented, centred and scaled); pass the model's --dataparser-transforms "
                         "dataparser_transforms.json, or the path lands off the scene")
-    try:
-        with warnings_named(source):  # as its errors do, the path's warnings name the keys' file
-            path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
-    except InputError as error:
-        raise error.with_source(source) from None
+    with _naming(source):
+        path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
     with _progress(len(path), output, fmt) as advance:
         write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene, force=force)
     if output not in (None, "-") and sys.stderr.isatty():
@@ -374,6 +374,19 @@ def interp(
 FIXED_AXES = {"gltf": "glTF's (OpenGL)", "glb": "glTF's (OpenGL)", "kitti": "OpenCV", "colmap": "OpenCV",
               "nerf": "OpenGL", "nerfstudio": "OpenGL"}
 """Formats whose camera axes are part of the format."""
+
+
+@contextmanager
+def _naming(source: str) -> Iterator[None]:
+    """Within this block, errors and warnings of the library name the keys' file ``source``, as the
+    readers' do."""
+    from camlie.errors import InputError, warnings_named
+
+    try:
+        with warnings_named(source):
+            yield
+    except InputError as error:
+        raise error.with_source(source) from None
 
 
 def _keys(keys: str, from_: str | None, every: int | None, select: str | None, in_axes: str | None,
@@ -465,8 +478,9 @@ def compare(
     from camlie.curves import CURVE_NAMES
 
     options = _path_keywords(locals(), CURVE_NAMES, measured=True)
-    results = run(_keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse),
-                  frames, **options)
+    keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
+    with _naming("<stdin>" if keys == "-" else keys):
+        results = run(keyframes, frames, **options)
     _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
 
 
@@ -482,6 +496,7 @@ def metrics(
         help="Frame rate of a path whose file has no times (KITTI, COLMAP).")] = None,
     from_: Annotated[Optional[Source], typer.Option("--from", help="Format of PATH. \\[default: from the file name, else the content]")] = None,
     in_axes: InAxesOpt = None,
+    repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
     dataparser: DataparserOpt = None,
     dataparser_inverse: DataparserInverseOpt = False,
@@ -493,7 +508,7 @@ def metrics(
     from camlie import metrics as measure
     from camlie.errors import InputError
 
-    frames = _keys(path, from_, None, None, in_axes, False, max_bytes, file_order, dataparser, dataparser_inverse)
+    frames = _keys(path, from_, None, None, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     times = frames.times
     if times is None:
         if fps is None:
@@ -598,7 +613,7 @@ def plot(
     options = _path_keywords(locals(), curves)
     format_for(output)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
-    with warnings.catch_warnings():
+    with _naming("<stdin>" if keys == "-" else keys), warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
         paths = [interpolate(keyframes, frames, method=m.strip(), curve=c, **options) for m in method.split(",") for c in curves]
     plot_paths(paths, output, keys=keyframes, views=views, frustum_every=frustum_every, title=title)

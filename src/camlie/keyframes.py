@@ -37,6 +37,9 @@ cos 30 degrees, is off by up to about 6 * 5e-4 = 3e-3; measured 6.2e-5); further
 values are more than about 0.5% from 1: a scale, a shear or a typo, not a rounded rotation, which
 is refused unless ``repair`` projects it."""
 BOTTOM_ROW_TOL = 1e-9
+MAX_COORDINATE = 1e15
+"""Largest camera centre coordinate accepted (metres: past the solar system); beyond it squared
+distances overflow float64 and positions keep no sub-metre digits."""
 QUATERNION_NORM_WARN = 0.01
 """A quaternion whose norm is off 1 by more than this is normalised with a warning."""
 
@@ -87,6 +90,11 @@ class Keyframes:
             raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
         n = len(poses)
         problems, poses = check_poses(poses, "pose")
+        far = np.abs(poses[:, :3, 3]).max(axis=1)
+        problems += [Problem(
+            f"the camera centre is {far[k]:.3g} from the origin along an axis, past camlie's limit of {MAX_COORDINATE:g} "
+            "(squared distances would overflow, and float64 keeps no sub-metre digits there); check the file's units",
+            int(k), "position") for k in np.flatnonzero(far > MAX_COORDINATE)]
         up = floats(self.up, "up")
         if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) < 1e-12:
             problems.append(Problem(f"must be a non-zero vector of 3 numbers, not {self.up!r}", field="up"))
@@ -244,21 +252,25 @@ def orientations(
         return so3.matrix_from_quat(np.where(norms[:, None] < 1e-12, [0.0, 0.0, 0.0, 1.0], value)), problems
     ups = np.tile(world_up, (m, 1)) if own_up is None else np.where(np.isnan(own_up), world_up, own_up)
     has_own = np.zeros(m, dtype=bool) if own_up is None else ~np.isnan(own_up[:, 0])
-    forward = value - positions
-    dist = np.linalg.norm(forward, axis=1)
-    up_norm = np.linalg.norm(ups, axis=1)
-    ok = dist > 1e-12 * np.maximum(1.0, np.abs(positions).max(axis=1))
-    for i in np.flatnonzero(~ok):
-        problems.append(Problem(f"target {value[i].tolist()} is the camera position itself; aim at a point away from the camera", int(keys[i]), "look_at"))
-    for i in np.flatnonzero(has_own & (up_norm < 1e-12)):
-        problems.append(Problem("is the zero vector; an up vector needs a direction", int(keys[i]), "up"))
-    sine = np.linalg.norm(np.cross(forward, ups), axis=1) / np.maximum(dist * up_norm, 1e-300)
-    for i in np.flatnonzero(ok & (up_norm >= 1e-12) & (sine < 1e-9)):
-        field_, fix = ("up", "change this key's 'up'") if has_own[i] else ("look_at", "move the target, or give this key its own 'up'")
-        problems.append(Problem(f"the camera looks straight along the up vector, so 'up' cannot level it; {fix}", int(keys[i]), field_))
-    fine = ok & (up_norm >= 1e-12) & (sine >= 1e-9)
-    rotations = np.tile(np.eye(3), (m, 1, 1))
-    rotations[fine] = look_at_rotations(positions[fine], value[fine], ups[fine], axes)
+    far = np.abs(value).max(axis=1) > MAX_COORDINATE
+    for i in np.flatnonzero(far):
+        problems.append(Problem(f"target {value[i].tolist()} is past camlie's limit of {MAX_COORDINATE:g} along an axis; check the file's units", int(keys[i]), "look_at"))
+    with np.errstate(over="ignore", invalid="ignore"):  # centres past MAX_COORDINATE are refused by Keyframes
+        forward = value - positions
+        dist = np.linalg.norm(forward, axis=1)
+        up_norm = np.linalg.norm(ups, axis=1)
+        ok = dist > 1e-12 * np.maximum(1.0, np.abs(positions).max(axis=1))
+        for i in np.flatnonzero(~ok):
+            problems.append(Problem(f"target {value[i].tolist()} is the camera position itself; aim at a point away from the camera", int(keys[i]), "look_at"))
+        for i in np.flatnonzero(has_own & (up_norm < 1e-12)):
+            problems.append(Problem("is the zero vector; an up vector needs a direction", int(keys[i]), "up"))
+        sine = np.linalg.norm(np.cross(forward, ups), axis=1) / np.maximum(dist * up_norm, 1e-300)
+        for i in np.flatnonzero(ok & (up_norm >= 1e-12) & (sine < 1e-9)):
+            field_, fix = ("up", "change this key's 'up'") if has_own[i] else ("look_at", "move the target, or give this key its own 'up'")
+            problems.append(Problem(f"the camera looks straight along the up vector, so 'up' cannot level it; {fix}", int(keys[i]), field_))
+        fine = ok & ~far & (up_norm >= 1e-12) & (sine >= 1e-9)
+        rotations = np.tile(np.eye(3), (m, 1, 1))
+        rotations[fine] = look_at_rotations(positions[fine], value[fine], ups[fine], axes)
     return rotations, problems
 
 

@@ -13,7 +13,9 @@ and the field, with a "did you mean" for an unknown field at any depth.
 
 from __future__ import annotations
 
+import functools
 import json
+import re
 import sys
 from pathlib import Path
 from typing import IO, Any
@@ -131,11 +133,27 @@ def parse_document(text: str, name: str) -> Any:
 _HOLDS = "a keyframe file holds 'keyframes:' with at least 2 keys"
 
 
+EXPONENT_FLOAT = r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"
+"""Numbers such as ``1e-3``: floats in YAML 1.2 and JSON, text under YAML 1.1's rules (which PyYAML
+follows, and which need a dot, ``1.0e-3``). camlie's loader reads them as numbers."""
+
+
+@functools.cache
+def _loader_class() -> Any:
+    """PyYAML's safe loader (its C version where present) that also reads :data:`EXPONENT_FLOAT` numbers."""
+    import yaml
+
+    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]  # PyYAML's classes are untyped
+        pass
+
+    Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(EXPONENT_FLOAT), list("-+.0123456789"))
+    return Loader
+
+
 def _load_yaml(text: str, name: str) -> Any:
     import yaml
 
-    loader_class = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    loader = loader_class(text)
+    loader = _loader_class()(text)
     try:
         node = loader.get_single_node()
         if node is None:

@@ -51,7 +51,8 @@ def warn(keys: list[Any], groups: dict[str, list[int]], poses: np.ndarray, times
             _warn(list(narrow), "fov", f"is {value:g} degrees, a very narrow view; fov is the vertical field of "
                   f"view in degrees: if it is in radians, write {np.degrees(value):.4g}")
     scale = max(1.0, float(np.abs(poses[:, :3, 3]).max()))
-    same = np.all(np.abs(np.diff(poses, axis=0)) <= SAME_POSE * scale, axis=(1, 2))
+    with np.errstate(over="ignore", invalid="ignore"):  # centres past the coordinate limit are refused by Keyframes
+        same = np.all(np.abs(np.diff(poses, axis=0)) <= SAME_POSE * scale, axis=(1, 2))
     if fov is not None:
         same &= np.diff(fov) == 0
     for k in np.flatnonzero(same)[:1]:

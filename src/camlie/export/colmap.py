@@ -38,7 +38,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from camlie.errors import CamlieWarning, option
+from camlie.errors import CamlieWarning, InputError, option
 from camlie.export import Options, mark
 from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
@@ -47,9 +47,19 @@ from camlie.path import CameraPath
 CAMERAS, POINTS, RIGS, FRAMES = "cameras.txt", "points3D.txt", "rigs.txt", "frames.txt"
 SIDE_FILES = (CAMERAS, POINTS, RIGS, FRAMES)
 """The files written beside ``images.txt``."""
+BINARY_MODEL = ("cameras.bin", "images.bin", "points3D.bin", "rigs.bin", "frames.bin")
+"""A binary model's files: COLMAP and pycolmap read them before a text model in the same folder."""
 
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
+    if options.target is not None:
+        binary = [name for name in BINARY_MODEL if options.target.with_name(name).exists()]
+        if binary:
+            raise InputError(f"'{options.target.parent}' holds a binary COLMAP model ({', '.join(binary)}), which COLMAP and "
+                             "pycolmap read instead of a text model beside it; write the text model into another folder")
+        if options.target.name != "images.txt":
+            warnings.warn(f"COLMAP reads a text model's images from 'images.txt', not '{options.target.name}': rename it "
+                          "to load the model in COLMAP or pycolmap", CamlieWarning, stacklevel=2)
     cv = path.to_axes("opencv")
     n = len(cv)
     width, height = render_size(options, cv)
