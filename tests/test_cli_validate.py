@@ -82,3 +82,17 @@ def test_duration_spreads_the_shown_times_as_interp_does(cli, write_keys):
                        .replace("-1]}", "-1], time: 6}"), "timed.yaml")
     refused = cli("validate", str(timed), "--duration", "9")  # as interp refuses it
     assert refused.exit_code == 2 and "--duration" in refused.stderr
+
+
+def test_validate_shows_a_files_loop_and_its_closing_leg(realworld):
+    """yueyin's camera path loops (is_cycle): the table ends with the closing segment back to key 0,
+    lasting what interp gives it."""
+    from camlie.report import segment_table
+
+    keys = load(realworld("nerfstudio/yueyin/camera_path.json"), "nerfstudio-keyframes")
+    rows = segment_table(keys)
+    assert keys.loop and len(rows) == len(keys)
+    assert rows[-1]["keys"] == f"{len(keys) - 1} -> 0" and "closes the loop" in str(rows[-1]["notes"])
+    passed = interpolate(keys, frames=50).key_times
+    assert passed is not None
+    assert np.allclose([row["seconds"] for row in rows], np.diff(passed), rtol=0, atol=1e-12)

@@ -26,18 +26,22 @@ ABSOLUTE_DIGITS = 8
 
 def segment_table(keys: Keyframes, duration: float | None = None) -> list[dict[str, object]]:
     """One row per segment: its keys, moving time (seconds), turning angle (degrees), centre
-    distance, notes."""
-    plan = schedule(keys.times, keys.holds, len(keys), duration=duration)
+    distance, notes; for keys that close a loop (``keys.loop``), the closing segment back to key 0
+    too, lasting what interpolate() gives it."""
+    count = len(keys)
+    plan = schedule(keys.times, keys.holds, count, duration=duration, loop_seconds=keys.loop_seconds if keys.loop else None,
+                    closed=keys.loop)
     moving = plan.arrivals[1:] - plan.arrivals[:-1] - plan.holds[:-1]
-    poses = keys.poses
+    poses = np.concatenate([keys.poses, keys.poses[:1]]) if keys.loop else keys.poses
     phi = relative_rotvecs(poses[:, :3, :3], keys.up)
     theta = np.linalg.norm(phi, axis=-1)
-    distance = np.linalg.norm(np.diff(keys.positions, axis=0), axis=-1)
+    distance = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=-1)
     return [
-        {"segment": k, "keys": f"{k} -> {k + 1}", "seconds": float(moving[k]),
+        {"segment": k, "keys": f"{k} -> {(k + 1) % count}", "seconds": float(moving[k]),
          "degrees": float(np.degrees(min(theta[k], 2 * np.pi - theta[k]))), "distance": float(distance[k]),
-         "notes": turn_note(float(theta[k]))}
-        for k in range(len(keys) - 1)
+         "notes": "closes the loop" + (f"; {turn_note(float(theta[k]))}" if turn_note(float(theta[k])) else "")
+         if k == count - 1 else turn_note(float(theta[k]))}
+        for k in range(len(poses) - 1)
     ]
 
 
@@ -64,7 +68,7 @@ def print_report(keys: Keyframes, name: str, duration: float | None = None) -> N
     labels, origin = time_labels(times)
     view = -keys.to_axes("opengl").poses[:, :3, 2]
     oriented = np.ones(len(keys), dtype=bool) if keys.oriented is None else keys.oriented
-    title = f"{name}: {len(keys)} keyframes, camera axes {keys.axes}"
+    title = f"{name}: {len(keys)} keyframes{', a loop' if keys.loop else ''}, camera axes {keys.axes}"
     if keys.times is None:
         title += "; no times in the file: " + ("key k at k seconds, holds added" if duration is None else
                                                 f"spread over {option('duration', float(duration))} s, holds included")
