@@ -113,3 +113,19 @@ def test_a_full_disk_is_said_so_not_an_internal_error(realworld, name):
     assert proc.returncode == 1, err
     assert "error: no space left on device writing standard output" in err
     assert "internal error" not in err and "Traceback" not in err and "Exception ignored" not in err
+
+
+def test_version_to_a_closed_pipe_is_exit_141():
+    result = closed_pipe(["--version"])
+    assert result.returncode == 141 and result.stderr.decode() == ""
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full on this system")
+@pytest.mark.parametrize("args", [["--version"], ["interp", "--help"]])
+def test_version_and_help_on_a_full_disk_are_said_so(args):
+    """typer's own output, outside a command, on a full disk: the message, exit 1, no traceback."""
+    with open("/dev/full", "wb") as full:
+        proc = subprocess.run([*camlie_executable(), *args], stdout=full, stderr=subprocess.PIPE, env=env(), timeout=60)
+    err = proc.stderr.decode()
+    assert proc.returncode == 1 and "error: no space left on device writing standard output" in err
+    assert "Traceback" not in err

@@ -7,6 +7,7 @@ traceback). Modules are imported when a command needs them, to keep start-up fas
 
 from __future__ import annotations
 
+import errno
 import functools
 import os
 import sys
@@ -97,7 +98,6 @@ def _terminate(signum: int, frame: object) -> None:
 def _reporting(output: str | None = None) -> Iterator[None]:
     """Show CamlieWarnings on stderr as they happen; turn errors into exit codes (``output``, the
     command's ``-o`` file, names what a full disk stopped); messages name options by their flags."""
-    import errno
     import signal
     import threading
 
@@ -133,13 +133,9 @@ def _reporting(output: str | None = None) -> Iterator[None]:
             _say("error", "terminated")
             raise typer.Exit(143) from None
         except OSError as error:
-            if error.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+            if error.errno not in FULL:
                 raise _internal(error) from None
-            to_file = error.filename or (output if output not in (None, "-") else None)
-            if not to_file:
-                _silence_stdout()
-            _say("error", f"{(error.strerror or str(error)).lower()} writing "
-                          + (f"{to_file}; it was not written" if to_file else "standard output"))
+            _full(error, error.filename or (output if output not in (None, "-") else None))
             raise typer.Exit(1) from None
         except MemoryError:
             _say("error", "out of memory; ask for fewer frames (-n) or a lower --fps")
@@ -177,9 +173,30 @@ def _reported(command: Callable[..., None]) -> Callable[..., None]:
     return wrapper
 
 
+FULL = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+"""A full disk, a quota or a file size limit: the machine, not the input (exit 1, no internal error)."""
+
+
+def _full(error: OSError, to_file: str | None) -> None:
+    """Say that ``error`` (one of :data:`FULL`) stopped writing ``to_file``, or standard output."""
+    if not to_file:
+        _silence_stdout()
+    _say("error", f"{(error.strerror or str(error)).lower()} writing " + (f"{to_file}; it was not written" if to_file else "standard output"))
+
+
 def _version(value: bool) -> None:
     if value:
-        typer.echo(f"camlie {__version__}")
+        try:
+            typer.echo(f"camlie {__version__}")
+            sys.stdout.flush()
+        except BrokenPipeError:
+            _silence_stdout()
+            raise typer.Exit(141) from None
+        except OSError as error:
+            if error.errno not in FULL:
+                raise
+            _full(error, None)
+            raise typer.Exit(1) from None
         raise typer.Exit()
 
 
@@ -632,4 +649,10 @@ def schema() -> None:
 
 def main() -> None:
     """Entry point of the ``camlie`` console script."""
-    app()
+    try:
+        app()
+    except OSError as error:  # typer's own output (--help) on a full disk; a command's is handled in _reporting
+        if error.errno not in FULL:
+            raise
+        _full(error, None)
+        sys.exit(1)
