@@ -623,6 +623,7 @@ def plot(
     file_order: FileOrderOpt = False,
 ) -> None:
     """Draw camera paths in 3D, side by side for several methods or curves (needs camlie\\[plot])."""
+    from camlie.errors import NotRigidWarning
     from camlie.plot import format_for, plot_paths
     from camlie.solver import interpolate
 
@@ -631,7 +632,7 @@ def plot(
     format_for(output)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     with _naming("<stdin>" if keys == "-" else keys), warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
+        warnings.simplefilter("ignore", NotRigidWarning)
         paths = [interpolate(keyframes, frames, method=m.strip(), curve=c, **options) for m in method.split(",") for c in curves]
     plot_paths(paths, output, keys=keyframes, views=views, frustum_every=frustum_every, title=title)
 

@@ -14,6 +14,7 @@ from typing import Any
 
 from camlie import metrics
 from camlie.curves import CURVE_NAMES
+from camlie.errors import NotRigidWarning
 from camlie.keyframes import Keyframes
 from camlie.methods import METHODS
 from camlie.solver import interpolate
@@ -40,7 +41,7 @@ def compare(
             settings = dict(options, method=method, curve=curve, length_scale=length_scale)
             with warnings.catch_warnings():
                 if method == "linear":  # every evaluation would say again that it is not rigid
-                    warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
+                    warnings.simplefilter("ignore", NotRigidWarning)
                 path = interpolate(keys, frames, **settings)
                 numbers = metrics.path_metrics(path.times, path.poses, length_scale)
                 assert path.key_times is not None  # interpolate sets them

@@ -77,6 +77,12 @@ class CamlieWarning(UserWarning):
     """Something in the input or the result that a user should know of; the output is still written."""
 
 
+class NotRigidWarning(CamlieWarning):
+    """A path whose poses are not rigid (``method="linear"``, the paper's baseline): its rotation
+    blocks shrink and shear between the keys. Filter it by this class (``warnings.simplefilter(
+    "ignore", NotRigidWarning)``) where non-rigid poses are the point, as in a comparison."""
+
+
 class CamlieNotice(CamlieWarning):
     """Not a problem, but a choice camlie made that the user should hear of (frames re-ordered, lens
     details a format cannot carry); the CLI prints it as a ``note:`` on standard error."""

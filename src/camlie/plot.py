@@ -294,13 +294,13 @@ def render_demo(
     ``frustum_every=15`` of 241 frames puts a frustum on every key and every mid-segment frame."""
     import warnings
 
-    from camlie.errors import CamlieWarning
+    from camlie.errors import NotRigidWarning
     from camlie.load import load_keyframes
     from camlie.solver import interpolate
 
     keyframes = load_keyframes(keys)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", CamlieWarning)  # linear's "not rigid": the point of the picture
+        warnings.simplefilter("ignore", NotRigidWarning)  # linear's: the point of the picture
         paths = [interpolate(keyframes, frames, method=m, curve=curve) for m in methods]
     options.setdefault("title", f"{Path(keys).name}: {len(keyframes)} keys, {frames} frames")
     return plot_paths(paths, output, keys=keyframes, frustum_every=frustum_every, **options)

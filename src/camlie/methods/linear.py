@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 
 from camlie import se3, so3
-from camlie.errors import CamlieWarning, InputError, option
+from camlie.errors import InputError, NotRigidWarning, option
 from camlie.methods.base import Method
 
 
@@ -45,7 +45,7 @@ class Linear(Method):
             warnings.warn(
                 f"method 'linear' is not rigid: the largest orthonormality error |R^T R - I| is {error[worst]:.3g} "
                 f"(frame {worst}); the camera shrinks and shears between keys. CSV and TUM give the nearest rotation",
-                CamlieWarning, stacklevel=3)
+                NotRigidWarning, stacklevel=3)
         return np.linalg.inv(points), points
 
     def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
