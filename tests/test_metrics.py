@@ -19,7 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import RigidTransform, Rotation
 
-from camlie import metrics
+from camlie import metrics, timing
 from camlie.errors import InputError
 
 
@@ -267,15 +267,15 @@ def test_default_length_scale_by_hand():
                      pose([1.0, 0.5, 0], [2, 4, 0])])
     # the last step turns about x after y: its angle is |log(R2^T R3)| = 1 only for commuting axes, so build it so
     keys[3, :3, :3] = keys[2, :3, :3] @ Rotation.from_rotvec([1.0, 0, 0]).as_matrix()
-    assert metrics.default_length_scale(keys) == pytest.approx(4.0, rel=1e-12)
-    assert metrics.default_length_scale(keys @ np.diag([1.0, -1.0, -1.0, 1.0])) == pytest.approx(4.0, rel=1e-12)
+    assert timing.default_length_scale(keys) == pytest.approx(4.0, rel=1e-12)
+    assert timing.default_length_scale(keys @ np.diag([1.0, -1.0, -1.0, 1.0])) == pytest.approx(4.0, rel=1e-12)
     pans = np.stack([pose([0, a, 0], [1, 2, 3]) for a in (0.0, 0.5, 1.0)])
     dollies = np.stack([pose([0.1, 0, 0], [x, 0, 0]) for x in (0.0, 1.0, 3.0)])
-    assert metrics.default_length_scale(pans) == 1.0
-    assert metrics.default_length_scale(dollies) == 1.0
+    assert timing.default_length_scale(pans) == 1.0
+    assert timing.default_length_scale(dollies) == 1.0
     jitter = pans.copy()
     jitter[:, :3, 3] += np.random.default_rng(0).normal(scale=1e-14, size=(3, 3))  # rounding, not motion
-    assert metrics.default_length_scale(jitter) == 1.0
+    assert timing.default_length_scale(jitter) == 1.0
 
 
 # ---------------------------------------------------------------------------------------------

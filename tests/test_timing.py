@@ -22,8 +22,9 @@ from camlie import se3, so3
 from camlie import timing as clock
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.metrics import default_length_scale, path_metrics, relative_twists
+from camlie.metrics import path_metrics, relative_twists
 from camlie.solver import interpolate
+from camlie.timing import default_length_scale
 from tests.strategies import KEYS_YAML, quiet, generic_key_sets, pose_matrix, rot
 
 METHODS = ["lie", "quaternion", "linear"]

@@ -18,6 +18,7 @@ from camlie.errors import NotRigidWarning
 from camlie.keyframes import Keyframes
 from camlie.methods import METHODS
 from camlie.solver import interpolate
+from camlie.timing import default_length_scale
 
 
 def compare(
@@ -34,7 +35,7 @@ def compare(
     :func:`~camlie.metrics.path_metrics` plus :func:`~camlie.metrics.jump_summary`, with the
     per-key rows under ``"keys"``."""
     if length_scale is None:
-        length_scale = metrics.default_length_scale(keys.poses)
+        length_scale = default_length_scale(keys.poses)
     results: dict[str, dict[str, Any]] = {}
     for method in methods:
         for curve in curves:

@@ -31,19 +31,9 @@ import numpy as np
 
 from camlie import se3, so3
 from camlie.errors import InputError, option
+from camlie.timing import default_length_scale, length_scale_of_steps
 
 EPS = float(np.finfo(float).eps)
-
-TURN_TOL = 1e-6
-"""Steps between poses turning less than this (radians, about 0.2 arc-seconds; well above the
-rotation noise of poses written to 8 decimals) do not count as turning in
-:func:`default_length_scale`."""
-
-MOVE_TOL = 1e-9
-"""Steps moving the centre less than this fraction of the scene's size (the larger of the centres'
-bounding-box diagonal and their largest coordinate) do not count as moving in
-:func:`default_length_scale`: a billionth of the coordinates is far above float rounding (1e-16), and
-far below a camera move."""
 
 STILL_ULPS = 1e3
 """A channel whose mean step is below ``STILL_ULPS * eps`` (rotation, radians) or
@@ -104,37 +94,6 @@ def relative_twists(poses: np.ndarray) -> np.ndarray:
     relative motions are formed blockwise (:func:`camlie.se3.relative`), so large world
     coordinates cancel before the log."""
     return se3.log(se3.relative(poses[:-1], poses[1:]))
-
-
-def default_length_scale(poses: np.ndarray) -> float:
-    """Metres (scene units) per radian from consecutive poses (key poses ``(K, 4, 4)``, or a path).
-
-    ``L = median |C_{k+1} - C_k| / median theta_k``, each median over the steps that do that motion:
-    the distances over the steps that move (more than ``MOVE_TOL`` of the scene's size), the
-    angles ``theta_k = |log(R_k^T R_{k+1})|`` over the steps that turn (more than ``TURN_TOL`` rad).
-    Counting only those keeps a mix of pure pans and pure dollies from giving 0 or infinity.
-    Falls back to 1.0 when no step turns or none moves: then one of the two terms of the screw
-    length ``sqrt(L^2 |phi|^2 + |rho|^2)`` is zero on every step, and ``L`` only scales all lengths
-    alike (chord timing and relative speeds do not change). Non-rigid rotation blocks are projected
-    onto SO(3) first.
-    """
-    poses = rigid_poses(_as_poses(poses))
-    if len(poses) < 2:
-        return 1.0
-    centre = poses[:, :3, 3]
-    rt = np.swapaxes(poses[:-1, :3, :3], -1, -2)
-    theta = np.linalg.norm(so3.log(rt @ poses[1:, :3, :3]), axis=-1)
-    return _length_scale(theta, np.linalg.norm(np.diff(centre, axis=0), axis=-1), centre)
-
-
-def _length_scale(theta: np.ndarray, distance: np.ndarray, centre: np.ndarray) -> float:
-    """:func:`default_length_scale` from the steps' angles and distances and the centres."""
-    size = max(float(np.linalg.norm(np.ptp(centre, axis=0))), float(np.max(np.abs(centre))))
-    turning = theta[theta > TURN_TOL]
-    moving = distance[distance > MOVE_TOL * size]
-    if len(turning) == 0 or len(moving) == 0:
-        return 1.0
-    return float(np.median(moving) / np.median(turning))
 
 
 def rigidity(poses: np.ndarray) -> dict[str, Any]:
@@ -214,7 +173,7 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
     """Rigidity, length, speed uniformity and smoothness of a dense path (``math.md`` section 5).
 
     ``times`` ``(N,)`` strictly increasing seconds, ``poses`` ``(N, 4, 4)`` camera-to-world,
-    ``N >= 4``. ``length_scale`` ``L`` (m/rad) defaults to :func:`default_length_scale` of the
+    ``N >= 4``. ``length_scale`` ``L`` (m/rad) defaults to :func:`~camlie.timing.default_length_scale` of the
     path's own poses. ``raw``: matrices whose rigidity is reported instead of ``poses`` (say a
     ``linear`` path's ``raw_extrinsics``); non-rigid rotation blocks are projected onto SO(3) for the
     logs (:func:`rigid_poses`), and their rigidity errors come from the raw matrices.
@@ -265,7 +224,7 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
     rigid = se3.nearest_rigid(poses)
     steps = _step_measures(rigid, 1.0 if length_scale is None else float(length_scale))
     if length_scale is None:
-        scale = _length_scale(steps.rotation, steps.translation, rigid[:, :3, 3])
+        scale = length_scale_of_steps(steps.rotation, steps.translation, rigid[:, :3, 3])
         steps.screw = np.sqrt(scale**2 * steps.rotation**2 + steps.rho2)
     else:
         scale = float(length_scale)
@@ -486,7 +445,7 @@ def key_jumps(evaluate: Evaluator, key_times: np.ndarray, h: float | np.ndarray 
 
     ``h``: probe step in seconds (scalar or one per interior key); default ``H_FRACTION`` of the
     shorter neighbouring segment. ``3h`` must be shorter than both. ``length_scale``: default
-    :func:`default_length_scale` of the keys (the curve at ``key_times``). ``mean_speed``:
+    :func:`~camlie.timing.default_length_scale` of the keys (the curve at ``key_times``). ``mean_speed``:
     ``(angular, linear, screw)`` or a :func:`path_metrics` dict of the same curve (whose
     ``length_scale`` is then the default, so that the screw speeds agree); default measured
     on ``dense`` uniform samples (``max(1001, 10 (K - 1) + 1)``) in the same ``evaluate`` call.

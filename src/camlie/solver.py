@@ -107,9 +107,7 @@ def interpolate(
     if length_scale is not None and not (np.isfinite(length_scale) and length_scale > 0):
         raise InputError(f"{option('length_scale')} must be a positive number of metres per radian, not {length_scale:g}")
     if length_scale is None and (timing in ("chord", "centripetal") or speed == "constant"):
-        from camlie.metrics import default_length_scale
-
-        length_scale = default_length_scale(keys.poses)
+        length_scale = clock.default_length_scale(keys.poses)
     distances = None
     if timing in ("chord", "centripetal"):
         assert length_scale is not None  # the default was set above

@@ -11,6 +11,10 @@ Frames are either ``frames`` in total, evenly spaced from the path's start to it
 exactly), or ``fps`` frames per second from the start, with the end added as a final, shorter step
 when it is not on that grid. Easing (``smooth``: 3u^2 - 2u^3, C1; ``smoother``: 6u^5 - 15u^4 +
 10u^3, C2) bends the whole clock, so the camera starts and stops gently, not at every key.
+
+Distances between keys (chord timing, constant speed) are screw lengths
+``sqrt(L^2 |phi|^2 + |rho|^2)``; :func:`default_length_scale` picks ``L`` (metres per radian) from
+the keys themselves.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from camlie import se3, so3
 from camlie.errors import InputError, option, shown_time
 
 DEFAULT_FPS = 30.0
@@ -30,6 +35,18 @@ _TIME_TOL = 1e3 * np.finfo(float).eps
 """A leg shorter than this, relative to the times (their rounding), is no leg: a hold that ends
 at the next key, written in decimals."""
 EASES = ("none", "smooth", "smoother")
+
+
+TURN_TOL = 1e-6
+"""Steps between poses turning less than this (radians, about 0.2 arc-seconds; well above the
+rotation noise of poses written to 8 decimals) do not count as turning in
+:func:`default_length_scale`."""
+
+MOVE_TOL = 1e-9
+"""Steps moving the centre less than this fraction of the scene's size (the larger of the centres'
+bounding-box diagonal and their largest coordinate) do not count as moving in
+:func:`default_length_scale`: a billionth of the coordinates is far above float rounding (1e-16), and
+far below a camera move."""
 
 
 def key_times(times: np.ndarray | None, count: int, duration: float | None = None) -> np.ndarray:
@@ -249,3 +266,35 @@ def arc_length_knots(
     out[motion >= knots[-1]] = knots[-1]
     out[motion <= knots[0]] = knots[0]
     return out, lengths[::per_segment] / total
+
+
+def default_length_scale(poses: np.ndarray) -> float:
+    """Metres (scene units) per radian from consecutive poses (key poses ``(K, 4, 4)``, or a path).
+
+    ``L = median |C_{k+1} - C_k| / median theta_k``, each median over the steps that do that motion:
+    the distances over the steps that move (more than ``MOVE_TOL`` of the scene's size), the
+    angles ``theta_k = |log(R_k^T R_{k+1})|`` over the steps that turn (more than ``TURN_TOL`` rad).
+    Counting only those keeps a mix of pure pans and pure dollies from giving 0 or infinity.
+    Falls back to 1.0 when no step turns or none moves: then one of the two terms of the screw
+    length ``sqrt(L^2 |phi|^2 + |rho|^2)`` is zero on every step, and ``L`` only scales all lengths
+    alike (chord timing and relative speeds do not change). Non-rigid rotation blocks are projected
+    onto SO(3) first.
+    """
+    poses = se3.nearest_rigid(np.asarray(poses, dtype=float))
+    if len(poses) < 2:
+        return 1.0
+    centre = poses[:, :3, 3]
+    rt = np.swapaxes(poses[:-1, :3, :3], -1, -2)
+    theta = np.linalg.norm(so3.log(rt @ poses[1:, :3, :3]), axis=-1)
+    return length_scale_of_steps(theta, np.linalg.norm(np.diff(centre, axis=0), axis=-1), centre)
+
+
+def length_scale_of_steps(theta: np.ndarray, distance: np.ndarray, centre: np.ndarray) -> float:
+    """:func:`default_length_scale` from the steps' angles ``theta`` (radians) and distances, and the
+    centres ``(N, 3)`` (which give the scene's size)."""
+    size = max(float(np.linalg.norm(np.ptp(centre, axis=0))), float(np.max(np.abs(centre))))
+    turning = theta[theta > TURN_TOL]
+    moving = distance[distance > MOVE_TOL * size]
+    if len(turning) == 0 or len(moving) == 0:
+        return 1.0
+    return float(np.median(moving) / np.median(turning))
