@@ -13,14 +13,10 @@ import struct
 from typing import BinaryIO
 
 from camlie.errors import InputError
-from camlie.export.gltf import assemble, dumps
 from camlie.export import Options
+from camlie.export.gltf import assemble, dumps
+from camlie.export.gltf_spec import BIN_CHUNK, JSON_CHUNK, MAGIC, VERSION
 from camlie.path import CameraPath
-
-MAGIC = 0x46546C67  # b"glTF"
-VERSION = 2
-JSON_CHUNK = 0x4E4F534A  # b"JSON"
-BIN_CHUNK = 0x004E4942  # b"BIN\0"
 
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:

@@ -67,17 +67,15 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from camlie import __version__
+from camlie._version import __version__
 from camlie.errors import InputError
 from camlie.export import Options
+from camlie.export.gltf_spec import FLOAT, POINTER, fov_pointer
 from camlie.export.intrinsics import DEFAULT_FOV
 from camlie.path import CameraPath
 
 ZNEAR = 0.01
 WORLD_UPS = ("y", "z")
-POINTER = "KHR_animation_pointer"
-
-FLOAT = 5126  # glTF componentType FLOAT
 _HALF = math.sqrt(0.5)
 
 
@@ -195,11 +193,6 @@ def _roundest(a: float, b: float, centre: float) -> float:
         if first <= last:
             return float(min(max(round(Fraction(centre) / step), first), last) * step)
     return float(round(centre))
-
-
-def fov_pointer(camera: int) -> str:
-    """The JSON pointer of camera ``camera``'s vertical field of view."""
-    return f"/cameras/{camera}/perspective/yfov"
 
 
 def z_up_to_y_up(positions: np.ndarray, quats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

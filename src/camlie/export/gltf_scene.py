@@ -50,10 +50,8 @@ from typing import Any, Iterator
 from urllib.parse import quote, unquote, unquote_to_bytes
 
 from camlie.errors import InputError
+from camlie.export.gltf_spec import BIN_CHUNK, GLB_MAGIC, JSON_CHUNK, POINTER, fov_pointer
 
-GLB_MAGIC = b"glTF"
-JSON_CHUNK = 0x4E4F534A
-BIN_CHUNK = 0x004E4942
 ARRAYS = ("scenes", "nodes", "cameras", "animations", "accessors", "bufferViews", "buffers", "images",
           "materials", "meshes", "samplers", "skins", "textures")
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:")
@@ -93,8 +91,6 @@ def add_camera(scene: Scene, camera: dict[str, Any], binary: bytes, *, container
     :func:`camlie.export.gltf.build`, whose buffer 0 is ``binary``) added, for writing as
     ``container`` (``"glb"`` or ``"gltf"``) to ``target``. Returns the document and the buffers to
     embed, ``{index: bytes}``, as :func:`camlie.export.gltf.assemble` does."""
-    from camlie.export.gltf import POINTER, fov_pointer
-
     document = copy.deepcopy(scene.document)
     buffers = document.setdefault("buffers", [])
     embedded: dict[int, bytes] = {}

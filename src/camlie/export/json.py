@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from typing import BinaryIO
 
-from camlie import __version__
+from camlie._version import __version__
 from camlie.export.text import CHUNK
 from camlie.export import Options
 from camlie.path import CameraPath

@@ -1,0 +1,28 @@
+"""Numbers and names from the glTF 2.0 specification that camlie's glTF modules share (a leaf:
+it imports nothing of camlie).
+
+The GLB container (section 4.4): a 12-byte header (``MAGIC`` ``glTF``, ``VERSION`` 2, the total
+length), then chunks of ``(length, type)`` and their data, the first the ``JSON_CHUNK`` and an
+optional second the ``BIN_CHUNK``; all little-endian ``uint32``. ``FLOAT`` is the
+``componentType`` of float32 accessors. ``POINTER`` is the ``KHR_animation_pointer`` extension
+that animates a camera's ``yfov`` (:func:`fov_pointer`).
+"""
+
+from __future__ import annotations
+
+MAGIC = 0x46546C67
+"""b"glTF" read as a little-endian uint32."""
+GLB_MAGIC = b"glTF"
+"""The first four bytes of every GLB file."""
+VERSION = 2
+JSON_CHUNK = 0x4E4F534A
+"""b"JSON" as a little-endian uint32."""
+BIN_CHUNK = 0x004E4942
+"""b"BIN\\0" as a little-endian uint32."""
+FLOAT = 5126
+POINTER = "KHR_animation_pointer"
+
+
+def fov_pointer(camera: int) -> str:
+    """The JSON pointer of camera ``camera``'s vertical field of view."""
+    return f"/cameras/{camera}/perspective/yfov"
