@@ -16,8 +16,7 @@ import pytest
 from camlie import readers
 from camlie.errors import CamlieWarning, InputError, option, spelled_as_flags, warnings_named
 from camlie.export import write
-from camlie.keyframes import Keyframes
-from camlie.load import load_keyframes, parse_keyframes
+from camlie.load import keyframes_from_document, load_keyframes, parse_keyframes
 from camlie.solver import interpolate
 from tests.conftest import EXAMPLES, ROOT
 from tests.test_bad_input import CASES as BAD_FILES
@@ -417,7 +416,7 @@ def test_unit_checks_are_vectorised_over_many_keys():
     positions[n // 2 + 1] = positions[n // 2]
     document = {"keyframes": [{"position": list(p), "rotvec": [0.0, 0.0, 0.0], "fov": 0.7} for p in positions.tolist()]}
     with pytest.warns(CamlieWarning) as caught:
-        keys = Keyframes.from_document(document)
+        keys = keyframes_from_document(document)
     messages = sorted(str(w.message) for w in caught)
     assert len(keys) == n and len(messages) == 2
     assert messages[0].startswith("keyframes 0, 1, 2, 3, 4, 5, 6, 7 (+99992 more), field 'fov': is 0.7 degrees")

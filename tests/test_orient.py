@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
-from camlie.load import parse_keyframes
+from camlie.load import keyframes_from_document, parse_keyframes
 from camlie.metrics import classify_jumps
 from camlie.solver import interpolate
 from tests.strategies import quiet, rigidity_errors
@@ -348,7 +348,7 @@ def test_cli_bad_orientation_exits_2(cli, write_keys, text, args, message):
 
 
 def test_target_says_when_it_drops_a_keys_roll():
-    keys = Keyframes.from_document({"keyframes": [
+    keys = keyframes_from_document({"keyframes": [
         {"position": [5, 0, 0], "look_at": [0, 0, 0], "up": [0, 1, 1]},
         {"position": [0, 0, 5], "look_at": [0, 0, 0]},
     ]})

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 
 from camlie import plain
 from camlie.errors import InputError
-from camlie.keyframes import Keyframes
+from camlie.load import keyframes_from_document
 from camlie.schema import KeyframeFile
 from tests.strategies import documents, valid_documents
 
@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def build(document):
     try:
-        return Keyframes.from_document(document)
+        return keyframes_from_document(document)
     except InputError as error:
         return str(error)
 

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field, replace
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
 from camlie import axes as axes_mod
-from camlie import mistakes, se3, so3
+from camlie import se3, so3
 from camlie.errors import InputError, KeyWarning, Problem, option, shown_time
 
 RIGID_TOL = se3.RIGID_TOL
@@ -215,13 +215,13 @@ class Keyframes:
 
     @classmethod
     def from_document(cls, document: Any, *, repair: bool = False) -> "Keyframes":
-        """Keys from a keyframe document: a dict as read from YAML or JSON, or a validated one (a
-        :class:`camlie.schema.KeyframeFile`)."""
-        if isinstance(document, dict):
-            from camlie.load import validate_document
+        """Deprecated (0.4 removes it): use :func:`camlie.load.keyframes_from_document`.
+        The value type does not know the keyframe file's document; the I/O layer does."""
+        warnings.warn("Keyframes.from_document is deprecated; use camlie.load.keyframes_from_document",
+                      DeprecationWarning, stacklevel=2)
+        from camlie.load import keyframes_from_document  # the one import upwards, until 0.4 removes this
 
-            document = validate_document(document)
-        return _from_document(document, repair)
+        return keyframes_from_document(document, repair=repair)
 
 
 def orientations(
@@ -380,85 +380,3 @@ def _optional_array(value: Any, n: int, name: str, problems: list[Problem]) -> n
         return None
     problems += [Problem("is not a finite number", int(k), name) for k in np.flatnonzero(~np.isfinite(array))]
     return array
-
-
-def _all_or_none(values: list[Any], name: str, what: str) -> list[Problem]:
-    missing = [k for k, v in enumerate(values) if v is None]
-    if 0 < len(missing) < len(values):
-        have = [k for k, v in enumerate(values) if v is not None]
-        return [Problem(
-            f"{_keys(have)} {'has' if len(have) == 1 else 'have'} '{name}' but {_keys(missing)} "
-            f"{'does' if len(missing) == 1 else 'do'} not; {what}", missing[0], name)]
-    return []
-
-
-def _keys(keys: Iterable[int], most: int = 8) -> str:
-    keys = list(keys)
-    text = ", ".join(str(k) for k in keys[:most])
-    return ("keyframe " if len(keys) == 1 else "keyframes ") + text + (f" (+{len(keys) - most} more)" if len(keys) > most else "")
-
-
-def _from_document(doc: Any, repair: bool) -> Keyframes:
-    """Build keys from a validated document: group keys by how they give their pose, check and
-    convert each group in one vectorised step, then put the poses back in key order."""
-    keys = doc.keyframes
-    n = len(keys)
-    problems = _all_or_none([k.time for k in keys], "time", "give every key a time, or none")
-    problems += _all_or_none([k.fov for k in keys], "fov", "give every key a field of view, or none")
-    world_up = np.array(doc.up)
-    if np.linalg.norm(world_up) < 1e-12:
-        problems.append(Problem("is the zero vector; the world up needs a direction", field="up"))
-        world_up = np.array([0.0, 1.0, 0.0])
-
-    groups: dict[str, list[int]] = {}
-    for k, key in enumerate(keys):
-        kind = next((name for name in _KINDS if getattr(key, name) is not None), "position")
-        groups.setdefault(kind, []).append(k)
-
-    poses = np.empty((n, 4, 4))
-    targets = np.full((n, 3), np.nan)
-    for kind, members in groups.items():
-        idx = np.array(members)
-        if kind in ("extrinsic", "pose"):
-            mats = np.array([getattr(keys[k], kind) for k in members]).reshape(-1, 4, 4)
-            found, mats = check_poses(mats, kind, idx, repair)
-            problems += found
-            poses[idx] = se3.inverse(mats) if kind == "extrinsic" else mats
-            continue
-        positions = np.array([keys[k].position for k in members])
-        own_up = None
-        if kind == "quaternion":
-            value = np.array([[keys[k].quaternion.x, keys[k].quaternion.y, keys[k].quaternion.z, keys[k].quaternion.w] for k in members])
-        elif kind == "euler":
-            kind, value = "rotation", np.empty((len(members), 3, 3))
-            by_order: dict[tuple[str, bool], list[int]] = {}
-            for i, k in enumerate(members):
-                by_order.setdefault((keys[k].euler.order, keys[k].euler.degrees), []).append(i)
-            for (order, degrees), rows in by_order.items():
-                value[rows] = so3.from_euler(order, np.array([keys[members[i]].euler.angles for i in rows]), degrees)
-        elif kind == "position":
-            value = None
-        else:
-            value = np.array([getattr(keys[k], kind) for k in members])
-            if kind == "look_at":
-                own_up = np.array([(np.nan,) * 3 if keys[k].up is None else keys[k].up for k in members])
-                targets[idx] = value
-        rotations, found = orientations(kind, value, positions, idx, world_up, own_up, doc.axes, repair)
-        problems += found
-        poses[idx] = se3.compose(rotations, positions)
-
-    if problems:
-        raise InputError(sorted(problems, key=lambda p: -1 if p.key is None else p.key))
-    column = lambda name: None if getattr(keys[0], name) is None else np.array([getattr(k, name) for k in keys])  # noqa: E731
-    times, fov = column("time"), column("fov")
-    mistakes.warn(keys, groups, poses, times, fov)
-    holds = np.array([k.hold or 0.0 for k in keys]) if any(k.hold for k in keys) else None
-    return Keyframes(
-        poses=poses, times=times, fov=fov, axes=doc.axes, up=world_up,
-        targets=targets if "look_at" in groups else None, holds=holds,
-        oriented=np.array([k.position is None or any(getattr(k, o) is not None for o in _KINDS[2:]) for k in keys]) if "position" in groups else None,
-    )
-
-
-_KINDS = ("extrinsic", "pose", "quaternion", "euler", "rotvec", "rotation", "look_at")
-"""How a key gives its pose, in the order they are looked for; a bare ``position`` has none."""

@@ -7,7 +7,7 @@ The file says its camera axes itself (``axes:``, default opengl). A ``pick`` kee
 from __future__ import annotations
 
 from camlie.keyframes import Keyframes
-from camlie.load import parse_document, validate_document
+from camlie.load import keyframes_from_document, parse_document, validate_document
 from camlie.readers._common import Pick, check_axes, keyed_by_lines, picked
 
 
@@ -21,6 +21,6 @@ def parse(
         index = picked(pick, len(document["keyframes"]), name)
         document = {**document, "keyframes": [document["keyframes"][i] for i in index]}
     with keyed_by_lines(name, keys=index):
-        keys = Keyframes.from_document(validate_document(document, name), repair=repair)
+        keys = keyframes_from_document(validate_document(document, name), repair=repair)
     check_axes(axes, "keyframe", keys.axes)
     return keys
