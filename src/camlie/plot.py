@@ -41,9 +41,9 @@ from typing import TYPE_CHECKING, Any, BinaryIO, cast
 import numpy as np
 
 from camlie.errors import InputError
-from camlie.export.intrinsics import DEFAULT_FOV
 from camlie.keyframes import Keyframes
 from camlie.path import CameraPath
+from camlie.pinhole import DEFAULT_FOV
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

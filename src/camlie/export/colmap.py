@@ -40,9 +40,10 @@ import numpy as np
 
 from camlie.errors import CamlieWarning, InputError, option
 from camlie.export import Options, mark
-from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
+from camlie.export.intrinsics import frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
 from camlie.path import CameraPath
+from camlie.pinhole import focal_lengths
 
 CAMERAS, POINTS, RIGS, FRAMES = "cameras.txt", "points3D.txt", "rigs.txt", "frames.txt"
 SIDE_FILES = (CAMERAS, POINTS, RIGS, FRAMES)

@@ -71,8 +71,8 @@ from camlie._version import __version__
 from camlie.errors import InputError
 from camlie.export import Options
 from camlie.export.gltf_spec import FLOAT, POINTER, fov_pointer
-from camlie.export.intrinsics import DEFAULT_FOV
 from camlie.path import CameraPath
+from camlie.pinhole import DEFAULT_FOV
 
 ZNEAR = 0.01
 WORLD_UPS = ("y", "z")

@@ -1,5 +1,6 @@
 """The pinhole camera behind the formats that carry intrinsics (COLMAP, NeRF, nerfstudio, glTF):
-its default field of view and render size, its focal lengths, and the names of its frames.
+its default render size and the names of its frames (the field of view and the focal lengths are
+geometry: :mod:`camlie.pinhole`).
 
 The camera is ideal: square pixels, the principal point at the centre, no distortion. What the
 input's cameras had beyond that (``Keyframes.dropped``, set by the readers) is said once per output
@@ -15,9 +16,8 @@ import numpy as np
 from camlie.errors import CamlieNotice, InputError, option
 from camlie.export import Options
 from camlie.path import CameraPath
+from camlie.pinhole import DEFAULT_FOV
 
-DEFAULT_FOV = 50.0
-"""Vertical field of view (degrees) of a path without one."""
 DEFAULT_SIZE = (1920, 1080)
 """Render ``(width, height)`` in pixels without ``--size``."""
 SHOWN_DROPPED = 3
@@ -50,11 +50,6 @@ def note_dropped(path: CameraPath) -> None:
 def vertical_fovs(path: CameraPath) -> np.ndarray:
     """The path's vertical fov per frame (degrees), or :data:`DEFAULT_FOV` on every frame."""
     return np.full(len(path), DEFAULT_FOV) if path.fov is None else np.asarray(path.fov, dtype=float)
-
-
-def focal_lengths(fov: np.ndarray, height: int) -> np.ndarray:
-    """Focal lengths in pixels of a pinhole camera ``height`` pixels high with vertical ``fov`` (degrees)."""
-    return 0.5 * height / np.tan(np.radians(fov) / 2.0)
 
 
 def frame_names(count: int, template: str = "frame_{}.png") -> list[str]:

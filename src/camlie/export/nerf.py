@@ -36,9 +36,10 @@ import numpy as np
 
 from camlie import se3
 from camlie.export import Options
-from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
+from camlie.export.intrinsics import frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
 from camlie.path import CameraPath
+from camlie.pinhole import focal_lengths
 
 def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     gl = path.to_axes("opengl")

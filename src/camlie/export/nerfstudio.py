@@ -40,9 +40,10 @@ import numpy as np
 from camlie import se3
 from camlie.errors import CamlieWarning
 from camlie.export import Options
-from camlie.export.intrinsics import DEFAULT_FOV, render_size, vertical_fovs
+from camlie.export.intrinsics import render_size, vertical_fovs
 from camlie.export.text import CHUNK
 from camlie.path import CameraPath
+from camlie.pinhole import DEFAULT_FOV
 
 DEFAULT_FPS = 30.0
 """Frame rate written for a path whose frames all have one time."""
