@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import RigidTransform, Rotation, Slerp
 
 from camlie import se3
-from camlie.errors import CamlieWarning, InputError
+from camlie.errors import CamlieWarning, InputError, NotRigidWarning
 from camlie.keyframes import Keyframes
 from camlie.methods import METHODS, get_method
 from camlie.methods.turns import NEAR_PI
@@ -529,14 +529,26 @@ def _quarter_turn():
 
 
 def test_linear_is_not_rigid_and_warns():
-    with pytest.warns(CamlieWarning, match=r"not rigid.*orthonormality error") as record:
+    with pytest.warns(NotRigidWarning, match=r"not rigid.*orthonormality error") as record:
         path = interpolate(Keyframes.from_poses(_quarter_turn()), frames=5, method="linear")
     assert "0.707" in str(record[0].message)  # |R^T R - I| at the midpoint: sqrt(2) / 2
+    assert issubclass(record[0].category, CamlieWarning)
     assert not path.rigid
     mid = path.extrinsics[2, :3, :3]
     error = np.linalg.norm(mid.T @ mid - np.eye(3))
     assert error > 0.1
     np.testing.assert_allclose(error, np.sqrt(0.5), rtol=1e-12)
+
+
+def test_not_rigid_is_filtered_by_its_class_and_only_it():
+    """Ignoring NotRigidWarning silences linear's warning and no other: a loop whose last key is its
+    first still says so."""
+    poses = _quarter_turn()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        warnings.simplefilter("ignore", NotRigidWarning)
+        interpolate(Keyframes.from_poses(np.concatenate([poses, poses[:1]])), frames=9, method="linear", loop=True)
+    assert [w.category for w in caught] == [CamlieWarning] and "keyframe 0 again" in str(caught[0].message)
 
 
 @settings(max_examples=30, deadline=None)

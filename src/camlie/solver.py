@@ -18,7 +18,7 @@ from camlie import axes as axes_mod
 from camlie import se3
 from camlie import timing as clock
 from camlie.curves import CURVE_NAMES, Shape, get_curve, smoothness
-from camlie.errors import CamlieNotice, CamlieWarning, InputError, option
+from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, option
 from camlie.keyframes import Keyframes, look_at_rotations
 from camlie.methods import Method, get_method
 from camlie.orient import ORIENTS, aim
@@ -151,7 +151,7 @@ def interpolate(
     out[on_key] = points[at[on_key]]
     with warnings.catch_warnings():
         if orient != "keys":  # the orientation is replaced below, so the frames end up rigid
-            warnings.filterwarnings("ignore", message="method 'linear' is not rigid")
+            warnings.simplefilter("ignore", NotRigidWarning)
         poses, raw = solver.decode(out)
     poses[on_key] = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")[at[on_key] % count]
 
