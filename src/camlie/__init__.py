@@ -65,6 +65,9 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
+    """The public names (``__all__``), the submodules and the module's dunders, imported or not yet:
+    what ``dir(camlie)``, ``help(camlie)`` and tab completion show (not this file's own imports)."""
     import pkgutil
 
-    return sorted({*globals(), *_EXPORTS, *(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))})
+    submodules = (m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
+    return sorted({*__all__, *submodules, *(name for name in globals() if name.startswith("__"))})

@@ -8,6 +8,7 @@ file's name, as its errors do (:func:`warnings_named`).
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -146,6 +147,20 @@ def shown_time(seconds: float) -> str:
     print alike (``1403715572.2121432``, where ``:g`` gives ``1.40372e+09`` for every key of a TUM file)."""
     text = repr(float(seconds))
     return text[:-2] if text.endswith(".0") else text
+
+
+def shown_span(first: float, last: float) -> str:
+    """``"first to last s"`` with three significant digits of the span's length, both ends to the
+    same decimals (``0 to 13.3 s``; a TUM capture ``1403715572.2 to 1403715600.1 s``), for reprs."""
+    length = abs(float(last) - float(first))
+    decimals = min(max(2 - math.floor(math.log10(length)), 0), 9) if 0 < length < math.inf else 3
+    ends = (f"{float(t):.{decimals}f}" for t in (first, last))
+    return " to ".join(e.rstrip("0").rstrip(".") if "." in e else e for e in ends) + " s"
+
+
+def shown_tags(fov: object, size: tuple[int, int] | None) -> list[str]:
+    """The optional parts of a repr: ``fov`` when there is one, ``size 1280x720`` when known."""
+    return (["fov"] if fov is not None else []) + ([f"size {size[0]}x{size[1]}"] if size is not None else [])
 
 
 def shown_value(value: object, most: int = 40) -> str:

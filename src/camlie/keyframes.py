@@ -16,7 +16,7 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import mistakes, se3, so3
-from camlie.errors import InputError, KeyWarning, Problem, option, shown_time
+from camlie.errors import InputError, KeyWarning, Problem, option, shown_span, shown_tags, shown_time
 
 RIGID_TOL = se3.RIGID_TOL
 """Rotations off orthonormal (``|R^T R - I|_F``) by at most this are kept as they are."""
@@ -130,6 +130,14 @@ class Keyframes:
 
     def __len__(self) -> int:
         return len(self.poses)
+
+    def __repr__(self) -> str:
+        """``Keyframes(5 keys, 0 to 4 s, axes opengl)`` (``untimed`` without times), plus ``fov``,
+        ``holds``, the image size and ``loop`` where the keys have them: a summary, not the arrays."""
+        times = "untimed" if self.times is None else shown_span(self.times[0], self.times[-1])
+        parts = [f"{len(self.poses)} keys", times, f"axes {self.axes}", *shown_tags(self.fov, self.size)]
+        parts += (["holds"] if self.holds is not None else []) + (["loop"] if self.loop else [])
+        return f"Keyframes({', '.join(parts)})"
 
     @property
     def positions(self) -> np.ndarray:

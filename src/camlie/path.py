@@ -10,6 +10,7 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
+from camlie.errors import shown_span, shown_tags
 
 if TYPE_CHECKING:
     from camlie.keyframes import Keyframes
@@ -43,6 +44,16 @@ class CameraPath:
 
     def __len__(self) -> int:
         return len(self.times)
+
+    def __repr__(self) -> str:
+        """``CameraPath(400 frames, 0 to 13.3 s, lie catmull-rom, axes opengl)``, plus ``fov`` and
+        the image size where the path has them: a summary, not the arrays."""
+        n = len(self.times)
+        parts = [f"{n} frame{'' if n == 1 else 's'}"]
+        if n:
+            parts.append(shown_span(self.times[0], self.times[-1]))
+        parts += [f"{self.method} {self.curve}", f"axes {self.axes}"]
+        return f"CameraPath({', '.join(parts + shown_tags(self.fov, self.size))})"
 
     @property
     def rigid(self) -> bool:
