@@ -1,5 +1,5 @@
 """The curves (piecewise, catmull-rom, c2) on every method: continuity measured at the keys, the
-invariance table of math.md section 6, keys hit, keys on one geodesic reproduced, the c2 solve
+invariance table of docs/math.md section 3.5, keys hit, keys on one geodesic reproduced, the c2 solve
 (end conditions, loops, the banded solver, its cost and its warning), loops and their seam, and
 the curve options through the CLI.
 
@@ -162,7 +162,7 @@ def test_tension_and_bias_change_the_curve():
 
 
 # ---------------------------------------------------------------------------------------------
-# Invariance table (math.md section 6, "Splines")
+# Invariance table (docs/math.md section 3.5)
 
 
 def _world_change():
@@ -295,7 +295,7 @@ def test_reversal(method, curve, keys):
 @pytest.mark.parametrize("ends", ["natural", "chord"])
 @pytest.mark.parametrize("method", ["lie", "quaternion"])
 def test_c2_is_not_reversal_invariant(method, ends):
-    """math.md: c2 is not reversal-invariant (5.8e-2 there): the twist cubics live in the tangent
+    """docs/math.md section 3.5: c2 is not reversal-invariant: the twist cubics live in the tangent
     space of each segment's first key, which reversal swaps. It differs measurably here."""
     poses, times = _near_half_turn_keys()
     samples = np.linspace(times[0], times[-1], 41)

@@ -1,5 +1,5 @@
 """Properties of the interpolation methods (lie, quaternion, linear) through ``interpolate`` and
-through the method classes directly: rigidity, keys hit, invariances (math.md section 6), agreement
+through the method classes directly: rigidity, keys hit, invariances (docs/math.md section 3.5), agreement
 with scipy, and the 180-degree rule of ``camlie.methods.turns``.
 
 Tolerances: 1e-12 times ``1 + max |entry|`` of the poses involved (centres go up to a few hundred
@@ -143,7 +143,7 @@ def _rounded_keys():
 def test_keys_accepted_as_rigid_give_a_rigid_path(method):
     """BUG (keyframes.py): keys within ORTHONORMAL_TOL are accepted but never projected onto SO(3)
     (Keyframes.__post_init__ drops the fixed matrices check_poses returns), so every frame of a
-    lie or quaternion path inherits their ~1e-8 orthonormality error; math.md section 1 says to
+    lie or quaternion path inherits their ~1e-8 orthonormality error; docs/math.md section 1.2 says to
     project near-orthonormal input."""
     keys = _rounded_keys()
     with warnings.catch_warnings():
@@ -197,7 +197,7 @@ def _step_angles(keys):
 
 
 # ---------------------------------------------------------------------------------------------
-# Invariances (math.md section 6)
+# Invariances (docs/math.md section 3.5)
 
 
 @pytest.mark.parametrize("method", ALL)

@@ -86,7 +86,7 @@ def test_target_orbit_aims_at_the_centre_all_along(method, curve, loop):
 
 def test_target_mode_fixes_what_quaternion_keys_miss():
     """With the keys' orientations, slerp + lerp drifts 4.5 degrees off the target between keys
-    (math.md 2); aiming puts it back on."""
+    (its centres move on chords, docs/math.md section 3.2); aiming puts it back on."""
     keys = _orbit(5)
     off = interpolate(keys, frames=201, method="quaternion", curve="piecewise")
     assert np.degrees(_angle(_view(off.poses), -off.positions).max()) > 4.0

@@ -7,7 +7,7 @@ identity these are the world axes.
 
 The paper interpolates world-to-camera extrinsics ``M`` with ``T = Mt Ms^-1`` and
 ``M(t) = exp(t log T) Ms``; camlie's lie method on camera-to-world poses gives exactly the inverse
-path (math.md section 2), checked here against scipy's expm/logm.
+path (docs/math.md section 3.5, inversion), checked here against scipy's expm/logm.
 """
 
 from __future__ import annotations

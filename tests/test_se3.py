@@ -48,7 +48,7 @@ def test_log_of_exp_is_identity_below_pi(xi):
 @FAST
 @given(translations(), rotvecs(min_angle=PI, max_angle=PI))
 def test_log_of_exp_at_exactly_pi_is_one_of_the_two_screws(rho, phi):
-    """At pi the log is set-valued: compare through exp (math.md section 6)."""
+    """At pi the log is set-valued: compare through exp (docs/math.md section 1.2)."""
     xi = np.concatenate([rho, phi])
     back = se3.log(se3.exp(xi))
     assert abs(np.linalg.norm(back[3:]) - PI) < 1e-12

@@ -292,7 +292,7 @@ def test_small_angle_branches_are_accurate(theta):
 @settings(max_examples=60, deadline=None)
 @given(st.floats(so3.TAYLOR_CD, PI))
 def test_closed_forms_are_accurate_above_the_thresholds(theta):
-    """A and B to 1e-15 everywhere. C and D in closed form cancel: math.md section 1 puts their
+    """A and B to 1e-15 everywhere. C and D in closed form cancel: docs/math.md section 1.3 puts their
     relative error at ~6 eps/theta^2 and ~12 eps/theta^2, the price of switching at TAYLOR_CD; this
     test holds them to twice that model (the continuity test below is the strict one)."""
     a, b, c, d = _ours(theta)

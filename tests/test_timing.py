@@ -197,7 +197,7 @@ def test_repeated_turning_key_is_refused_under_chord_timing(method):
 
 
 def test_scale_pitfall_metres_to_millimetres():
-    """math.md 4: converting metres to mm with L scaled too leaves the centripetal fractions alone;
+    """docs/math.md section 5.1: converting metres to mm with L scaled too leaves the centripetal fractions alone;
     with L fixed they move."""
     poses, times = _fixed_keys()
     mm = poses.copy()

@@ -1,6 +1,6 @@
 """Numbers instead of pictures: how rigid, how long, how even and how smooth a camera path is.
 
-Two kinds of measurement (``math.md`` section 5), both plain vectorised numpy in float64:
+Two kinds of measurement (``docs/math.md`` section 6), both plain vectorised numpy in float64:
 
 - :func:`path_metrics` reads a dense path (frame times and camera-to-world poses, from camlie or
   from another tool): rigidity, length, speed uniformity, angular and linear acceleration and jerk.
@@ -211,7 +211,7 @@ def _step_measures(poses: np.ndarray, length_scale: float) -> _Steps:
 
 def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | None = None, *,
                  raw: np.ndarray | None = None) -> dict[str, Any]:
-    """Rigidity, length, speed uniformity and smoothness of a dense path (``math.md`` section 5).
+    """Rigidity, length, speed uniformity and smoothness of a dense path (``docs/math.md`` section 6.1).
 
     ``times`` ``(N,)`` strictly increasing seconds, ``poses`` ``(N, 4, 4)`` camera-to-world,
     ``N >= 4``. ``length_scale`` ``L`` (m/rad) defaults to :func:`default_length_scale` of the
@@ -316,7 +316,7 @@ def one_sided_derivatives(x: np.ndarray, h: np.ndarray | float) -> tuple[np.ndar
 
     ``v+ = (18 x(h) - 9 x(2h) + 2 x(3h)) / (6h)``, ``v- = (-18 x(-h) + 9 x(-2h) - 2 x(-3h)) / (6h)``,
     ``a+- = (-5 x(+-h) + 4 x(+-2h) - x(+-3h)) / h^2``: the one-sided four-point stencils with
-    ``x(0) = 0`` (``math.md`` section 5, checked here). Taylor-expanding ``x(s) = sum x_n s^n / n!``
+    ``x(0) = 0`` (``docs/math.md`` section 6.2, checked here). Taylor-expanding ``x(s) = sum x_n s^n / n!``
     on one side, the weights cancel every term below the fourth, so they are exact for cubics and
 
     - ``v+- = x'(0+-) +- x''''(0+-) h^3 / 4 + O(h^4)``: third order;

@@ -7,7 +7,7 @@ rotation is the batch case with no leading axes. Conventions, stated once:
 - quaternions are scalar-last ``(x, y, z, w)``, as in scipy and glTF;
 - ``hat(phi)`` is the skew matrix with ``hat(phi) @ v == cross(phi, v)``.
 
-Closed forms follow ``math.md`` section 1: ``exp(phi) = cos(theta) I + A hat(phi) + B phi phi^T`` with
+Closed forms follow ``docs/math.md`` section 1: ``exp(phi) = cos(theta) I + A hat(phi) + B phi phi^T`` with
 ``A = sin(theta)/theta`` and ``B = (1 - cos(theta))/theta^2``; the log goes through a quaternion
 (Shepperd's rule) and ``atan2``, so it is exact up to and including 180 degrees.
 """
@@ -20,7 +20,7 @@ import numpy as np
 
 # Below TAYLOR_CD the coefficients C and D switch from their closed forms, which lose about
 # 6 eps/theta^2 and 12 eps/theta^2 to cancellation, to their power series, summed far enough that
-# both sides of the switch agree to about 1e-15 (math.md section 1).
+# both sides of the switch agree to about 1e-14 (``docs/math.md`` section 1.3).
 TAYLOR_CD = 0.5
 TAYLOR_ROTVEC = 1e-3
 """Below this angle ``theta / sin(theta / 2)`` uses its Taylor series."""
