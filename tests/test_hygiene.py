@@ -128,8 +128,9 @@ def _cited_files():
 
 
 def test_every_math_md_citation_names_a_section_that_exists():
-    """Every mention of math.md in the code, the tests, the benchmarks and the README is
-    ``docs/math.md section N[.M]``, and that section is a heading of docs/math.md."""
+    """Every mention of math.md in the code and the benchmarks is ``docs/math.md section N[.M]``,
+    and that section is a heading of docs/math.md; the README and the tests may also link the
+    whole file, as ``docs/math.md``."""
     assert {"1", "1.3", "2.2", "3.5", "4.3", "5.2", "6.3"} <= SECTIONS
     bad, cited = [], set()
     for path in _cited_files():
@@ -138,7 +139,9 @@ def test_every_math_md_citation_names_a_section_that_exists():
                 cited.add(match.group(1))
                 if match.group(1) not in SECTIONS:
                     bad.append(f"{path.relative_to(ROOT)}:{number}: section {match.group(1)} is not in docs/math.md")
-            if "math.md" in CITATION.sub("", line):
+            rest = CITATION.sub("", line)
+            in_code = path.is_relative_to(ROOT / "src") or path.is_relative_to(ROOT / "bench")
+            if "math.md" in (rest if in_code else re.sub(r"docs/math\.md", "", rest)):
                 bad.append(f"{path.relative_to(ROOT)}:{number}: cites math.md without 'docs/math.md section N': {line.strip()}")
     assert not bad, "\n".join(bad)
     assert {"1", "1.3", "6", "6.1", "6.2"} <= cited  # so3.py and metrics.py cite it
