@@ -125,12 +125,12 @@ def test_plot_through_the_cli(cli, tmp_path):
 def test_cli_choices_match_the_library():
     from typing import get_args
 
-    from camlie import cli, curves, export, methods, orient, readers, solver, timing
+    from camlie import cli, curves, formats, methods, orient, solver, timing
 
     assert set(get_args(cli.Method)) == set(methods.METHODS)
     assert set(get_args(cli.CurveName)) == set(curves.CURVE_NAMES)
-    assert set(get_args(cli.Format)) == set(export.FORMATS)
-    assert set(get_args(cli.Source)) == set(readers.READERS)
+    assert set(get_args(cli.Format)) == {f.name for f in formats.RECORDS if f.writer}
+    assert set(get_args(cli.Source)) == {f.name for f in formats.RECORDS if f.reader}
     assert set(get_args(cli.Timing)) == set(timing.TIMINGS)
     assert set(get_args(cli.Ease)) == set(timing.EASES)
     assert set(get_args(cli.Speed)) == set(solver.SPEEDS)

@@ -31,14 +31,15 @@ _EXPORTS = {
     "InputError": "camlie.errors",
     "CamlieWarning": "camlie.errors",
     "METHODS": "camlie.methods",
-    "FORMATS": "camlie.export",
+    "FORMATS": "camlie.formats",
 }
 
 __all__ = ["__version__", *_EXPORTS]
 
 if TYPE_CHECKING:
     from camlie.errors import CamlieWarning, InputError
-    from camlie.export import FORMATS, write
+    from camlie.export import write
+    from camlie.formats import FORMATS
     from camlie.keyframes import Keyframes
     from camlie.compare import compare
     from camlie.load import load_keyframes, parse_keyframes

@@ -14,11 +14,12 @@ import sys
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from typing import Annotated, Any, Literal, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional
 
 import typer
 from typer._click.types import FloatRange  # typer's own click (camlie needs typer < 0.29)
 
+from camlie import formats
 from camlie._version import __version__
 
 # Pydantic scans every installed package's entry points for plugins on first use (~15 ms of
@@ -30,8 +31,12 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 # here so that the CLI module imports nothing heavy before a command runs.
 Method = Literal["lie", "quaternion", "linear"]
 CurveName = Literal["catmull-rom", "c2", "piecewise"]
-Format = Literal["csv", "json", "tum", "npy", "gltf", "glb", "kitti", "colmap", "nerf", "nerfstudio"]
-Source = Literal["keys", "tum", "kitti", "colmap", "nerf", "nerfstudio", "nerfstudio-keyframes", "euroc", "csv", "json"]
+if TYPE_CHECKING:  # the choices are the registry's, known only when it is read
+    Format = str
+    Source = str
+else:
+    Format = Literal[formats.WRITERS]
+    Source = Literal[formats.READERS]
 WorldUp = Literal["y", "z"]
 Axes = Literal["opengl", "opencv"]
 Timing = Literal["given", "uniform", "chord", "centripetal"]
@@ -45,10 +50,6 @@ MAX_FRAMES = 20_000_000
 
 DEFAULT_FOV = 50.0
 """camlie.export.intrinsics.DEFAULT_FOV, the vertical fov (degrees) of keys without one, for --help."""
-
-PROGRESS_FRAMES = {"csv": 200_000, "tum": 200_000, "kitti": 200_000, "colmap": 100_000, "json": 40_000, "nerf": 40_000, "nerfstudio": 40_000}
-"""Outputs of at least this many frames (about a second of writing) show a progress bar, when
-standard error is a terminal; the binary formats write millions of frames in well under a second."""
 
 app = typer.Typer(
     name="camlie",
@@ -357,18 +358,13 @@ def interp(
     file_order: FileOrderOpt = False,
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
-    from camlie.export import format_for, side_file_names, write
+    from camlie.export import format_for, write
     from camlie.solver import interpolate
 
     options = _path_keywords(locals(), [curve])
     fmt = format_for(output, format)
-    ignored = [
-        open_seam and loop is False and "--open-seam shapes a --loop",
-        out_axes is not None and fmt in FIXED_AXES and f"--out-axes: {fmt} cameras always use {FIXED_AXES[fmt]} axes",
-        size is not None and fmt not in ("colmap", "nerf", "nerfstudio") and "--size is for formats with intrinsics (colmap, nerf, nerfstudio)",
-        (world_up != "y" or scene is not None) and fmt not in ("gltf", "glb") and "--world-up and --scene are for glTF output (gltf, glb)",
-        force and not side_file_names(fmt) and f"--force replaces side files written beside -o, and {fmt} writes none",
-    ]
+    ignored = [open_seam and loop is False and "--open-seam shapes a --loop",
+               *_not_for(formats.get(fmt), out_axes=out_axes, size=size, world_up=world_up, scene=scene, force=force)]
     for reason in filter(None, ignored):
         _say("warning", f"{reason}; ignored here")
     dimensions = _size(size)
@@ -388,9 +384,20 @@ def interp(
         _say("note", f"wrote {len(path):,} frames ({method}, {curve}, {fmt}) to {output}")
 
 
-FIXED_AXES = {"gltf": "glTF's (OpenGL)", "glb": "glTF's (OpenGL)", "kitti": "OpenCV", "colmap": "OpenCV",
-              "nerf": "OpenGL", "nerfstudio": "OpenGL"}
-"""Formats whose camera axes are part of the format."""
+def _not_for(record: formats.Format, *, out_axes: str | None, size: str | None, world_up: str, scene: str | None,
+             force: bool) -> list[str]:
+    """Why each output option given does not apply to the format ``record`` (its record says)."""
+    def having(flag: str) -> str:
+        return ", ".join(f.name for f in formats.RECORDS if f.writer and getattr(f, flag))
+
+    fmt = record.name
+    ignored = [
+        out_axes is not None and record.fixed_axes and f"--out-axes: {fmt} cameras always use {record.axes_text} axes",
+        size is not None and not record.intrinsics and f"--size is for formats with intrinsics ({having('intrinsics')})",
+        (world_up != "y" or scene is not None) and not record.gltf and f"--world-up and --scene are for glTF output ({having('gltf')})",
+        force and not record.side_files and f"--force replaces side files written beside -o, and {fmt} writes none",
+    ]
+    return [reason for reason in ignored if reason]
 
 
 @contextmanager
@@ -439,7 +446,8 @@ def _size(size: str | None) -> tuple[int, int] | None:
 @contextmanager
 def _progress(total: int, output: str | None, fmt: str) -> Iterator[Callable[[int], None] | None]:
     """A rich progress bar on stderr for outputs that take a second or more, when stderr is a terminal."""
-    if total < PROGRESS_FRAMES.get(fmt, 10**12) or not sys.stderr.isatty():
+    threshold = formats.get(fmt).progress_frames  # about a second of writing; binary formats need none
+    if threshold is None or total < threshold or not sys.stderr.isatty():
         yield None
         return
     from rich.progress import Progress

@@ -1,13 +1,13 @@
 """Writers: one module per output format, each with ``write(path, stream, options)``.
 
-:func:`write` picks the format (``format=``, else the file's extension, else ``csv``), converts the
-path to the requested camera axes (by default the format's own, :data:`DEFAULT_AXES`, else the
-path's), and writes atomically: into a temporary file beside the target, renamed over it only when
-complete, so a failure leaves no partial file and never clobbers an existing one. Adding a format
-means adding a module and a line in ``FORMATS``.
+:func:`write` picks the format (``format=``, else the file's name or extension, else ``csv``),
+converts the path to the requested camera axes (by default the format record's ``write_axes``,
+else the path's), and writes atomically: into a temporary file beside the target, renamed over it
+only when complete, so a failure leaves no partial file and never clobbers an existing one. Adding
+a format means adding a module and its record in :mod:`camlie.formats`.
 
 Side files: a format that writes companions beside its output (COLMAP's ``cameras.txt`` ...) names
-them in its module's ``SIDE_FILES`` and opens each with ``options.side(name)``. The user named only
+them in its record's ``side_files`` and opens each with ``options.side(name)``. The user named only
 the output, so before anything is written each side file that exists is checked: one that camlie
 wrote (its leading comment lines hold :data:`MARK`, which every side file camlie writes carries) may
 be replaced; any other is refused (``force=True``, ``--force``, replaces it). Every file of one
@@ -29,6 +29,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import BinaryIO
 
+from camlie import formats
 from camlie.errors import InputError, Problem, option
 from camlie.path import CameraPath
 
@@ -59,30 +60,8 @@ class Options:
         if self.progress is not None:
             self.progress(frames)
 
-FORMATS: dict[str, tuple[str, bool]] = {
-    "csv": ("camlie.export.csv", False),
-    "json": ("camlie.export.json", False),
-    "tum": ("camlie.export.tum", False),
-    "npy": ("camlie.export.npy", True),
-    "gltf": ("camlie.export.gltf", False),
-    "glb": ("camlie.export.glb", True),
-    "kitti": ("camlie.export.kitti", False),
-    "colmap": ("camlie.export.colmap", False),
-    "nerf": ("camlie.export.nerf", False),
-    "nerfstudio": ("camlie.export.nerfstudio", False),
-}
-"""Format name -> (module, binary?)."""
-
-DEFAULT_AXES: dict[str, str] = {"tum": "opencv"}
-"""Formats whose poses are in given camera axes unless the caller asks for others: TUM poses are of
-the camera's optical frame (OpenCV axes), as the TUM RGB-D benchmark and the SLAM systems that
-write TUM files define them, whatever the path's axes. The other formats keep the path's axes (csv,
-json, npy) or have fixed axes of their own, whatever ``axes`` says (kitti and colmap OpenCV; gltf,
-glb, nerf and nerfstudio OpenGL)."""
-
-EXTENSIONS = {".csv": "csv", ".json": "json", ".tum": "tum", ".txt": "tum", ".npy": "npy", ".gltf": "gltf", ".glb": "glb", ".kitti": "kitti"}
-NAMES = {"images.txt": "colmap", "transforms.json": "nerf", "camera_path.json": "nerfstudio"}
-"""File names that say their format, ahead of the extension (``images.txt`` is not TUM)."""
+WRITERS = formats.WRITERS
+"""The formats written (``-f``): those of :data:`camlie.formats.FORMATS` with a writer, the default first."""
 
 MARK = "written by camlie"
 """The comment every side file camlie writes holds in its header (``# written by camlie 0.3.0``)."""
@@ -131,30 +110,26 @@ def check_side_files(target: Path, names: tuple[str, ...], fmt: str, *, force: b
 
 
 def side_file_names(fmt: str) -> tuple[str, ...]:
-    """The side files format ``fmt`` writes beside its output file: its module's ``SIDE_FILES``."""
-    return tuple(getattr(importlib.import_module(FORMATS[fmt][0]), "SIDE_FILES", ()))
+    """The side files format ``fmt`` writes beside its output file (its record's ``side_files``)."""
+    return formats.get(fmt).side_files
 
 
 def format_for(target: str | Path | None, format: str | None = None) -> str:
-    """The format to write: ``format`` if given, else from ``target``'s name (:data:`NAMES`, and
-    ``transforms_*.json``, the NeRF synthetic scenes' splits, as the readers take them) or
-    extension, else ``csv``."""
+    """The format to write: ``format`` if given, else from ``target``'s name (the formats'
+    :attr:`~camlie.formats.Format.names`, as the readers take them: ``images.txt``,
+    ``transforms.json`` and ``transforms_*.json``, ``camera_path.json``) or extension (their write
+    suffixes: ``.txt`` is TUM here, though the readers tell a ``.txt`` by its content), else
+    :data:`camlie.formats.DEFAULT_WRITER`."""
     if format is not None:
-        if format not in FORMATS:
-            raise InputError(f"unknown format {format!r}; choose one of {', '.join(FORMATS)}")
-        return format
+        return formats.checked(format, WRITERS)
     if target is None or str(target) == "-":
-        return "csv"
-    if Path(target).name.lower() in NAMES:
-        return NAMES[Path(target).name.lower()]
-    if Path(target).name.lower().startswith("transforms_") and Path(target).suffix.lower() == ".json":
-        return "nerf"
-    suffix = Path(target).suffix.lower()
-    if suffix not in EXTENSIONS:
+        return formats.DEFAULT_WRITER
+    found = formats.named(str(target), WRITERS) or next(iter(formats.by_suffix(str(target), WRITERS, writing=True)), None)
+    if found is None:
         raise InputError(
             f"cannot tell the format of '{target}' from its extension; pass {option('format')} with one of "
-            f"{', '.join(FORMATS)}, or use one of {', '.join(EXTENSIONS)}")
-    return EXTENSIONS[suffix]
+            f"{', '.join(WRITERS)}, or use one of {', '.join(formats.suffixes(WRITERS, writing=True))}")
+    return found
 
 
 def write(
@@ -171,14 +146,14 @@ def write(
 ) -> str:
     """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
     stream) in ``format``, with poses in camera ``axes`` (default: the format's
-    :data:`DEFAULT_AXES`, else the path's). ``progress``, ``size``, ``world_up`` and ``scene`` are
+    record's ``write_axes``, else the path's). ``progress``, ``size``, ``world_up`` and ``scene`` are
     as in :class:`Options`; ``force`` replaces side files that camlie did not write (see the module
     docstring). Returns the format."""
     name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
     fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
-    module_name, binary = FORMATS[fmt]
-    writer = importlib.import_module(module_name)
-    axes = DEFAULT_AXES.get(fmt) if axes is None else axes
+    record = formats.get(fmt)
+    writer, binary = importlib.import_module(record.writer or ""), record.binary  # every name in WRITERS has a writer
+    axes = record.write_axes if axes is None else axes
     if axes is not None:
         from camlie.axes import AXES
 

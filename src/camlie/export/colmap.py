@@ -38,15 +38,16 @@ from typing import BinaryIO
 
 import numpy as np
 
+from camlie import formats
 from camlie.errors import CamlieWarning, InputError, option
 from camlie.export import Options, mark
 from camlie.export.intrinsics import focal_lengths, frame_names, render_size, vertical_fovs
 from camlie.export.text import CHUNK
 from camlie.path import CameraPath
 
-CAMERAS, POINTS, RIGS, FRAMES = "cameras.txt", "points3D.txt", "rigs.txt", "frames.txt"
-SIDE_FILES = (CAMERAS, POINTS, RIGS, FRAMES)
-"""The files written beside ``images.txt``."""
+SIDE_FILES = formats.get("colmap").side_files
+"""The files written beside ``images.txt`` (the colmap record's ``side_files``)."""
+CAMERAS, POINTS, RIGS, FRAMES = SIDE_FILES
 BINARY_MODEL = ("cameras.bin", "images.bin", "points3D.bin", "rigs.bin", "frames.bin")
 """A binary model's files: COLMAP and pycolmap read them before a text model in the same folder."""
 

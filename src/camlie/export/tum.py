@@ -4,7 +4,7 @@ Camera-to-world, scalar-last quaternion, space separated, ``#`` comments: what e
 benchmark tools read. The poses are of the camera's optical frame (OpenCV axes: x right, y down,
 z forward), as the TUM RGB-D and the SLAM systems that write TUM files define them, whatever the
 path's axes, unless the caller asks for others (``axes=``, ``--out-axes``; see
-:data:`camlie.export.DEFAULT_AXES`). The first line, ``# camlie VERSION METHOD path, camera axes
+the tum record's ``write_axes`` in :mod:`camlie.formats`). The first line, ``# camlie VERSION METHOD path, camera axes
 AXES``, records the axes written; camlie's TUM reader honours it.
 """
 

@@ -9,23 +9,11 @@ keeps a range of the poses and every K-th of them (a dense SLAM trajectory is fa
 check. The syntax of the whole file is checked (a line that is not a pose at all refuses it); the
 values of the poses kept are (a rotation, finite numbers, increasing times).
 
-========================  ====================================================  ==========
-name                      file                                                  axes
-========================  ====================================================  ==========
-``keys``                  camlie keyframe file (YAML or JSON)                   its own
-``tum``                   TUM RGB-D ``timestamp tx ty tz qx qy qz qw``          opencv [1]
-``kitti``                 KITTI odometry, 3x4 per line                          opencv
-``colmap``                COLMAP ``images.txt`` (+ ``cameras.txt`` beside it)   opencv
-``nerf``                  NeRF / instant-ngp / nerfstudio ``transforms.json``   opengl
-``nerfstudio``            nerfstudio ``camera_path.json``, its ``camera_path``  opengl
-``nerfstudio-keyframes``  nerfstudio ``camera_path.json``, its ``keyframes``    opengl
-``euroc``                 EuRoC / ASL pose CSV (``#timestamp, p_RS_R_x, ...``)  opencv [1]
-``csv``                   camlie's CSV output                                   opengl [1]
-``json``                  camlie's JSON output                                  its own
-========================  ====================================================  ==========
-
-[1] The format does not say; ``axes=`` (``--in-axes``) overrides the default, and the header of
-a TUM or CSV file that camlie wrote (``# camlie ... camera axes opencv``), which says.
+The formats, their readers, names, suffixes and camera axes are the records of
+:mod:`camlie.formats` (the README's Formats table lists them); each reader module's docstring
+states the rest. Where a format does not say its camera axes (tum, euroc, csv), ``axes=``
+(``--in-axes``) overrides the record's, and so does the header of a TUM or CSV file that camlie
+wrote (``# camlie ... camera axes opencv``), which says.
 """
 
 from __future__ import annotations
@@ -38,97 +26,44 @@ from typing import Any
 
 import numpy as np
 
+from camlie import formats
 from camlie.errors import CamlieWarning, InputError, option, warnings_named
-from camlie.export import NAMES  # the file names that say their format, for reading as for writing
 from camlie.keyframes import Keyframes
 from camlie.load import Source, read_text
 from camlie.readers._common import Pick
 
-READERS: dict[str, tuple[str, str]] = {
-    "keys": ("camlie.readers.keys", "parse"),
-    "tum": ("camlie.readers.tum", "parse"),
-    "kitti": ("camlie.readers.kitti", "parse"),
-    "colmap": ("camlie.readers.colmap", "parse"),
-    "nerf": ("camlie.readers.nerf", "parse"),
-    "nerfstudio": ("camlie.readers.nerfstudio", "parse"),
-    "nerfstudio-keyframes": ("camlie.readers.nerfstudio", "parse_keyframes"),
-    "euroc": ("camlie.readers.euroc", "parse"),
-    "csv": ("camlie.readers.csv", "parse"),
-    "json": ("camlie.readers.json", "parse"),
-}
-"""Format name (``--from``) -> (module, parse function)."""
-
-SUFFIXES = {".tum": "tum", ".kitti": "kitti", ".csv": "csv", ".yaml": "keys", ".yml": "keys"}
-"""File extensions that say their format (``.txt`` and ``.json`` do not: the content does)."""
-
-_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
-_INTEGER = re.compile(r"^[-+]?\d+$")
+READERS = formats.READERS
+"""The formats read (``--from``): those of :data:`camlie.formats.FORMATS` with a reader."""
 
 
 def detect(name: str, text: str) -> str:
-    """The reader for a file: from its name where that is unambiguous (:data:`NAMES`,
-    ``transforms_*.json``, :data:`SUFFIXES`; a ``.csv`` with an EuRoC header is ``euroc``), else
-    from its content. Raises :class:`InputError` when neither tells."""
-    path = Path(name)
-    lower = path.name.lower()
-    if lower in NAMES:
-        return NAMES[lower]
-    if lower.startswith("transforms_") and lower.endswith(".json"):
-        return "nerf"  # the NeRF synthetic scenes' transforms_train.json, _val, _test
-    if path.suffix.lower() in SUFFIXES:
-        named = SUFFIXES[path.suffix.lower()]
-        return "euroc" if named == "csv" and _is_euroc(text) else named
+    """The reader for a file: from its name where that says (the formats' :attr:`~camlie.formats.Format.names`,
+    then their read suffixes; where several formats share a suffix, the first whose content says so,
+    else the last: a ``.csv`` with an EuRoC header is ``euroc``), else from its content, each format's
+    :mod:`~camlie.readers.sniff` predicate in registry order. Raises :class:`InputError` when neither tells."""
+    found = formats.named(name, READERS)
+    if found is not None:
+        return found
     try:
-        found = _from_content(text)
+        candidates = formats.by_suffix(name, READERS, writing=False)
+        if candidates:
+            return next((f for f in candidates[:-1] if _says(f, text)), candidates[-1])
+        found = next((f for f in formats.RECORDS if f.reader and f.sniff and _says(f.name, text)), None)
     except InputError as error:
         raise error.with_source(name) from None
     if found is None:
         raise InputError(
             f"cannot tell the format from the name or the content; pass {option('format', where='load')} "
             f"with one of {', '.join(READERS)}", name)
-    return found
+    return found.name
 
 
-def _from_content(text: str) -> str | None:
-    stripped = text.lstrip()
-    if stripped[:1] in ("{", "["):
-        if re.search(r'"camera_path"\s*:', text):
-            return "nerfstudio"
-        if re.search(r'"transform_matrix"\s*:', text):
-            return "nerf"
-        if re.search(r'"camlie"\s*:', text) and re.search(r'"frames"\s*:', text):
-            return "json"
-        if re.search(r'"keyframes"\s*:', text):
-            return "keys"
-        return None
-    head = text[:4096]
-    if _is_euroc(head):
-        return "euroc"
-    if "Image list with two lines of data per image" in head or "IMAGE_ID, QW, QX, QY, QZ" in head:
-        return "colmap"
-    if "Camera list with one line of data per camera" in head:
-        raise InputError("is COLMAP's cameras.txt, which has no poses; read the images.txt beside it (its field of view comes from this file)")
-    first = next((line.strip() for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")), None)
-    if first is None:
-        return None
-    if "," in first:
-        header = {column.strip().lower() for column in first.split(",")}
-        if {"time", "x", "y", "z", "qx", "qy", "qz", "qw"} <= header:
-            return "csv"
-    parts = first.split()
-    if parts and all(_NUMBER.match(p) for p in parts):
-        return {8: "tum", 12: "kitti"}.get(len(parts))
-    if len(parts) >= 10 and _INTEGER.match(parts[0]) and _INTEGER.match(parts[8]) and all(_NUMBER.match(p) for p in parts[1:8]):
-        return "colmap"
-    if re.search(r"^keyframes\s*:", text, re.MULTILINE):
-        return "keys"
-    return None
+def _says(fmt: str, text: str) -> bool:
+    """Whether format ``fmt``'s content predicate (:mod:`camlie.readers.sniff`) takes ``text``."""
+    from camlie.readers import sniff
 
-
-def _is_euroc(text: str) -> bool:
-    from camlie.readers.euroc import is_euroc  # imported here: most inputs are not CSV
-
-    return is_euroc(text)
+    predicate = formats.get(fmt).sniff
+    return predicate is not None and bool(getattr(sniff, predicate)(text))
 
 
 def parse(
@@ -141,15 +76,13 @@ def parse(
     ``cameras.txt``, for the field of view; ``order="file"`` keeps a transforms.json's frames in
     file order rather than sorted by ``file_path`` (see :mod:`camlie.readers.nerf`); ``pick``
     chooses the poses to keep (see :data:`~camlie.readers._common.Pick`)."""
-    fmt = detect(name, text) if format is None else format
-    if fmt not in READERS:
-        raise InputError(f"unknown format {fmt!r} to read; choose one of {', '.join(READERS)}")
+    fmt = detect(name, text) if format is None else formats.checked(format, READERS, " to read")
     if axes is not None:
         from camlie.axes import AXES
 
         if axes not in AXES:
             raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
-    module_name, function = READERS[fmt]
+    module_name, function = formats.get(fmt).reader or ("", "")  # every name in READERS has one
     reader = getattr(importlib.import_module(module_name), function)
     if fmt == "colmap":
         return reader(text, name, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, pick=pick)

@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from camlie import formats
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
 from camlie.readers._common import Pick, data_lines, declared_axes, keyed_by_lines, numeric_rows, picked, unit_quaternions, unrepeated
 
 REQUIRED = ["time", "x", "y", "z", "qx", "qy", "qz", "qw"]
-DEFAULT_AXES = "opengl"
+DEFAULT_AXES = formats.get("csv").axes
 
 
 def parse(

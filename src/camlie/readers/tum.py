@@ -16,13 +16,14 @@
 
 from __future__ import annotations
 
+from camlie import formats
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
 from camlie.readers._common import Pick, data_lines, declared_axes, keyed_by_lines, numeric_rows, picked, unit_quaternions, unrepeated
 
 FIELDS = ["timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
 LINE = "a TUM line is 'timestamp tx ty tz qx qy qz qw' (8 numbers)"
-DEFAULT_AXES = "opencv"
+DEFAULT_AXES = formats.get("tum").axes
 
 
 def parse(
