@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from camlie import readers
+from camlie import formats, readers
 from camlie.errors import CamlieWarning, InputError
 from camlie.export import write
 from camlie.keyframes import Keyframes
@@ -172,14 +172,15 @@ def test_camlie_keyframe_files_go_through_the_keyframe_loader(tmp_path):
 # Detection
 
 
-@pytest.mark.parametrize(
-    "name, expected",
-    [
-        ("images.txt", "colmap"), ("sparse/0/IMAGES.TXT", "colmap"), ("transforms.json", "nerf"),
-        ("transforms_train.json", "nerf"), ("camera_path.json", "nerfstudio"), ("run.tum", "tum"),
-        ("00.kitti", "kitti"), ("path.csv", "csv"), ("keys.yaml", "keys"), ("keys.yml", "keys"),
-    ],
-)
+def _named_files() -> list[tuple[str, str]]:
+    """A file name for every name and read suffix of the registry, and the format it says (a suffix
+    that several formats share, such as ``.csv``, says the last of them without content)."""
+    named = [(pattern.replace("*", "train"), f.name) for f in formats.RECORDS if f.reader for pattern in f.names]
+    by_suffix = {suffix: f.name for f in formats.RECORDS if f.reader for suffix in f.read_suffixes}
+    return [*named, *((f"file{suffix}", fmt) for suffix, fmt in by_suffix.items()), ("sparse/0/IMAGES.TXT", "colmap")]
+
+
+@pytest.mark.parametrize("name, expected", _named_files())
 def test_detect_by_name(name, expected):
     assert readers.detect(name, "") == expected
 
@@ -189,7 +190,7 @@ def small_path(axes: str = "opengl", fov: bool = True) -> CameraPath:
     return CameraPath(times=np.array([0.0, 0.5, 1.0, 1.5]), poses=keys.poses, fov=np.array([40.0, 45, 50, 55]) if fov else None, axes=axes)
 
 
-@pytest.mark.parametrize("fmt", ["tum", "kitti", "colmap", "nerf", "nerfstudio", "csv", "json"])
+@pytest.mark.parametrize("fmt", [f.name for f in formats.RECORDS if f.writer and f.sniff])
 def test_detect_by_content(fmt):
     buffer = io.BytesIO()
     with warnings.catch_warnings():

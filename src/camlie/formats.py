@@ -134,6 +134,14 @@ def get(name: str) -> Format:
     return FORMATS[name]
 
 
+def assumed_axes(name: str) -> str:
+    """The camera axes a reader of format ``name`` assumes where the file does not say."""
+    axes = FORMATS[name].axes
+    if axes is None:
+        raise ValueError(f"format {name!r} has no axes of its own")
+    return axes
+
+
 def named(filename: str, formats: tuple[str, ...]) -> str | None:
     """The one of ``formats`` whose :attr:`Format.names` match ``filename``'s last part, if any."""
     lower = PurePath(filename).name.lower()

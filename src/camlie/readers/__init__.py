@@ -48,14 +48,14 @@ def detect(name: str, text: str) -> str:
         candidates = formats.by_suffix(name, READERS, writing=False)
         if candidates:
             return next((f for f in candidates[:-1] if _says(f, text)), candidates[-1])
-        found = next((f for f in formats.RECORDS if f.reader and f.sniff and _says(f.name, text)), None)
+        content = next((f.name for f in formats.RECORDS if f.reader and f.sniff and _says(f.name, text)), None)
     except InputError as error:
         raise error.with_source(name) from None
-    if found is None:
+    if content is None:
         raise InputError(
             f"cannot tell the format from the name or the content; pass {option('format', where='load')} "
             f"with one of {', '.join(READERS)}", name)
-    return found.name
+    return content
 
 
 def _says(fmt: str, text: str) -> bool:

@@ -22,7 +22,7 @@ from camlie.keyframes import Keyframes
 from camlie.readers._common import Pick, data_lines, declared_axes, keyed_by_lines, numeric_rows, picked, unit_quaternions, unrepeated
 
 REQUIRED = ["time", "x", "y", "z", "qx", "qy", "qz", "qw"]
-DEFAULT_AXES = formats.get("csv").axes
+DEFAULT_AXES = formats.assumed_axes("csv")
 
 
 def parse(

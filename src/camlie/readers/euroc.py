@@ -33,7 +33,7 @@ from camlie.readers._common import Pick, data_lines, keyed_by_lines, numeric_row
 POSITION = ["p_RS_R_x", "p_RS_R_y", "p_RS_R_z"]
 QUATERNION = ["q_RS_x", "q_RS_y", "q_RS_z", "q_RS_w"]
 """The columns read, by name (in the file, ``q_RS_w`` comes first)."""
-DEFAULT_AXES = formats.get("euroc").axes
+DEFAULT_AXES = formats.assumed_axes("euroc")
 UP = (0.0, 0.0, 1.0)
 HEADER = re.compile(r"^\s*#\s*timestamp\b.*\bp_RS_R_x\b.*\bq_RS_w\b.*$", re.MULTILINE)
 """The header that tells an EuRoC / ASL pose CSV (:func:`camlie.readers.detect`)."""

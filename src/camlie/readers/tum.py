@@ -23,7 +23,7 @@ from camlie.readers._common import Pick, data_lines, declared_axes, keyed_by_lin
 
 FIELDS = ["timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
 LINE = "a TUM line is 'timestamp tx ty tz qx qy qz qw' (8 numbers)"
-DEFAULT_AXES = formats.get("tum").axes
+DEFAULT_AXES = formats.assumed_axes("tum")
 
 
 def parse(
