@@ -27,6 +27,15 @@ REALWORLD = Path(os.environ.get("CAMLIE_REALWORLD", ROOT.parent / "shared" / "re
 """Real files from public repositories (provenance in its SOURCES.md), beside the repository, not in it."""
 
 
+def round_trip_files() -> dict[str, str]:
+    """The formats camlie both writes and reads (camlie.formats), each with a file name that says it:
+    the format's own name (images.txt, transforms.json, camera_path.json), else ``p`` + its first suffix."""
+    from camlie import formats
+
+    records = [formats.get(f) for f in formats.WRITERS if formats.get(f).reader]
+    return {f.name: f.names[0] if f.names else f"p{f.write_suffixes[0]}" for f in records}
+
+
 def realworld_file(relative: str) -> Path:
     """``REALWORLD / relative``, or skip the test (with the reason) where the corpus is absent."""
     path = REALWORLD / relative

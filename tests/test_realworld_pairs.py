@@ -35,13 +35,10 @@ from camlie.export import write
 from camlie.keyframes import Keyframes
 from camlie.path import CameraPath
 
-from tests.conftest import realworld_file
+from tests.conftest import realworld_file, round_trip_files
 
-NAMES = {
-    "csv": "p.csv", "json": "p.json", "tum": "p.tum", "kitti": "p.kitti", "colmap": "images.txt",
-    "nerf": "transforms.json", "nerfstudio": "camera_path.json",
-}
-"""The formats camlie reads and writes, and a file name that says each."""
+NAMES = round_trip_files()
+"""The formats camlie reads and writes, and a file name that says each (from the registry)."""
 KEEPS_TIMES = {"csv", "json", "tum", "nerf"}
 KEEPS_FOV = {"csv", "json", "colmap", "nerf", "nerfstudio"}
 TOL = 1e-12

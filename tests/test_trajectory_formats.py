@@ -15,22 +15,21 @@ import numpy as np
 import pytest
 
 import camlie
-from camlie import readers, se3
+from camlie import formats, readers, se3
 from camlie.errors import CamlieWarning, InputError
 from camlie.export import format_for, write
 from camlie.keyframes import Keyframes
 from camlie.path import CameraPath
 from camlie.solver import interpolate
 
+from tests.conftest import round_trip_files
 from tests.test_readers import DATA
 
-NAMES = {
-    "tum": "p.tum", "kitti": "p.kitti", "colmap": "images.txt", "nerf": "transforms.json",
-    "nerfstudio": "camera_path.json", "csv": "p.csv", "json": "p.json",
-}
+NAMES = round_trip_files()
 KEEPS_TIMES = {"tum", "nerf", "nerfstudio", "csv", "json"}
 KEEPS_FOV = {"colmap", "nerf", "nerfstudio", "csv", "json"}
-OWN_AXES = {"tum": "opencv", "kitti": "opencv", "colmap": "opencv", "nerf": "opengl", "nerfstudio": "opengl"}
+OWN_AXES = {f: formats.get(f).write_axes or formats.get(f).axes for f in NAMES if formats.get(f).write_axes or formats.get(f).fixed_axes}
+"""The camera axes each format writes whatever the path's (its record's), the others keep the path's."""
 
 
 @pytest.fixture(params=[("lie", "opengl"), ("quaternion", "opencv"), ("lie", "opencv")], ids=lambda p: "-".join(p))

@@ -45,6 +45,13 @@ Ease = Literal["none", "smooth", "smoother"]
 Orient = Literal["keys", "target", "path"]
 Ends = Literal["natural", "chord"]
 
+
+
+def _writers(**having: bool) -> str:
+    """The writers whose records have each of ``having``'s values (``intrinsics=True``), comma-separated."""
+    return ", ".join(f for f in formats.WRITERS if all(bool(getattr(formats.get(f), k)) == v for k, v in having.items()))
+
+
 MAX_FRAMES = 20_000_000
 """camlie.timing.MAX_FRAMES, the most frames camlie makes at once (tests/test_cli.py checks that they agree)."""
 
@@ -336,20 +343,22 @@ def interp(
     output: Annotated[Optional[str], typer.Option("-o", "--output", rich_help_panel=OUT,
         help="Output file; '-' or none for standard output.")] = None,
     format: Annotated[Optional[Format], typer.Option("-f", "--format", rich_help_panel=OUT,
-        help=f"Output format. colmap, nerf, nerfstudio, gltf and glb cameras take the keys' vertical fov, else "
+        help=f"Output format. {_writers(intrinsics=True)}, {_writers(gltf=True)} cameras take the keys' vertical fov, else "
              f"{DEFAULT_FOV:g} degrees. \\[default: from -o's extension; csv on standard output]")] = None,
     out_axes: Annotated[Optional[Axes], typer.Option("--out-axes", rich_help_panel=OUT,
-        help="Camera axes of the output poses (csv, json, tum, npy); csv and tum record them in their first line. "
+        help=f"Camera axes of the output poses ({_writers(fixed_axes=False)}); {_writers(fixed_axes=False, records_axes=True)} "
+             "record them. "
              "\\[default: opencv for tum, the optical frame as TUM RGB-D defines it; the input's for csv, json, npy]")] = None,
     size: Annotated[Optional[str], typer.Option("--size", metavar="WxH", rich_help_panel=OUT,
-        help="Render size in pixels, for formats with intrinsics (colmap, nerf, nerfstudio). "
+        help=f"Render size in pixels, for formats with intrinsics ({_writers(intrinsics=True)}). "
              "\\[default: the input's image size (COLMAP cameras, transforms.json, camera_path.json), else 1920x1080]")] = None,
     world_up: Annotated[WorldUp, typer.Option("--world-up", rich_help_panel=OUT,
         help="glTF: the world's up axis; z turns a Z-up world (Blender, nerfstudio) to glTF's Y-up.")] = "y",
     scene: Annotated[Optional[str], typer.Option("--scene", metavar="SCENE.glb", rich_help_panel=OUT,
         help="glTF: add the animated camera to this existing glTF/GLB scene.")] = None,
     force: Annotated[bool, typer.Option("--force", rich_help_panel=OUT,
-        help="Replace the side files written beside -o (colmap: cameras.txt, points3D.txt, rigs.txt, frames.txt) "
+        help="Replace the side files written beside -o ("
+             + "; ".join(f"{f.name}: {', '.join(f.side_files)}" for f in formats.RECORDS if f.side_files) + ") "
              "even where they exist and camlie did not write them.")] = False,
     repair: RepairOpt = False,
     max_bytes: MaxBytesOpt = None,
@@ -387,14 +396,11 @@ def interp(
 def _not_for(record: formats.Format, *, out_axes: str | None, size: str | None, world_up: str, scene: str | None,
              force: bool) -> list[str]:
     """Why each output option given does not apply to the format ``record`` (its record says)."""
-    def having(flag: str) -> str:
-        return ", ".join(f.name for f in formats.RECORDS if f.writer and getattr(f, flag))
-
     fmt = record.name
     ignored = [
         out_axes is not None and record.fixed_axes and f"--out-axes: {fmt} cameras always use {record.axes_text} axes",
-        size is not None and not record.intrinsics and f"--size is for formats with intrinsics ({having('intrinsics')})",
-        (world_up != "y" or scene is not None) and not record.gltf and f"--world-up and --scene are for glTF output ({having('gltf')})",
+        size is not None and not record.intrinsics and f"--size is for formats with intrinsics ({_writers(intrinsics=True)})",
+        (world_up != "y" or scene is not None) and not record.gltf and f"--world-up and --scene are for glTF output ({_writers(gltf=True)})",
         force and not record.side_files and f"--force replaces side files written beside -o, and {fmt} writes none",
     ]
     return [reason for reason in ignored if reason]

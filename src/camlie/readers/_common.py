@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from camlie import formats
 from camlie.errors import CamlieWarning, InputError, KeyWarning, Problem, option, shown_value
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
 from camlie.plain import finite
@@ -164,7 +165,7 @@ def check_axes(axes: str | None, format: str, own: str) -> None:
     if axes is not None and axes != own:
         raise InputError(
             f"a {format} file is in {own} camera axes, not {axes}; {option('axes', where='load')} is only for formats "
-            "that do not say (tum, euroc, csv)")
+            f"that do not say ({', '.join(f.name for f in formats.RECORDS if f.reader and f.axes and not f.fixed_axes)})")
 
 
 _DECLARED = re.compile(r"^#.*\bcamera axes (opengl|opencv)\b", re.MULTILINE)

@@ -32,12 +32,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from camlie import so3
+from camlie import formats, so3
 from camlie.errors import CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
 from camlie.readers._common import Pick, check_axes, keyed_by_lines, natural_key, picked, unit_quaternions
 
-AXES = "opencv"
+AXES = formats.assumed_axes("colmap")
 UP = (0.0, -1.0, 0.0)
 IMAGE_FIELDS = ["IMAGE_ID", "QW", "QX", "QY", "QZ", "TX", "TY", "TZ", "CAMERA_ID"]
 IMAGE_LINE = "an images.txt image line is 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME'"

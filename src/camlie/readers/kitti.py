@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from camlie import formats
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
 from camlie.readers._common import Pick, check_axes, data_lines, keyed_by_lines, numeric_rows, picked, rigid
 
 FIELDS = [f"r{i}{j}" if j < 3 else f"t{i}" for i in range(3) for j in range(4)]
 LINE = "a KITTI line is the row-major 3x4 matrix [R | t] (12 numbers)"
-AXES = "opencv"
+AXES = formats.assumed_axes("kitti")
 UP = (0.0, -1.0, 0.0)
 
 

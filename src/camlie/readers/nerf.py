@@ -35,12 +35,13 @@ from typing import Any
 
 import numpy as np
 
+from camlie import formats
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
 from camlie.readers._common import (Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number, parse_json,
                                     picked, plain_array, rigid)
 
-AXES = "opengl"
+AXES = formats.assumed_axes("nerf")
 UP = (0.0, 0.0, 1.0)
 INTRINSICS = {"w", "h", "fl_x", "fl_y", "camera_angle_x", "camera_angle_y"}
 """The intrinsics that decide the fov, at the top level or on a frame."""

@@ -40,11 +40,12 @@ from typing import Any
 
 import numpy as np
 
+from camlie import formats
 from camlie.errors import InputError, Problem, option
 from camlie.keyframes import Keyframes
 from camlie.readers._common import Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, picked, plain_array, rigid
 
-AXES = "opengl"
+AXES = formats.assumed_axes("nerfstudio")
 UP = (0.0, 0.0, 1.0)
 _BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])
 
