@@ -61,7 +61,10 @@ def test_every_record_names_code_that_exists(record):
     if record.sniff:
         assert record.reader and callable(getattr(sniff, record.sniff))
     assert record.reader or record.writer
-    assert not record.read_suffixes or record.reader
+    assert not (record.read_suffixes or record.reads_beside or record.file_order) or record.reader
+    if record.reads_beside or record.file_order:
+        params = inspect.signature(parse).parameters
+        assert ("cameras" in params) == bool(record.reads_beside) and ("order" in params) == record.file_order
     assert not record.write_suffixes or record.writer
     assert record.axes in (None, "opencv", "opengl") and (record.axes or not record.fixed_axes)
     assert record.write_axes is None or (record.writer and not record.fixed_axes)

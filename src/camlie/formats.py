@@ -33,8 +33,6 @@ class Format:
 
     name: str
     """The name of ``--from``/``-f`` and of ``format=``."""
-    title: str
-    """What the file is, in a few words (the README's Formats table)."""
     reader: tuple[str, str] | None = None
     """(module, function) that parses it: ``function(text, name, *, repair, axes, pick)``."""
     writer: str | None = None
@@ -57,6 +55,10 @@ class Format:
     """A glTF scene: ``world_up`` and ``scene`` apply."""
     side_files: tuple[str, ...] = ()
     """The files its writer writes beside the output."""
+    reads_beside: str | None = None
+    """A file its reader takes from beside the input, where there is one (its ``cameras=`` text)."""
+    file_order: bool = False
+    """Its reader sorts the poses by their image names unless ``order="file"`` (``--file-order``)."""
     names: tuple[str, ...] = ()
     """File names (lower case, ``fnmatch`` patterns) that say this format, ahead of any suffix."""
     read_suffixes: tuple[str, ...] = ()
@@ -76,37 +78,36 @@ class Format:
 
 
 RECORDS: tuple[Format, ...] = (
-    Format("tum", "TUM RGB-D `timestamp tx ty tz qx qy qz qw`", reader=("camlie.readers.tum", "parse"),
+    Format("tum", reader=("camlie.readers.tum", "parse"),
            writer="camlie.export.tum", axes="opencv", records_axes=True, write_axes="opencv",
            read_suffixes=(".tum",), write_suffixes=(".tum", ".txt"), sniff="tum", progress_frames=200_000),
-    Format("kitti", "KITTI odometry, 3x4 per line", reader=("camlie.readers.kitti", "parse"), writer="camlie.export.kitti",
+    Format("kitti", reader=("camlie.readers.kitti", "parse"), writer="camlie.export.kitti",
            axes="opencv", fixed_axes=True, read_suffixes=(".kitti",), write_suffixes=(".kitti",), sniff="kitti",
            progress_frames=200_000),
-    Format("colmap", "COLMAP text model `images.txt` (+ `cameras.txt`)", reader=("camlie.readers.colmap", "parse"),
+    Format("colmap", reader=("camlie.readers.colmap", "parse"),
            writer="camlie.export.colmap", axes="opencv", fixed_axes=True, intrinsics=True,
-           side_files=("cameras.txt", "points3D.txt", "rigs.txt", "frames.txt"), names=("images.txt",), sniff="colmap",
-           progress_frames=100_000),
-    Format("nerfstudio", "nerfstudio `camera_path.json`, its dense `camera_path`", reader=("camlie.readers.nerfstudio", "parse"),
+           side_files=("cameras.txt", "points3D.txt", "rigs.txt", "frames.txt"), reads_beside="cameras.txt", names=("images.txt",),
+           sniff="colmap", progress_frames=100_000),
+    Format("nerfstudio", reader=("camlie.readers.nerfstudio", "parse"),
            writer="camlie.export.nerfstudio", axes="opengl", fixed_axes=True, intrinsics=True, names=("camera_path.json",),
            sniff="nerfstudio", progress_frames=40_000),
-    Format("nerfstudio-keyframes", "nerfstudio `camera_path.json`, its `keyframes`",
-           reader=("camlie.readers.nerfstudio", "parse_keyframes"), axes="opengl", fixed_axes=True),
-    Format("nerf", "NeRF / instant-ngp / nerfstudio `transforms.json`", reader=("camlie.readers.nerf", "parse"),
-           writer="camlie.export.nerf", axes="opengl", fixed_axes=True, intrinsics=True,
+    Format("nerfstudio-keyframes", reader=("camlie.readers.nerfstudio", "parse_keyframes"), axes="opengl", fixed_axes=True),
+    Format("nerf", reader=("camlie.readers.nerf", "parse"),
+           writer="camlie.export.nerf", axes="opengl", fixed_axes=True, intrinsics=True, file_order=True,
            names=("transforms.json", "transforms_*.json"), sniff="nerf", progress_frames=40_000),
-    Format("euroc", "EuRoC / ASL pose CSV", reader=("camlie.readers.euroc", "parse"), axes="opencv",
+    Format("euroc", reader=("camlie.readers.euroc", "parse"), axes="opencv",
            read_suffixes=(".csv",), sniff="euroc"),
-    Format("csv", "camlie CSV `frame,time,x,y,z,qx,qy,qz,qw[,fov]`", reader=("camlie.readers.csv", "parse"),
+    Format("csv", reader=("camlie.readers.csv", "parse"),
            writer="camlie.export.csv", axes="opengl", records_axes=True, read_suffixes=(".csv",), write_suffixes=(".csv",),
            sniff="csv", progress_frames=200_000),
-    Format("json", "camlie JSON", reader=("camlie.readers.json", "parse"), writer="camlie.export.json", records_axes=True,
+    Format("json", reader=("camlie.readers.json", "parse"), writer="camlie.export.json", records_axes=True,
            write_suffixes=(".json",), sniff="json", progress_frames=40_000),
-    Format("keys", "camlie keyframe file (YAML/JSON)", reader=("camlie.readers.keys", "parse"), records_axes=True,
+    Format("keys", reader=("camlie.readers.keys", "parse"), records_axes=True,
            read_suffixes=(".yaml", ".yml"), sniff="keys"),
-    Format("npy", "NumPy `(N, 4, 4)` camera-to-world", writer="camlie.export.npy", binary=True, write_suffixes=(".npy",)),
-    Format("gltf", "glTF 2.0", writer="camlie.export.gltf", axes="opengl", fixed_axes=True, axes_of="glTF", gltf=True,
+    Format("npy", writer="camlie.export.npy", binary=True, write_suffixes=(".npy",)),
+    Format("gltf", writer="camlie.export.gltf", axes="opengl", fixed_axes=True, axes_of="glTF", gltf=True,
            write_suffixes=(".gltf",)),
-    Format("glb", "glTF 2.0 binary (GLB)", writer="camlie.export.glb", binary=True, axes="opengl", fixed_axes=True,
+    Format("glb", writer="camlie.export.glb", binary=True, axes="opengl", fixed_axes=True,
            axes_of="glTF", gltf=True, write_suffixes=(".glb",)),
 )
 """Every format, in the order :func:`camlie.readers.detect` tries their content (:mod:`camlie.readers.sniff`):

@@ -73,7 +73,7 @@ def parse(
 ) -> Keyframes:
     """Keys from the text of a file in ``format`` (default: :func:`detect`). ``axes`` gives the
     camera axes of a format that does not say (tum, euroc, csv); ``cameras`` is the text of a COLMAP
-    ``cameras.txt``, for the field of view; ``order="file"`` keeps a transforms.json's frames in
+    ``cameras.txt`` (the file a format's record ``reads_beside``), for the field of view; ``order="file"`` keeps a transforms.json's frames in
     file order rather than sorted by ``file_path`` (see :mod:`camlie.readers.nerf`); ``pick``
     chooses the poses to keep (see :data:`~camlie.readers._common.Pick`)."""
     fmt = detect(name, text) if format is None else formats.checked(format, READERS, " to read")
@@ -82,16 +82,16 @@ def parse(
 
         if axes not in AXES:
             raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
-    module_name, function = formats.get(fmt).reader or ("", "")  # every name in READERS has one
+    record = formats.get(fmt)
+    module_name, function = record.reader or ("", "")  # every name in READERS has one
     reader = getattr(importlib.import_module(module_name), function)
-    if fmt == "colmap":
-        return reader(text, name, repair=repair, axes=axes, cameras=cameras, cameras_name=cameras_name, pick=pick)
-    if fmt == "nerf":
-        return reader(text, name, repair=repair, axes=axes, order=order, pick=pick)
-    if order != "name":
+    options: dict[str, Any] = {"cameras": cameras, "cameras_name": cameras_name} if record.reads_beside else {}
+    if record.file_order:
+        options["order"] = order
+    elif order != "name":
         warnings.warn(f"{name}: {option('order', order)} is for a transforms.json's frames; a {fmt} file is read in its own order",
                       CamlieWarning, stacklevel=3)
-    return reader(text, name, repair=repair, axes=axes, pick=pick)
+    return reader(text, name, repair=repair, axes=axes, pick=pick, **options)
 
 
 def load(
@@ -127,9 +127,10 @@ def load(
     except InputError as error:
         raise error.with_source(name) from None
     fmt = detect(name, text) if format is None else format
-    cameras, cameras_name = None, "cameras.txt"
-    if fmt == "colmap" and isinstance(source, (str, Path)) and str(source) != "-":
-        beside = Path(source).with_name("cameras.txt")
+    companion = formats.get(fmt).reads_beside if fmt in READERS else None
+    cameras, cameras_name = None, companion or "cameras.txt"
+    if companion and isinstance(source, (str, Path)) and str(source) != "-":
+        beside = Path(source).with_name(companion)
         if beside.is_file() and beside.resolve() != Path(source).resolve():
             cameras_name, cameras = read_text(beside, max_bytes)
     with warnings_named(name, cameras_name):
