@@ -27,13 +27,20 @@ REALWORLD = Path(os.environ.get("CAMLIE_REALWORLD", ROOT.parent / "shared" / "re
 """Real files from public repositories (provenance in its SOURCES.md), beside the repository, not in it."""
 
 
-def round_trip_files() -> dict[str, str]:
-    """The formats camlie both writes and reads (camlie.formats), each with a file name that says it:
-    the format's own name (images.txt, transforms.json, camera_path.json), else ``p`` + its first suffix."""
+def format_file(fmt: str, stem: str = "p") -> str:
+    """A file name that says the output format ``fmt`` (camlie.formats): the format's own file name
+    (images.txt, transforms.json, camera_path.json), else ``stem`` + its first suffix."""
     from camlie import formats
 
-    records = [formats.get(f) for f in formats.WRITERS if formats.get(f).reader]
-    return {f.name: f.names[0] if f.names else f"p{f.write_suffixes[0]}" for f in records}
+    record = formats.get(fmt)
+    return record.names[0] if record.names else f"{stem}{record.write_suffixes[0]}"
+
+
+def round_trip_files() -> dict[str, str]:
+    """The formats camlie both writes and reads, each with a file name that says it (:func:`format_file`)."""
+    from camlie import formats
+
+    return {f: format_file(f) for f in formats.WRITERS if formats.get(f).reader}
 
 
 def realworld_file(relative: str) -> Path:

@@ -38,18 +38,15 @@ import pytest
 
 from camlie import readers, so3
 from camlie.errors import CamlieWarning
+from camlie.formats import WRITERS
 from camlie.keyframes import Keyframes
 from camlie.solver import interpolate
 
-from tests.conftest import REALWORLD
+from tests.conftest import REALWORLD, format_file
 from tests.test_gltf import accessor, parse_asset
 
-FORMATS = {
-    "csv": "path.csv", "json": "path.json", "tum": "path.tum", "npy": "path.npy", "gltf": "path.gltf",
-    "glb": "path.glb", "kitti": "path.kitti", "colmap": "images.txt", "nerf": "transforms.json",
-    "nerfstudio": "camera_path.json",
-}
-"""Every output format, and the file name it is written to (the name says the format)."""
+FORMATS = {fmt: format_file(fmt, "path") for fmt in WRITERS}
+"""Every output format (camlie.formats), and the file name it is written to (the name says the format)."""
 KEEPS_TIMES = {"csv", "json", "tum", "nerf"}
 TEXT_TOL = 1e-12
 GLTF_TOL = 1e-6
