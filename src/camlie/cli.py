@@ -46,7 +46,6 @@ Orient = Literal["keys", "target", "path"]
 Ends = Literal["natural", "chord"]
 
 
-
 def _writers(**having: bool) -> str:
     """The writers whose records have each of ``having``'s values (``intrinsics=True``), comma-separated."""
     return ", ".join(f for f in formats.WRITERS if all(bool(getattr(formats.get(f), k)) == v for k, v in having.items()))
