@@ -27,6 +27,22 @@ REALWORLD = Path(os.environ.get("CAMLIE_REALWORLD", ROOT.parent / "shared" / "re
 """Real files from public repositories (provenance in its SOURCES.md), beside the repository, not in it."""
 
 
+def format_file(fmt: str, stem: str = "p") -> str:
+    """A file name that says the output format ``fmt`` (camlie.formats): the format's own file name
+    (images.txt, transforms.json, camera_path.json), else ``stem`` + its first suffix."""
+    from camlie import formats
+
+    record = formats.get(fmt)
+    return record.names[0] if record.names else f"{stem}{record.write_suffixes[0]}"
+
+
+def round_trip_files() -> dict[str, str]:
+    """The formats camlie both writes and reads, each with a file name that says it (:func:`format_file`)."""
+    from camlie import formats
+
+    return {f: format_file(f) for f in formats.WRITERS if formats.get(f).reader}
+
+
 def realworld_file(relative: str) -> Path:
     """``REALWORLD / relative``, or skip the test (with the reason) where the corpus is absent."""
     path = REALWORLD / relative
