@@ -43,6 +43,7 @@ LAYER_OF = {
     "camlie.orient": "interpolation",
     "camlie.solver": "interpolation",
     "camlie.path": "interpolation",
+    "camlie.formats": "io",  # the format registry: what the readers, the writers and the CLI share
     "camlie.schema": "io",
     "camlie.plain": "io",
     "camlie.mistakes": "io",
@@ -63,9 +64,6 @@ SIBLINGS = (("camlie.readers", "camlie.export"),)
 """Packages in one layer that must not import each other: the readers and the writers."""
 
 EXEMPT = {
-    ("camlie.readers", "camlie.export"):
-        "the readers take the writers' NAMES (file names that say their format); the format registry, "
-        "camlie/formats.py, will hold them for both, and this exemption goes",
     ("camlie.keyframes", "camlie.load"):
         "Keyframes.from_document, deprecated for camlie.load.keyframes_from_document; 0.4 removes it",
 }
