@@ -12,6 +12,7 @@ import typer.main
 
 import camlie.compare  # noqa: F401  (the module, for monkeypatching)
 from camlie import cli as cli_module
+from camlie.compare import Comparison
 from camlie.load import load_keyframes
 from camlie.solver import interpolate
 from tests.conftest import EXAMPLES
@@ -74,7 +75,7 @@ def test_compare_takes_interps_path_options(cli, monkeypatch):
 
     def fake(keys, frames, **options):
         seen.update(options, frames=frames)
-        return {}
+        return Comparison({}, frames, 1.0)
 
     monkeypatch.setattr(sys.modules["camlie.compare"], "compare", fake)  # camlie.compare is also the function
     assert cli("compare", str(ORBIT), "-n", "50", "--json", *FLAGS, "--duration", "1").exit_code == 0

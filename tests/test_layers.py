@@ -50,7 +50,10 @@ LAYER_OF = {
     "camlie.load": "io",
     "camlie.readers": "io",
     "camlie.export": "io",
+    "camlie.steps": "analysis",  # a dense path's checked poses and frame steps, shared by metrics and jumps
     "camlie.metrics": "analysis",
+    "camlie.jumps": "analysis",
+    "camlie.tables": "analysis",
     "camlie.compare": "analysis",
     "camlie.plot": "analysis",
     "camlie.report": "analysis",

@@ -12,7 +12,7 @@ import functools
 import os
 import sys
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional
 
@@ -511,7 +511,9 @@ def compare(
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     with _naming("<stdin>" if keys == "-" else keys):
         results = run(keyframes, frames, **options)
-    _print_results(results, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
+    tables = [(method, {curve: measured.summary() for curve, measured in row.items()})
+              for method, row in results.by_method().items()]
+    _print_results(results.as_json(), tables, json_, f"{keys}: {frames} frames per path; jumps normalised by the mean speed")
 
 
 @app.command(epilog="Examples:\n\n  camlie metrics path.csv\n\n  camlie metrics camera_path.json --json")
@@ -535,8 +537,9 @@ def metrics(
     """Measure an existing dense camera path (rigidity, length, speed uniformity, acceleration, jerk)."""
     import numpy as np
 
-    from camlie import metrics as measure
     from camlie.errors import InputError
+    from camlie.metrics import path_metrics
+    from camlie.tables import as_json
 
     frames = _keys(path, from_, None, None, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     times = frames.times
@@ -547,10 +550,11 @@ def metrics(
     if length_scale is None:
         length_scale = _recorded_length_scale(path, from_, max_bytes)
     try:
-        numbers = measure.path_metrics(times, frames.poses, length_scale)
+        numbers = path_metrics(times, frames.poses, length_scale)
     except InputError as error:
         raise error.with_source(path) from None
-    _print_results({path: measure.as_json(numbers)}, json_, f"{path}: {len(frames)} frames, length scale {numbers['length_scale']:.4g}")
+    _print_results({path: as_json(numbers)}, [(None, {path: numbers})], json_,
+                   f"{path}: {len(frames)} frames, length scale {numbers['length_scale']:.4g}")
 
 
 def _recorded_length_scale(path: str, from_: str | None, max_bytes: int | None) -> float | None:
@@ -569,28 +573,25 @@ def _recorded_length_scale(path: str, from_: str | None, max_bytes: int | None) 
     return float(value) if isinstance(value, (int, float)) and value > 0 else None
 
 
-def _print_results(results: dict[str, dict[str, Any]], as_json: bool, title: str) -> None:
-    """Results side by side: JSON, or rich tables with a row per metric and a column per result,
-    one table per method (the part of a result's name before a space)."""
+def _print_results(data: dict[str, Any], groups: Sequence[tuple[str | None, Mapping[str, Mapping[str, Any]]]],
+                   as_json: bool, title: str) -> None:
+    """``data`` as JSON, or ``groups`` as rich tables: one per ``(title, {column: flat numbers})``,
+    with a row per metric (:func:`camlie.tables.table_rows`) and a column per result."""
     if as_json:
         import json
 
-        typer.echo(json.dumps(results, indent=2))
+        typer.echo(json.dumps(data, indent=2))
         return
     from rich.table import Table
 
-    from camlie.metrics import table_rows
     from camlie.report import stdout_console
+    from camlie.tables import table_rows
 
     console = stdout_console()
     console.print(title)
-    groups: dict[str, dict[str, dict[str, Any]]] = {}
-    for name, numbers in results.items():
-        head, _, tail = name.partition(" ")
-        groups.setdefault(head if tail else "", {})[tail or name] = numbers
-    for group, members in groups.items():
+    for group, members in groups:
         rows = table_rows(members)
-        table = Table(title=group or None, title_justify="left")
+        table = Table(title=group, title_justify="left")
         for i, name in enumerate(rows[0]):
             table.add_column(name, justify="left" if i == 0 else "right")
         for row in rows[1:]:

@@ -2,23 +2,75 @@
 
 For each method x curve, the path of ``frames`` frames is measured by
 :func:`camlie.metrics.path_metrics` (rigidity, length, speed uniformity, acceleration, jerk), and
-its keys by :func:`camlie.metrics.classify_jumps` (the velocity and acceleration jump at every
+its keys by :func:`camlie.jumps.classify_jumps` (the velocity and acceleration jump at every
 interior key, classified by refining the probe step: a real jump stays, a smooth key shrinks).
-Every method uses one length scale, from the keys, so the numbers compare.
+Every method uses one length scale, from the keys, so the numbers compare. The result is a
+:class:`Comparison`, keyed by ``(method, curve)``.
 """
 
 from __future__ import annotations
 
 import warnings
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from typing import Any
 
-from camlie import metrics
 from camlie.curves import CURVE_NAMES
 from camlie.errors import NotRigidWarning
+from camlie.jumps import classify_jumps, jump_summary
 from camlie.keyframes import Keyframes
 from camlie.methods import METHODS
+from camlie.metrics import path_metrics
 from camlie.solver import interpolate
+from camlie.tables import as_json
 from camlie.timing import default_length_scale
+
+
+@dataclass(frozen=True)
+class Measured:
+    """One method x curve: ``path``, the :func:`~camlie.metrics.path_metrics` numbers of its dense
+    path, and ``jumps``, the :func:`~camlie.jumps.classify_jumps` result at its keys."""
+
+    path: Mapping[str, Any]
+    jumps: Mapping[str, Any]
+
+    def summary(self) -> dict[str, Any]:
+        """The flat, table-ready numbers: the path's, then :func:`~camlie.jumps.jump_summary`."""
+        return dict(self.path) | jump_summary(self.jumps)
+
+    def as_json(self) -> dict[str, Any]:
+        """:meth:`summary` with the per-key rows under ``"keys"``, JSON-ready."""
+        return as_json(self.summary() | {"keys": self.jumps["keys"]})
+
+
+@dataclass(frozen=True)
+class Comparison(Mapping[tuple[str, str], Measured]):
+    """Every measured ``(method, curve)`` pair, in the order measured; ``frames`` per path and the
+    one ``length_scale`` (units per radian) they were all measured with."""
+
+    results: Mapping[tuple[str, str], Measured]
+    frames: int
+    length_scale: float
+
+    def __getitem__(self, pair: tuple[str, str]) -> Measured:
+        return self.results[pair]
+
+    def __iter__(self) -> Iterator[tuple[str, str]]:
+        return iter(self.results)
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    def by_method(self) -> dict[str, dict[str, Measured]]:
+        """``{method: {curve: Measured}}``, in the order measured: a table per method."""
+        rows: dict[str, dict[str, Measured]] = {}
+        for (method, curve), measured in self.results.items():
+            rows.setdefault(method, {})[curve] = measured
+        return rows
+
+    def as_json(self) -> dict[str, dict[str, Any]]:
+        """``{"<method> <curve>": Measured.as_json()}``: the JSON of ``camlie compare --json``."""
+        return {f"{method} {curve}": measured.as_json() for (method, curve), measured in self.results.items()}
 
 
 def compare(
@@ -29,14 +81,14 @@ def compare(
     curves: tuple[str, ...] = CURVE_NAMES,
     length_scale: float | None = None,
     **options: Any,
-) -> dict[str, dict[str, Any]]:
-    """``{"<method> <curve>": metrics}`` for every pair; ``options`` go to :func:`interpolate`
-    (timing, speed, ease, loop, ...). Each metrics dict is flat and JSON-ready:
-    :func:`~camlie.metrics.path_metrics` plus :func:`~camlie.metrics.jump_summary`, with the
-    per-key rows under ``"keys"``."""
+) -> Comparison:
+    """Every method x curve through ``keys``, measured on ``frames`` frames; ``options`` go to
+    :func:`interpolate` (timing, speed, ease, loop, ...). ``length_scale`` defaults to
+    :func:`~camlie.timing.default_length_scale` of the keys, one for every pair."""
     if length_scale is None:
         length_scale = default_length_scale(keys.poses)
-    results: dict[str, dict[str, Any]] = {}
+    closed = keys.loop if options.get("loop") is None else bool(options["loop"])
+    results: dict[tuple[str, str], Measured] = {}
     for method in methods:
         for curve in curves:
             settings = dict(options, method=method, curve=curve, length_scale=length_scale)
@@ -44,10 +96,9 @@ def compare(
                 if method == "linear":  # every evaluation would say again that it is not rigid
                     warnings.simplefilter("ignore", NotRigidWarning)
                 path = interpolate(keys, frames, **settings)
-                numbers = metrics.path_metrics(path.times, path.poses, length_scale)
+                numbers = path_metrics(path.times, path.poses, length_scale)
                 assert path.key_times is not None  # interpolate sets them
-                jumps = metrics.classify_jumps(
-                    lambda t: interpolate(keys, times=t, **settings).poses, path.key_times,
-                    length_scale=length_scale, mean_speed=numbers, closed=keys.loop if options.get("loop") is None else bool(options["loop"]))
-            results[f"{method} {curve}"] = metrics.as_json(numbers | metrics.jump_summary(jumps) | {"keys": jumps["keys"]})
-    return results
+                jumps = classify_jumps(lambda t: interpolate(keys, times=t, **settings).poses, path.key_times,
+                                       length_scale=length_scale, mean_speed=numbers, closed=closed)
+            results[method, curve] = Measured(numbers, jumps)
+    return Comparison(results, frames, float(length_scale))
