@@ -111,6 +111,16 @@ def test_metrics_of_a_file_match_the_library(cli, tmp_path):
     assert cli("metrics", str(studio)).exit_code == 0
 
 
+def test_metrics_table_of_a_file_name_with_a_space(cli, tmp_path, monkeypatch):
+    """The table's column is the whole file name (names were split on spaces into a table title)."""
+    monkeypatch.chdir(tmp_path)
+    cli("interp", str(FLY), "-n", "40", "-o", "my path.csv")
+    result = cli("metrics", "my path.csv")
+    assert result.exit_code == 0, result.stderr
+    header = next(line for line in result.stdout.splitlines() if "metric" in line)
+    assert "my path.csv" in header and "\nmy\n" not in f"\n{result.stdout}"
+
+
 def test_plot_through_the_cli(cli, tmp_path):
     pytest.importorskip("matplotlib")
     out = tmp_path / "fig.png"

@@ -394,16 +394,70 @@ def test_results_are_json_ready_and_tabulate():
             return all(plain(v) for v in value)
         return value is None or type(value) in (bool, int, float, str)
 
-    for obj in (pm, result, summary):
+    for obj in (dict(pm), result, summary):
         assert plain(obj)
         json.dumps(obj, allow_nan=False)
         assert metrics.as_json(obj) == obj
     assert metrics.as_json({"a": np.float64(np.nan), "b": np.arange(2), "c": (np.bool_(True),)}) == {
         "a": None, "b": [0, 1], "c": [True]}
-    rows = metrics.table_rows({"kink": pm | summary, "still": {"cv_screw": None}})
+    rows = metrics.table_rows({"kink": dict(pm) | summary, "still": {"cv_screw": None}})
     assert rows[0] == ["metric", "kink", "still"]
     assert len({len(r) for r in rows}) == 1
     assert ["continuity at keys", "C0", "-"] in rows
+
+
+def test_path_metrics_is_a_frozen_record_that_reads_as_a_mapping():
+    """PathMetrics: attributes and names agree, the order is the JSON's (camlie 0.2's dict keys), it
+    cannot be changed, and an unknown name is a KeyError."""
+    import dataclasses
+
+    times = np.linspace(0.0, 2.0, 50)
+    pm = metrics.path_metrics(times, kink(times))
+    assert isinstance(pm, metrics.PathMetrics)
+    assert list(pm) == [f.name for f in dataclasses.fields(pm)] and len(pm) == 30
+    assert list(pm)[:4] == ["frames", "duration", "uniform", "length_scale"] and list(pm)[-1] == "linear_jerk_integral"
+    assert all(pm[name] == getattr(pm, name) for name in pm) and pm.frames == 50
+    assert list(metrics.as_json(pm)) == list(pm)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        pm.frames = 3  # type: ignore[misc]
+    with pytest.raises(KeyError):
+        pm["keys"]
+    assert pm.get("keys") is None and "cv_screw" in pm
+
+
+def test_the_split_modules_and_the_old_names():
+    """Each job in its module; camlie 0.2's names under camlie.metrics are those same objects."""
+    from camlie import jumps, steps, tables
+
+    for name in ("key_jumps", "classify_jumps", "jump_summary", "one_sided_derivatives", "NOISE_ULPS", "REFINE"):
+        assert getattr(metrics, name) is getattr(jumps, name) and name in dir(metrics)
+    for name in ("as_json", "table_rows", "format_value", "PATH_FIELDS", "JUMP_FIELDS"):
+        assert getattr(metrics, name) is getattr(tables, name)
+    assert metrics.relative_twists is steps.relative_twists and metrics.STILL_ULPS is steps.STILL_ULPS
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        metrics.nothing  # noqa: B018
+
+
+def test_compare_is_keyed_by_method_and_curve():
+    """compare() returns a Comparison keyed by (method, curve) tuples, grouped per method in order,
+    whose JSON is keyed by "method curve" as camlie compare --json prints it."""
+    from camlie.compare import Comparison, Measured, compare
+    from camlie.load import load_keyframes
+    from tests.conftest import EXAMPLES
+
+    result = compare(load_keyframes(EXAMPLES / "flythrough.yaml"), 60, methods=("lie", "linear"),
+                     curves=("piecewise", "c2"))
+    assert isinstance(result, Comparison) and result.frames == 60 and result.length_scale > 0
+    assert list(result) == [("lie", "piecewise"), ("lie", "c2"), ("linear", "piecewise"), ("linear", "c2")]
+    assert list(result.by_method()) == ["lie", "linear"] and list(result.by_method()["lie"]) == ["piecewise", "c2"]
+    lie_c2 = result["lie", "c2"]
+    assert isinstance(lie_c2, Measured) and lie_c2.jumps["continuity"] == "C2"
+    assert result["lie", "piecewise"].summary()["continuity"] == "C0"
+    assert lie_c2.path.length_scale == result.length_scale == result["linear", "c2"].path.length_scale
+    data = result.as_json()
+    assert list(data) == ["lie piecewise", "lie c2", "linear piecewise", "linear c2"]
+    assert data["lie c2"] == metrics.as_json(lie_c2.summary() | {"keys": lie_c2.jumps["keys"]})
+    assert json.loads(json.dumps(data, allow_nan=False)) == data
 
 
 def test_bad_paths_are_input_errors():

@@ -20,6 +20,8 @@ undefined number, such as a coefficient of variation with a zero mean, is ``None
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -29,7 +31,58 @@ from camlie.errors import InputError, option
 from camlie.steps import EPS, STILL_ULPS, as_poses, relative_twists, rigid_poses, step_measures
 from camlie.timing import length_scale_of_steps
 
-__all__ = ["EPS", "STILL_ULPS", "path_metrics", "relative_twists", "rigid_poses", "rigidity"]
+__all__ = ["EPS", "STILL_ULPS", "PathMetrics", "path_metrics", "relative_twists", "rigid_poses", "rigidity"]
+
+
+@dataclass(frozen=True)
+class PathMetrics(Mapping[str, Any]):
+    """The numbers of :func:`path_metrics`, as attributes and, read-only, as a mapping from their
+    names (``m.cv_screw == m["cv_screw"]``; ``dict(m)`` and JSON keep this field order)."""
+
+    frames: int
+    duration: float
+    uniform: bool
+    length_scale: float
+    orthonormality_error: float
+    determinant_error: float
+    bottom_row_exact: bool
+    bottom_row_error: float
+    rotation_length: float
+    translation_length: float
+    screw_length: float
+    step_angle_max: float
+    angular_speed_mean: float
+    linear_speed_mean: float
+    screw_speed_mean: float
+    angular_speed_max: float
+    linear_speed_max: float
+    cv_screw: float | None
+    cv_rotation: float | None
+    cv_translation: float | None
+    angular_acceleration_rms: float
+    angular_acceleration_max: float
+    angular_jerk_rms: float
+    angular_jerk_max: float
+    angular_jerk_integral: float
+    linear_acceleration_rms: float
+    linear_acceleration_max: float
+    linear_jerk_rms: float
+    linear_jerk_max: float
+    linear_jerk_integral: float
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in _PATH_FIELDS:
+            raise KeyError(name)
+        return getattr(self, name)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_PATH_FIELDS)
+
+    def __len__(self) -> int:
+        return len(_PATH_FIELDS)
+
+
+_PATH_FIELDS = tuple(f.name for f in fields(PathMetrics))
 
 
 def rigidity(poses: np.ndarray) -> dict[str, Any]:
@@ -73,7 +126,7 @@ def _cv(speed: np.ndarray, dt: np.ndarray, still: bool) -> float | None:
 
 
 def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | None = None, *,
-                 raw: np.ndarray | None = None) -> dict[str, Any]:
+                 raw: np.ndarray | None = None) -> PathMetrics:
     """Rigidity, length, speed uniformity and smoothness of a dense path (``docs/math.md`` section 6.1).
 
     ``times`` ``(N,)`` strictly increasing seconds, ``poses`` ``(N, 4, 4)`` camera-to-world,
@@ -105,7 +158,7 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
       ``sum |q|^2 w`` (approximately ``int |jerk|^2 dt``).
 
     Undefined numbers (the CV of a still channel) are ``None``. Units: seconds, radians and the
-    path's length unit. Keys of the returned flat dict: ``frames``, ``duration``, ``uniform``,
+    path's length unit. The fields of the returned :class:`PathMetrics`, in order: ``frames``, ``duration``, ``uniform``,
     ``length_scale``; ``orthonormality_error``, ``determinant_error``, ``bottom_row_exact``,
     ``bottom_row_error``; ``{rotation,translation,screw}_length``; ``step_angle_max`` (the largest
     turn between frames: beyond about pi/2 the sampling is too coarse for these numbers);
@@ -166,7 +219,7 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
         out[f"{name}_acceleration_rms"], out[f"{name}_acceleration_max"] = rms, peak
         rms, peak, integral = _rms_max_integral(jerk, np.diff(at))
         out[f"{name}_jerk_rms"], out[f"{name}_jerk_max"], out[f"{name}_jerk_integral"] = rms, peak, integral
-    return out
+    return PathMetrics(**out)
 
 
 _MOVED = {
