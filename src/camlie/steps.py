@@ -25,6 +25,8 @@ variation and the jumps normalised by its mean speed are ``None``."""
 
 
 def as_poses(poses: Any, name: str = "poses") -> np.ndarray:
+    """``poses`` as a float64 ``(N, 4, 4)`` array; an :class:`~camlie.errors.InputError` naming
+    ``name`` (and the first non-finite frame) otherwise."""
     poses = np.asarray(poses, dtype=float)
     if poses.ndim != 3 or poses.shape[1:] != (4, 4):
         raise InputError(f"{name} must have shape (N, 4, 4), not {poses.shape}")
@@ -50,7 +52,8 @@ def relative_twists(poses: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Steps:
-    """Per-step measures of rigid poses (see :func:`_step_measures`)."""
+    """Per-step measures of rigid poses (see :func:`step_measures`): the twists ``xi``, the turn
+    angles ``|phi|``, the centre distances, the screw lengths, ``|rho|^2``, and which channels are still."""
 
     xi: np.ndarray
     rotation: np.ndarray

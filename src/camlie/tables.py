@@ -84,7 +84,8 @@ def table_rows(results: Mapping[str, Mapping[str, Any]],
                fields: Sequence[tuple[str, str, str]] = PATH_FIELDS + JUMP_FIELDS) -> list[list[str]]:
     """Text rows for a side-by-side table: a header ``["metric", *results]``, then one row per field
     present in some result, ``[label (unit), cell per result]``. ``results`` maps a column name
-    (say ``"lie catmull-rom"``) to a flat dict such as ``path_metrics(...) | jump_summary(...)``."""
+    (say a curve's name) to flat numbers such as ``dict(path_metrics(...)) | jump_summary(...)``
+    (:meth:`camlie.compare.Measured.summary`)."""
     rows = [["metric", *results]]
     for key, label, unit in fields:
         if any(key in r for r in results.values()):
