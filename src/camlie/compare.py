@@ -20,7 +20,7 @@ from camlie.errors import NotRigidWarning
 from camlie.jumps import classify_jumps, jump_summary
 from camlie.keyframes import Keyframes
 from camlie.methods import METHODS
-from camlie.metrics import path_metrics
+from camlie.metrics import PathMetrics, path_metrics
 from camlie.solver import interpolate
 from camlie.tables import as_json
 from camlie.timing import default_length_scale
@@ -31,8 +31,8 @@ class Measured:
     """One method x curve: ``path``, the :func:`~camlie.metrics.path_metrics` numbers of its dense
     path, and ``jumps``, the :func:`~camlie.jumps.classify_jumps` result at its keys."""
 
-    path: Mapping[str, Any]
-    jumps: Mapping[str, Any]
+    path: PathMetrics
+    jumps: dict[str, Any]
 
     def summary(self) -> dict[str, Any]:
         """The flat, table-ready numbers: the path's, then :func:`~camlie.jumps.jump_summary`."""
