@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from camlie.errors import CamlieWarning, InputError
-from camlie.load import parse_keyframes
+from camlie.readers import read_keyframes
 
 Q = "quaternion: {x: 0, y: 0, z: 0, w: 1}"
 OK = f"{{position: [0, 0, 1], {Q}}}"
@@ -88,7 +88,7 @@ def test_not_utf8(cli, tmp_path):
 def test_all_problems_are_reported_at_once():
     text = "keyframes:\n  - {postion: [0, 0, 0], " + Q + "}\n  - {position: [0, 0, 0], rotvec: [0, 0, 1], " + Q + "}\n  - {pose: [1]}\n"
     with pytest.raises(InputError) as error:
-        parse_keyframes(text, "k.yaml")
+        read_keyframes(text=text, name="k.yaml", format="keys")
     assert [p.key for p in error.value.problems] == [0, 1, 2]
     assert str(error.value).startswith("k.yaml: 3 problems")
 
@@ -96,7 +96,7 @@ def test_all_problems_are_reported_at_once():
 def test_repair_projects_with_a_warning(cli, write_keys):
     text = "keyframes:\n  - " + OK + "\n  - {pose: [1.01, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}"
     with pytest.warns(CamlieWarning, match="keyframe 1, field 'pose'.*projected onto the nearest rotation"):
-        keys = parse_keyframes(text, "k.yaml", repair=True)
+        keys = read_keyframes(text=text, name="k.yaml", format="keys", repair=True)
     np.testing.assert_allclose(keys.poses[1], np.eye(4), atol=1e-15)
     result = cli("interp", str(write_keys(text)), "--repair", "-n", "3")
     assert result.exit_code == 0 and "warning" in result.stderr and "--repair" in result.stderr
@@ -105,23 +105,23 @@ def test_repair_projects_with_a_warning(cli, write_keys):
 def test_repair_refuses_a_reflection():
     text = "keyframes:\n  - {rotation: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]], position: [0, 0, 0]}\n  - " + OK
     with pytest.raises(InputError, match="cannot fix"):
-        parse_keyframes(text, "k.yaml", repair=True)
+        read_keyframes(text=text, name="k.yaml", format="keys", repair=True)
 
 
 def test_small_orthonormality_error_passes_unrepaired():
     eps = 1e-8
     text = f"keyframes:\n  - {{pose: [{1 + eps}, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}}\n  - " + OK
-    parse_keyframes(text, "k.yaml")
+    read_keyframes(text=text, name="k.yaml", format="keys")
 
 
 def test_quaternion_normalised_warns_only_past_one_percent(recwarn):
     near = "keyframes:\n  - {position: [0, 0, 0], quaternion: {x: 0, y: 0, z: 0, w: 1.005}}\n  - " + OK
-    keys = parse_keyframes(near, "k.yaml")
+    keys = read_keyframes(text=near, name="k.yaml", format="keys")
     assert not [w for w in recwarn if issubclass(w.category, CamlieWarning)]
     np.testing.assert_array_equal(keys.poses[0], np.eye(4))
     far = "keyframes:\n  - {position: [0, 0, 0], quaternion: {x: 0, y: 0, z: 0, w: 2}}\n  - " + OK
     with pytest.warns(CamlieWarning, match="keyframe 0, field 'quaternion': norm is 2"):
-        keys = parse_keyframes(far, "k.yaml")
+        keys = read_keyframes(text=far, name="k.yaml", format="keys")
     np.testing.assert_array_equal(keys.poses[0], np.eye(4))
 
 

@@ -11,7 +11,7 @@ import pytest
 
 import camlie
 from camlie import cli as cli_module
-from camlie.load import parse_keyframes
+from camlie.readers import read_keyframes
 
 TWO_KEYS = """
 keyframes:
@@ -47,7 +47,7 @@ def test_interp_csv_to_stdout_hits_both_keys(cli, write_keys):
     table = rows(result.stdout)
     assert list(table[0]) == ["frame", "time", "x", "y", "z", "qx", "qy", "qz", "qw", "fov"]
     assert len(table) == 9
-    keys = parse_keyframes(TWO_KEYS, "keys.yaml")
+    keys = read_keyframes(text=TWO_KEYS, name="keys.yaml", format="keys")
     for row, k in ((table[0], 0), (table[-1], 1)):
         assert [float(row[c]) for c in "xyz"] == pytest.approx(keys.positions[k], abs=1e-12)
     assert float(table[0]["time"]) == 0.5 and float(table[-1]["time"]) == 2.5

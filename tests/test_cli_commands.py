@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from camlie.load import load_keyframes
+from camlie.readers import read_keyframes
 from camlie.readers import load
 from camlie.solver import interpolate
 
@@ -26,7 +26,7 @@ def test_every_format_out_and_back_in_through_the_cli(cli, tmp_path, fmt, name):
     assert result.exit_code == 0, result.stderr
     again = tmp_path / "again.npy"
     assert cli("interp", str(out), "-o", str(again), "-c", "piecewise", "--fps", "1000").exit_code == 0
-    expected = interpolate(load_keyframes(FLY), 50).to_axes("opengl")
+    expected = interpolate(read_keyframes(FLY, "keys"), 50).to_axes("opengl")
     read = load(out).to_axes("opengl")
     np.testing.assert_allclose(read.poses, expected.poses, atol=1e-9)
     # a piecewise path through the frames, sampled densely, still passes every frame exactly

@@ -12,7 +12,7 @@ import typer.main
 
 import camlie.compare  # noqa: F401  (the module, for monkeypatching)
 from camlie import cli as cli_module
-from camlie.load import load_keyframes
+from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 from tests.conftest import EXAMPLES
 
@@ -45,7 +45,7 @@ def test_plot_takes_interps_path_options(cli, tmp_path, monkeypatch):
     monkeypatch.setattr("camlie.plot.plot_paths", lambda paths, output, **kw: drawn.extend(paths))
     result = cli("plot", str(ORBIT), "-o", str(tmp_path / "p.png"), "-m", "lie,quaternion", "-c", "catmull-rom", *FLAGS)
     assert result.exit_code == 0, result.stderr
-    keys = load_keyframes(ORBIT)
+    keys = read_keyframes(ORBIT, "keys")
     assert len(drawn) == 2
     for path, method in zip(drawn, ("lie", "quaternion")):
         expected = interpolate(keys, 241, method=method, **KEYWORDS)

@@ -56,7 +56,7 @@ def test_a_library_write_killed_by_sigterm_leaves_nothing(tmp_path):
     """camlie.write from a program that does not handle SIGTERM: it still dies of SIGTERM, and
     leaves no temporary file behind."""
     (tmp_path / "keys.yaml").write_text(TWO_KEYS)
-    code = (f"import camlie; path = camlie.interpolate(camlie.load_keyframes('keys.yaml'), {FRAMES}); "
+    code = (f"import camlie; path = camlie.interpolate(camlie.read_keyframes('keys.yaml'), {FRAMES}); "
             "camlie.write(path, 'path.csv')")
     returned, err = kill_mid_write([sys.executable, "-c", code], tmp_path, "path.csv", signal.SIGTERM)
     assert returned == -signal.SIGTERM, err

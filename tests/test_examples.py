@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from camlie.load import load_keyframes, parse_keyframes
+from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -37,7 +37,7 @@ def test_example_runs_through_the_cli(cli, tmp_path, example, method):
     assert result.exit_code == 0, result.stderr
     rows = list(csv.DictReader(line for line in out.read_text().splitlines() if not line.startswith("#")))
     assert len(rows) == 400
-    keys = load_keyframes(example)
+    keys = read_keyframes(example, "keys")
     for row, k in ((rows[0], 0), (rows[-1], -1)):
         np.testing.assert_allclose([float(row[c]) for c in "xyz"], keys.positions[k], atol=1e-12)
     assert cli("validate", str(example)).exit_code == 0
@@ -52,7 +52,7 @@ def test_examples_as_a_real_process(sh, tmp_path):
 
 
 def test_orbit_stays_on_its_circle_with_lie_not_with_quaternion():
-    keys = load_keyframes(ROOT / "examples" / "orbit.yaml")
+    keys = read_keyframes(ROOT / "examples" / "orbit.yaml", "keys")
     radius = lambda p: np.hypot(p.positions[:, 0], p.positions[:, 2])  # noqa: E731
     for curve in ("piecewise", "catmull-rom", "c2"):  # the keys lie on one screw: every curve keeps it
         np.testing.assert_allclose(radius(interpolate(keys, frames=401, method="lie", curve=curve, loop=True)), 5.0, atol=1e-12)
@@ -182,5 +182,5 @@ def test_readme_picture_is_what_its_command_draws(tmp_path):
 
 def test_readme_keyframe_format_block_is_a_valid_file():
     text = blocks("yaml")[0]
-    keys = parse_keyframes(text, "README.md")
+    keys = read_keyframes(text=text, name="README.md", format="keys")
     assert len(keys) == 7

@@ -12,7 +12,7 @@ import pytest
 import camlie
 from camlie import so3
 from camlie.export import write
-from camlie.load import parse_keyframes
+from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 
 KEYS = """
@@ -28,7 +28,7 @@ keyframes:
 @pytest.fixture(params=["lie", "quaternion", "linear"])
 def path(request):
     with pytest.warns() if request.param == "linear" else _nothing():
-        return interpolate(parse_keyframes(KEYS, "k.yaml"), frames=101, method=request.param)
+        return interpolate(read_keyframes(text=KEYS, name="k.yaml", format="keys"), frames=101, method=request.param)
 
 
 class _nothing:
@@ -96,7 +96,7 @@ def test_npy_round_trips_exactly(tmp_path, path):
 
 
 def test_linear_outputs_keep_the_raw_matrices(tmp_path):
-    keys = parse_keyframes(KEYS, "k.yaml")
+    keys = read_keyframes(text=KEYS, name="k.yaml", format="keys")
     with pytest.warns(camlie.CamlieWarning, match="not rigid"):
         path = interpolate(keys, frames=101, method="linear", curve="piecewise")
     write(path, tmp_path / "p.json")
@@ -121,7 +121,7 @@ def test_linear_outputs_keep_the_raw_matrices(tmp_path):
 
 
 def test_out_axes_converts_every_format(tmp_path):
-    path = interpolate(parse_keyframes(KEYS, "k.yaml"), frames=11)
+    path = interpolate(read_keyframes(text=KEYS, name="k.yaml", format="keys"), frames=11)
     write(path, tmp_path / "cv.json")
     write(path, tmp_path / "gl.json", axes="opengl")
     cv = json.loads((tmp_path / "cv.json").read_text())
@@ -139,7 +139,7 @@ def test_quaternions_are_sign_continuous_in_every_text_format(tmp_path):
     text = "keyframes:\n" + "".join(
         f"  - {{position: [0, 0, 0], rotvec: [0, 0, {a!r}]}}\n" for a in (np.linspace(0, 6 * np.pi, 13) % (2 * np.pi) - np.pi).tolist()
     )
-    path = interpolate(parse_keyframes(text, "spin.yaml"), frames=500)
+    path = interpolate(read_keyframes(text=text, name="spin.yaml", format="keys"), frames=500)
     write(path, tmp_path / "p.csv")
     _, values = read_csv((tmp_path / "p.csv").read_text())
     q = values[:, 5:9]
@@ -149,7 +149,7 @@ def test_quaternions_are_sign_continuous_in_every_text_format(tmp_path):
 
 
 def test_write_to_a_stream_and_stdout(tmp_path, capfdbinary):
-    path = interpolate(parse_keyframes(KEYS, "k.yaml"), frames=3)
+    path = interpolate(read_keyframes(text=KEYS, name="k.yaml", format="keys"), frames=3)
     buffer = io.BytesIO()
     assert write(path, buffer, format="tum") == "tum"
     assert buffer.getvalue().startswith(b"# camlie")
@@ -158,7 +158,7 @@ def test_write_to_a_stream_and_stdout(tmp_path, capfdbinary):
 
 
 def test_unknown_format_is_an_input_error(tmp_path):
-    path = interpolate(parse_keyframes(KEYS, "k.yaml"), frames=3)
+    path = interpolate(read_keyframes(text=KEYS, name="k.yaml", format="keys"), frames=3)
     with pytest.raises(camlie.InputError, match="unknown format"):
         write(path, tmp_path / "p.csv", format="xls")
     with pytest.raises(camlie.InputError, match="unknown axes"):

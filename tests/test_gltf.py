@@ -28,7 +28,7 @@ import pytest
 import camlie
 from camlie.errors import CamlieWarning, InputError
 from camlie.export import gltf as gltf_writer
-from camlie.load import parse_keyframes
+from camlie.readers import read_keyframes
 from camlie import so3
 from camlie.path import CameraPath
 from camlie.solver import interpolate
@@ -69,12 +69,12 @@ keyframes:
 def two_key_path(axes: str = "opencv", fov: tuple[float, float] | None = (40.0, 60.0), method: str = "lie",
                  frames: int = 60) -> CameraPath:
     f0, f1 = (", fov: %g" % fov[0], ", fov: %g" % fov[1]) if fov else ("", "")
-    keys = parse_keyframes(TWO_KEYS.format(axes=axes, fov0=f0, fov1=f1), "keys.yaml")
+    keys = read_keyframes(text=TWO_KEYS.format(axes=axes, fov0=f0, fov1=f1), name="keys.yaml", format="keys")
     return interpolate(keys, frames=frames, method=method)
 
 
 def parsed_path(text: str, method: str = "lie", frames: int = 97) -> CameraPath:
-    return interpolate(parse_keyframes(text, "keys.yaml"), frames=frames, method=method)
+    return interpolate(read_keyframes(text=text, name="keys.yaml", format="keys"), frames=frames, method=method)
 
 
 # --- the validator -----------------------------------------------------------------------------

@@ -86,13 +86,13 @@ def test_dir_and_help_show_the_public_names_before_they_are_imported():
     assert {"metrics", "plot", "so3", "se3", "curves", "methods", "readers", "export"} <= set(names)
     assert not {"importlib", "Any", "TYPE_CHECKING", "annotations", "_EXPORTS", "_version"} & set(names)
     text = pydoc.render_doc(camlie, renderer=pydoc.plaintext)
-    for name in ("interpolate(keys", "load_keyframes(source", "write(path", "class CameraPath", "class Keyframes",
+    for name in ("interpolate(keys", "read_keyframes(source", "write(path", "class CameraPath", "class Keyframes",
                  "class InputError", "METHODS = ", "FORMATS = "):
         assert name in text, name
 
 
 def test_camera_path_repr_is_a_summary():
-    keys = camlie.load_keyframes(ROOT / "examples" / "orbit.yaml")
+    keys = camlie.read_keyframes(ROOT / "examples" / "orbit.yaml")
     path = camlie.interpolate(keys, frames=400, loop=True)
     assert repr(path) == "CameraPath(400 frames, 0 to 8 s, lie catmull-rom, axes opengl, fov)"
     assert repr(path.to_axes("opencv")) == "CameraPath(400 frames, 0 to 8 s, lie catmull-rom, axes opencv, fov)"
@@ -105,7 +105,7 @@ def test_camera_path_repr_is_a_summary():
 
 
 def test_keyframes_repr_is_a_summary(realworld):
-    assert repr(camlie.load_keyframes(ROOT / "examples" / "orbit.yaml")) == "Keyframes(4 keys, 0 to 6 s, axes opengl, fov)"
+    assert repr(camlie.read_keyframes(ROOT / "examples" / "orbit.yaml")) == "Keyframes(4 keys, 0 to 6 s, axes opengl, fov)"
     untimed = Keyframes.from_positions([[5, 0, 0], [0, 0, 5], [1, 1, 1]], look_at=[0, 0, 0])
     assert repr(untimed) == "Keyframes(3 keys, untimed, axes opengl)"
     held = Keyframes.from_positions([[5, 0, 0], [0, 0, 5]], look_at=[0, 0, 0], times=[0.0, 0.05], holds=[0.01, 0.0])

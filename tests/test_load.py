@@ -10,7 +10,8 @@ import pytest
 
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.load import keyframes_from_document, load_keyframes, parse_keyframes
+from camlie.load import keyframes_from_document
+from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 
 
@@ -38,8 +39,8 @@ def test_a_few_aliases_are_fine():
         "keyframes:\n  - {position: [0, 0, 5], look_at: *t}\n  - {position: [5, 0, 0], look_at: *t}\n"
     )
     with pytest.raises(InputError, match="'target'"):  # an unknown top-level field, but parsed
-        parse_keyframes(text, "k.yaml")
-    keys = parse_keyframes("keyframes:\n  - {position: [0, 0, 5], look_at: &t [0, 0, 0]}\n  - {position: [5, 0, 0], look_at: *t}\n", "k.yaml")
+        read_keyframes(text=text, name="k.yaml", format="keys")
+    keys = read_keyframes(text="keyframes:\n  - {position: [0, 0, 5], look_at: &t [0, 0, 0]}\n  - {position: [5, 0, 0], look_at: *t}\n", name="k.yaml", format="keys")
     np.testing.assert_array_equal(keys.targets, [[0, 0, 0], [0, 0, 0]])
 
 
@@ -81,8 +82,8 @@ def test_100k_keys_in_json_and_yaml(tmp_path):
     as_json.write_text(json.dumps(document))
     as_yaml = tmp_path / "keys.yaml"
     as_yaml.write_text(yaml.dump(document, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper)))
-    a = load_keyframes(as_json)
-    b = load_keyframes(as_yaml)
+    a = read_keyframes(as_json, "keys")
+    b = read_keyframes(as_yaml, "keys")
     assert len(a) == len(b) == 100_000
     np.testing.assert_array_equal(a.poses, b.poses)
     path = interpolate(a, frames=400_000)
@@ -94,13 +95,13 @@ def test_100k_keys_in_json_and_yaml(tmp_path):
 @pytest.mark.parametrize("text,value", [("1e-3", 1e-3), ("1E+1", 10.0), ("-.5e1", -5.0), ("2e0", 2.0), ("1.5e-3", 1.5e-3)])
 def test_yaml_exponent_numbers_are_numbers(text, value):
     """YAML 1.1 (PyYAML) reads ``1e-3`` as text; YAML 1.2 and JSON as the float camlie reads it as."""
-    keys = parse_keyframes(f"keyframes:\n  - {{position: [0, 0, {text}], look_at: [0, 0, -50]}}\n  - {{position: [1, 0, 5], look_at: [0, 0, 0]}}\n")
+    keys = read_keyframes(text=f"keyframes:\n  - {{position: [0, 0, {text}], look_at: [0, 0, -50]}}\n  - {{position: [1, 0, 5], look_at: [0, 0, 0]}}\n", format="keys")
     assert keys.positions[0, 2] == value
 
 
 def test_yaml_exponent_like_text_stays_text():
     with pytest.raises(InputError, match="not a number"):
-        parse_keyframes("keyframes:\n  - {position: [0, 0, 'e3'], look_at: [0, 0, -5]}\n  - {position: [1, 0, 5], look_at: [0, 0, 0]}\n")
+        read_keyframes(text="keyframes:\n  - {position: [0, 0, 'e3'], look_at: [0, 0, -5]}\n  - {position: [1, 0, 5], look_at: [0, 0, 0]}\n", format="keys")
 
 
 @pytest.mark.parametrize("field,keys", [

@@ -16,7 +16,8 @@ import pytest
 from camlie import readers
 from camlie.errors import CamlieWarning, InputError, option, spelled_as_flags, warnings_named
 from camlie.export import write
-from camlie.load import keyframes_from_document, load_keyframes, parse_keyframes
+from camlie.load import keyframes_from_document
+from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 from tests.conftest import EXAMPLES, ROOT
 from tests.test_bad_input import CASES as BAD_FILES
@@ -73,7 +74,7 @@ def test_a_broken_yaml_file_is_reported_as_what_it_is(cli, write_keys, tmp_path,
     assert "holds a number" not in message and message.count(str(keys)) == 1  # not wrapped in another message
     assert not out.exists()
     with pytest.raises(InputError) as error:
-        load_keyframes(keys)
+        read_keyframes(keys, "keys")
     assert error.value.source == str(keys) and expected[0] in str(error.value)
 
 
@@ -83,7 +84,7 @@ def test_json_files_too(cli, write_keys):
     huge = write_keys('{"keyframes": [' + "9" * 5000 + "]}", "k.json")
     _refused(cli("interp", str(huge), "--from", "keys"), huge, "holds an integer of more than 4,300 digits")
     with pytest.raises(InputError, match="is empty"):
-        parse_keyframes("  \n", "k.json")
+        read_keyframes(text="  \n", name="k.json", format="keys")
 
 
 def test_broken_yaml_through_a_real_process(sh, write_keys, tmp_path):
@@ -110,7 +111,7 @@ def test_no_except_clause_swallows_camlies_own_errors():
             if not broad:
                 continue
             body = ast.unparse(node.body)
-            calls_camlie = re.search(r"\b(_load_yaml|parse_keyframes|from_document|load|parse|check_\w+)\(", body)
+            calls_camlie = re.search(r"\b(_load_yaml|read_keyframes|from_document|load|parse|check_\w+)\(", body)
             guarded = any("InputError" in n for n in names[: broad[0]])
             if calls_camlie and not guarded and path.name != "cli.py":
                 offenders.append(f"{path.relative_to(ROOT)}:{node.lineno}")
@@ -165,25 +166,25 @@ BENT = "keyframes:\n  - " + OK + "\n  - {pose: [1.01, 0, 0, 0, 0, 1, 0, 0, 0, 0,
 
 # (id, make the input, CLI arguments after it, the library call on it, the CLI's words, the library's)
 SPELLINGS = [
-    ("speed-hold", _file(HOLD), ["--speed", "constant"], lambda p: interpolate(load_keyframes(p), speed="constant"),
+    ("speed-hold", _file(HOLD), ["--speed", "constant"], lambda p: interpolate(read_keyframes(p, "keys"), speed="constant"),
      "--speed constant keeps the camera moving", 'speed="constant" keeps the camera moving'),
-    ("fps", _file(TWO), ["--fps", "1e9"], lambda p: interpolate(load_keyframes(p), fps=1e9),
+    ("fps", _file(TWO), ["--fps", "1e9"], lambda p: interpolate(read_keyframes(p, "keys"), fps=1e9),
      "--fps 1e+09 over 1 s", "fps=1e+09 over 1 s"),
-    ("frames-and-fps", _file(TWO), ["-n", "5", "--fps", "5"], lambda p: interpolate(load_keyframes(p), 5, fps=5),
+    ("frames-and-fps", _file(TWO), ["-n", "5", "--fps", "5"], lambda p: interpolate(read_keyframes(p, "keys"), 5, fps=5),
      "give either -n or --fps", "give either frames or fps"),
-    ("duration", _file(TIMED), ["--duration", "4"], lambda p: interpolate(load_keyframes(p), duration=4.0),
+    ("duration", _file(TIMED), ["--duration", "4"], lambda p: interpolate(read_keyframes(p, "keys"), duration=4.0),
      "--duration spreads the keys evenly", "duration spreads the keys evenly"),
-    ("duration-holds", _file(HOLD), ["--duration", "1"], lambda p: interpolate(load_keyframes(p), duration=1.0),
+    ("duration-holds", _file(HOLD), ["--duration", "1"], lambda p: interpolate(read_keyframes(p, "keys"), duration=1.0),
      "the holds take 1 s, leaving no time to move in --duration 1", "the holds take 1 s, leaving no time to move in duration=1"),
-    ("timing-repeat", _file(REPEAT), ["--timing", "chord"], lambda p: interpolate(load_keyframes(p), timing="chord"),
+    ("timing-repeat", _file(REPEAT), ["--timing", "chord"], lambda p: interpolate(read_keyframes(p, "keys"), timing="chord"),
      "--timing chord gives the leg between them no time; remove the repeated key (or give it a 'hold'), or use --timing given or --timing uniform",
      'timing="chord" gives the leg between them no time; remove the repeated key (or give it a \'hold\'), or use timing="given" or timing="uniform"'),
-    ("orient-hold", _file(HOLD), ["--orient", "path"], lambda p: interpolate(load_keyframes(p), orient="path"),
+    ("orient-hold", _file(HOLD), ["--orient", "path"], lambda p: interpolate(read_keyframes(p, "keys"), orient="path"),
      "use --orient keys or --orient target", 'use orient="keys" or orient="target"'),
     ("orient-missing", _file(f"keyframes:\n  - {{position: [0, 0, 0]}}\n  - {OK}\n"), [],
-     lambda p: interpolate(load_keyframes(p)), "look along its motion with --orient path", 'look along its motion with orient="path"'),
-    ("repair", _file(BENT), [], load_keyframes, "or pass --repair to project it", "or pass repair=True to project it"),
-    ("max-bytes", _file(TWO), ["--max-bytes", "20"], lambda p: load_keyframes(p, max_bytes=20),
+     lambda p: interpolate(read_keyframes(p, "keys")), "look along its motion with --orient path", 'look along its motion with orient="path"'),
+    ("repair", _file(BENT), [], read_keyframes, "or pass --repair to project it", "or pass repair=True to project it"),
+    ("max-bytes", _file(TWO), ["--max-bytes", "20"], lambda p: read_keyframes(p, "keys", max_bytes=20),
      "pass --max-bytes to raise it", "pass max_bytes to raise it"),
     ("select", _trajectory, ["--select", "5:6"], lambda p: readers.load(p, select="5:6"),
      "--select 5:6 keeps 1 of the 10 poses", 'select="5:6" keeps 1 of the 10 poses'),
@@ -193,7 +194,7 @@ SPELLINGS = [
      "pass --from with one of keys, tum", "pass format with one of keys, tum"),
     ("in-axes", _kitti, ["--in-axes", "opengl"], lambda p: readers.load(p, axes="opengl"),
      "--in-axes is only for formats that do not say", "axes is only for formats that do not say"),
-    ("output-format", _file(TWO), ["-o", "out.xyz"], lambda p: write(interpolate(load_keyframes(p), 3), p.with_name("out.xyz")),
+    ("output-format", _file(TWO), ["-o", "out.xyz"], lambda p: write(interpolate(read_keyframes(p, "keys"), 3), p.with_name("out.xyz")),
      "pass -f with one of csv", "pass format with one of csv"),
 ]
 
@@ -224,7 +225,7 @@ def test_warnings_name_options_each_way_too(cli, tmp_path, make, args, kwargs, c
     assert result.exit_code == 0, result.stderr
     assert [line for line in result.stderr.splitlines() if cli_words in line][0].startswith(f"warning: {source}: "), result.stderr
     with pytest.warns(CamlieWarning, match=re.escape(library_words)):
-        interpolate(load_keyframes(source), 5, **kwargs)
+        interpolate(read_keyframes(source, "keys"), 5, **kwargs)
 
 
 def test_the_constant_speed_message_through_a_real_process(sh, write_keys):
@@ -289,14 +290,14 @@ def test_schema_problems_in_camlies_words(cli, write_keys, text, expected, absen
     for part in (*absent, *PYDANTIC):
         assert part not in message
     with pytest.raises(InputError) as error:
-        parse_keyframes(text, "k.yaml")
+        read_keyframes(text=text, name="k.yaml", format="keys")
     assert all(part in str(error.value) for part in expected)
 
 
 def test_no_bad_file_shows_pydantics_wording(tmp_path):
     for _, text, _ in BAD_FILES + [(None, t, None) for _, t, _, _ in WORDS]:
         try:
-            parse_keyframes(text, "k.yaml")
+            read_keyframes(text=text, name="k.yaml", format="keys")
         except InputError as error:
             assert not [p for p in PYDANTIC if p in str(error)], str(error)
 
@@ -311,13 +312,13 @@ def test_warnings_while_reading_name_the_file(cli, write_keys, tmp_path):
     result = cli("validate", str(keys))
     assert result.exit_code == 0 and f"warning: {keys}: keyframe 0, field 'quaternion': norm is 2, not 1" in result.stderr
     with pytest.warns(CamlieWarning, match=r"^k\.yaml: keyframe 0, field 'quaternion': norm is 2"):
-        parse_keyframes(NORM, "k.yaml")
+        read_keyframes(text=NORM, name="k.yaml", format="keys")
     bent = write_keys(BENT)
     result = cli("interp", str(bent), "--repair", "-n", "3")
     assert result.exit_code == 0 and f"warning: {bent}: keyframe 1, field 'pose': rotation part was off" in result.stderr
     assert "(--repair)" in result.stderr
     with pytest.warns(CamlieWarning, match=r"^k\.yaml: keyframe 1, field 'pose'.*\(repair=True\)"):
-        parse_keyframes(BENT, "k.yaml", repair=True)
+        read_keyframes(text=BENT, name="k.yaml", format="keys", repair=True)
     tum = tmp_path / "bent.tum"
     tum.write_text("0 0 0 0 0 0 0 2\n1 1 0 0 0 0 0 1\n")
     with pytest.warns(CamlieWarning, match=rf"^{re.escape(str(tum))}: "):
@@ -336,7 +337,7 @@ def test_a_warning_that_names_its_file_is_not_named_twice():
 def test_warnings_before_an_error_are_still_shown():
     text = "keyframes:\n  - {position: [0, 0, 0], quaternion: {x: 0, y: 0, z: 0, w: 2}}\n  - {position: [1, 2, 3], look_at: [1, 2, 3]}\n"
     with pytest.warns(CamlieWarning, match="^k.yaml: keyframe 0"), pytest.raises(InputError, match="camera position itself"):
-        parse_keyframes(text, "k.yaml")
+        read_keyframes(text=text, name="k.yaml", format="keys")
 
 
 def test_interp_warnings_name_the_keys_file(cli):
@@ -372,7 +373,7 @@ def test_likely_unit_mistakes_warn(cli, sh, write_keys, tmp_path, text, expected
     assert result.exit_code == 0 and out.exists()
     assert f"warning: {keys}: {expected}" in result.stderr, result.stderr
     with pytest.warns(CamlieWarning, match=f"^k.yaml: {re.escape(expected)}"):
-        parse_keyframes(text, "k.yaml")
+        read_keyframes(text=text, name="k.yaml", format="keys")
 
 
 def test_a_unit_warning_through_a_real_process(sh, write_keys):
@@ -398,14 +399,14 @@ QUIET = [
 def test_no_unit_warning_where_the_file_is_plausible(text):
     with warnings.catch_warnings():
         warnings.simplefilter("error", CamlieWarning)
-        parse_keyframes(text, "k.yaml")
+        read_keyframes(text=text, name="k.yaml", format="keys")
 
 
 def test_the_examples_raise_no_unit_warning():
     for path in sorted(EXAMPLES.rglob("*.yaml")):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            load_keyframes(path)
+            read_keyframes(path, "keys")
         assert [str(w.message) for w in caught if "field '" in str(w.message) or "same camera" in str(w.message)] == [], path
 
 

@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
-from camlie.load import keyframes_from_document, parse_keyframes
+from camlie.load import keyframes_from_document
+from camlie.readers import read_keyframes
 from camlie.metrics import classify_jumps
 from camlie.solver import interpolate
 from tests.strategies import quiet, rigidity_errors
@@ -135,11 +136,11 @@ keyframes:
   - {time: 2, position: [-5, 1, 0], look_at: [0, 0, 0]}
   - {time: 3, position: [0, 1, 5], euler: {angles: [0, 10, 0], order: xyz}}
 """
-    keys = parse_keyframes(text, "keys.yaml")
+    keys = read_keyframes(text=text, name="keys.yaml", format="keys")
     with pytest.raises(InputError, match=r'orient="target" .*keyframes 1, 3 have none'):
         interpolate(keys, frames=10, orient="target")
     interpolate(keys, frames=10)  # the keys' own orientations are fine
-    one = parse_keyframes(text.replace("euler: {angles: [0, 10, 0], order: xyz}", "look_at: [0, 0, 0]"), "keys.yaml")
+    one = read_keyframes(text=text.replace("euler: {angles: [0, 10, 0], order: xyz}", "look_at: [0, 0, 0]"), name="keys.yaml", format="keys")
     with pytest.raises(InputError, match=r"keyframe 1 has none"):
         interpolate(one, frames=10, orient="target")
     no_targets = Keyframes.from_poses(keys.poses)
@@ -228,7 +229,7 @@ keyframes:
   - {position: [4, 1, -2]}
   - {position: [7, 0.5, -6], quaternion: {x: 0, y: 0, z: 0, w: 1}}
 """
-    mixed = parse_keyframes(text, "keys.yaml")
+    mixed = read_keyframes(text=text, name="keys.yaml", format="keys")
     with pytest.raises(InputError, match=r"keyframe 1 has a position but no orientation"):
         interpolate(mixed, frames=10)
     with pytest.raises(InputError, match=r'orient="target" .*keyframes 1, 2 have none'):

@@ -152,7 +152,7 @@ def test_matplotlib_is_imported_lazily_and_pyplot_never():
         "import sys, camlie.plot as p\n"
         "assert 'matplotlib' not in sys.modules, 'imported on import'\n"
         "import camlie\n"
-        "keys = camlie.load_keyframes(sys.argv[1])\n"
+        "keys = camlie.read_keyframes(sys.argv[1])\n"
         "p.draw_paths([camlie.interpolate(keys, 9)], keys=keys, views='3d,top')\n"
         "assert 'matplotlib' in sys.modules and 'matplotlib.pyplot' not in sys.modules\n"
         "print('ok')\n"

@@ -16,7 +16,7 @@ from camlie import readers, so3
 from camlie.readers._common import natural_key
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import ORTHONORMAL_TOL, ROUNDING_TOL, Keyframes
-from camlie.load import parse_keyframes
+from camlie.readers import read_keyframes
 
 CORPUS_POSES = [
     ("tum/fr2_desk_ORB_kf_mono.txt", None), ("tum/freiburg1_xyz-groundtruth.txt", None), ("tum/freiburg1_xyz-rgbdslam.txt", None),
@@ -249,7 +249,7 @@ def test_a_400_digit_integer_in_any_field_is_an_input_error(write_keys, cli, fie
     assert f"field '{field}" in result.stderr or field.split(".")[0] in result.stderr
     top = f"up: [0, {BIG}, 0]\nkeyframes:\n  - {{position: [0, 0, 5], look_at: [0, 0, 0]}}\n  - {{position: [5, 0, 0], look_at: [0, 0, 0]}}\n"
     with pytest.raises(InputError, match="field 'up'.*400 digits"):
-        parse_keyframes(top, "k.yaml")
+        read_keyframes(text=top, name="k.yaml", format="keys")
 
 
 def test_a_400_digit_integer_in_a_transforms_json(realworld, tmp_path, cli):

@@ -33,7 +33,7 @@ import numpy as np
 import pytest
 
 import camlie
-from camlie.load import parse_keyframes
+from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 from tests.test_gltf import (GEOREFERENCED_GLTF, INSTALL, JS, ORBIT, SPIN, Z_UP_KEYS, assert_clean, cube_scene,
                              read_csv, validator, world_positions, write_georeferenced)  # noqa: F401 (validator: a fixture)
@@ -116,7 +116,7 @@ def played(tmp_path_factory, three, validator):  # noqa: F811 (the imported fixt
     directory = tmp_path_factory.mktemp("threejs")
     cases, requests = {}, []
     for name, (text, method, world_up, frames) in CASES.items():
-        path = interpolate(parse_keyframes(text, "keys.yaml"), frames=frames, method=method)
+        path = interpolate(read_keyframes(text=text, name="keys.yaml", format="keys"), frames=frames, method=method)
         assert path.axes == "opencv"  # so the comparison crosses camera axes
         csv_file = directory / f"{name}.csv"
         camlie.write(path, csv_file)

@@ -1,7 +1,7 @@
 """camlie: camera keyframes to dense, smooth camera paths, interpolated in the Lie group SE(3).
 
 >>> import camlie
->>> keys = camlie.load_keyframes("examples/orbit.yaml")          # doctest: +SKIP
+>>> keys = camlie.read_keyframes("examples/orbit.yaml")          # doctest: +SKIP
 >>> path = camlie.interpolate(keys, frames=400, loop=True)        # doctest: +SKIP
 >>> path.poses.shape                                               # doctest: +SKIP
 (400, 4, 4)
@@ -20,10 +20,8 @@ from typing import TYPE_CHECKING, Any
 from camlie._version import __version__
 
 _EXPORTS = {
-    "load_keyframes": "camlie.load",
     "read_keyframes": "camlie.readers",
     "compare": "camlie.compare",
-    "parse_keyframes": "camlie.load",
     "Keyframes": "camlie.keyframes",
     "interpolate": "camlie.solver",
     "CameraPath": "camlie.path",
@@ -32,6 +30,8 @@ _EXPORTS = {
     "CamlieWarning": "camlie.errors",
     "METHODS": "camlie.methods",
     "FORMATS": "camlie.formats",
+    "load_keyframes": "camlie.readers",  # deprecated aliases of read_keyframes, until 0.4
+    "parse_keyframes": "camlie.readers",
 }
 
 __all__ = ["__version__", *_EXPORTS]
@@ -42,8 +42,7 @@ if TYPE_CHECKING:
     from camlie.formats import FORMATS
     from camlie.keyframes import Keyframes
     from camlie.compare import compare
-    from camlie.load import load_keyframes, parse_keyframes
-    from camlie.readers import read_keyframes
+    from camlie.readers import load_keyframes, parse_keyframes, read_keyframes
     from camlie.methods import METHODS
     from camlie.path import CameraPath
     from camlie.solver import interpolate

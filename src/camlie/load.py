@@ -29,8 +29,9 @@ from typing import IO, Any
 import numpy as np
 
 from camlie import mistakes, se3, so3
-from camlie.errors import InputError, Problem, option, warnings_named
+from camlie.errors import InputError, Problem, option, shown_value
 from camlie.keyframes import Keyframes, check_poses, orientations
+from camlie.plain import EULER_ORDER_RULE
 
 MAX_BYTES = 64 * 1024 * 1024
 """Default size limit of a keyframe file (``--max-bytes`` raises it)."""
@@ -40,33 +41,10 @@ ALIAS_ALLOWANCE = 100_000
 Source = str | Path | IO[str] | IO[bytes]
 
 
-def load_keyframes(source: Source, *, repair: bool = False, max_bytes: int | None = None) -> Keyframes:
-    """Read and check a keyframe file: a path, ``"-"`` for standard input, or an open file.
-
-    The format (YAML or JSON) comes from the file name's extension, else from the content.
-    ``repair=True`` projects near-rotations onto SO(3) with a warning instead of refusing them;
-    ``max_bytes`` (default ``MAX_BYTES``) is the size limit.
-    Raises :class:`camlie.errors.InputError` naming the file, keyframe and field of each problem.
-    """
-    name, text = read_text(source, max_bytes)
-    return parse_keyframes(text, name, repair=repair)
-
-
-def parse_keyframes(text: str, name: str = "<keyframes>", *, repair: bool = False) -> Keyframes:
-    """Parse keyframe-file text (YAML or JSON, detected from ``name`` or the content); its
-    warnings start with ``name``, as its errors do."""
-    document = validate_document(parse_document(text, name), name)
-    try:
-        with warnings_named(name):
-            return _from_document(document, repair)
-    except InputError as error:
-        raise error.with_source(name) from None
-
-
 def keyframes_from_document(document: Any, *, repair: bool = False) -> Keyframes:
     """Keys from a keyframe document: a dict as read from YAML or JSON (checked with
     :func:`validate_document`), or a validated one (a :class:`camlie.schema.KeyframeFile`).
-    ``repair`` as in :func:`load_keyframes`; warns of likely mistakes (:mod:`camlie.mistakes`)."""
+    ``repair`` projects near-rotations onto SO(3) with a warning; warns of likely mistakes (:mod:`camlie.mistakes`)."""
     if isinstance(document, dict):
         document = validate_document(document)
     return _from_document(document, repair)
@@ -131,21 +109,38 @@ def parse_document(text: str, name: str) -> Any:
         raise InputError(f"is empty; {_HOLDS}", name)
     suffix = Path(name).suffix.lower()
     as_json = suffix == ".json" or (suffix not in (".yaml", ".yml") and text.lstrip()[:1] in ("{", "["))
+    if as_json:
+        return parse_json(text, name, f"a keyframe file; {_HOLDS}")
     try:
-        if as_json:
-            return json.loads(text)
         return _load_yaml(text, name)
     except InputError:  # camlie's own verdict (a ValueError too): pass it on as it is
         raise
     except RecursionError:
         raise InputError(f"is nested too deeply to be a keyframe file; {_HOLDS}", name) from None
+    except ValueError as error:  # a value YAML cannot convert: a huge integer, a bad date
+        raise _unreadable(error, name) from None
+
+
+def parse_json(text: str, name: str, what: str = "a camera file") -> Any:
+    """The JSON document in ``text``, every failure an :class:`InputError`: a syntax error with its
+    line and column, a document nested too deeply to be ``what``, a value Python cannot convert.
+    Every JSON file camlie reads (keyframe files and the readers' formats) goes through here."""
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise InputError(f"is nested too deeply to be {what}", name) from None
     except json.JSONDecodeError as error:
         raise InputError(f"is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}", name) from None
-    except ValueError as error:  # a value YAML or JSON cannot convert: a huge integer, a bad date
-        if "integer string conversion" in str(error):
-            raise InputError(f"holds an integer of more than {sys.get_int_max_str_digits():,} digits, "
-                             "which is not a number camlie can read", name) from None
-        raise InputError(f"holds a value camlie cannot read ({error})", name) from None
+    except ValueError as error:  # an integer of more digits than Python converts
+        raise _unreadable(error, name) from None
+
+
+def _unreadable(error: ValueError, name: str) -> InputError:
+    """A value JSON or YAML cannot convert (a huge integer, a bad date), in camlie's words."""
+    if "integer string conversion" in str(error):
+        return InputError(f"holds an integer of more than {sys.get_int_max_str_digits():,} digits, "
+                          "which is not a number camlie can read", name)
+    return InputError(f"holds a value camlie cannot read ({error})", name)
 
 
 _HOLDS = "a keyframe file holds 'keyframes:' with at least 2 keys"
@@ -289,8 +284,7 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
         required = [f for f, info in _fields(loc[:-1]).items() if info.is_required()]
         return f"is missing; {parent} needs {_listed(required)}"
     if kind == "string_pattern_mismatch" and name == "order":
-        return (f"is {value!r}; give 1 to 3 of the axes x, y, z, all lower case (extrinsic) "
-                "or all upper case (intrinsic), neighbours different: e.g. 'xyz' or 'ZYX'")
+        return f"is {value!r}; {EULER_ORDER_RULE}"
     if kind == "model_type":
         what = "a keyframe" if key is not None and len(rest) == 0 else "a keyframe file" if not rest else f"'{name}'"
         return f"should be a mapping of fields for {what}, not {_typed(value)}{_EXAMPLES.get(str(name), '')}"
@@ -308,7 +302,7 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
             return f"is {_g(value)} seconds; a hold is how long the camera rests there, 0 or more"
         return f"is {_g(value)}; it must be {_BOUNDS[kind][1]} {limit}"
     if kind == "literal_error":
-        return f"is {_short(value)}; choose {ctx['expected']}"
+        return f"is {shown_value(value)}; choose {ctx['expected']}"
     if kind in _TYPES:
         return f"should be {_TYPES[kind]}, not {_typed(value)}"
     return f"{item['msg'][:1].lower()}{item['msg'][1:]}"
@@ -363,16 +357,11 @@ def _listed(names: list[str]) -> str:
 
 
 def _typed(value: Any) -> str:
-    return f"{type(value).__name__} {_short(value)}"
+    return f"{type(value).__name__} {shown_value(value)}"
 
 
 def _g(value: Any) -> str:
-    return f"{value:g}" if isinstance(value, (int, float)) else _short(value)
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+    return f"{value:g}" if isinstance(value, (int, float)) else shown_value(value)
 
 
 def _close_match(word: str, candidates: list[str]) -> str | None:

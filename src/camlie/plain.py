@@ -22,9 +22,26 @@ _TOP = {"$schema", "axes", "up", "keyframes"}
 _VECTORS = ("position", "rotvec", "look_at", "up")
 _MATRICES = {"extrinsic": 4, "pose": 4, "rotation": 3}
 _KEY_FIELDS = {"time", "fov", "hold", "quaternion", "euler", *_VECTORS, *_MATRICES}
-_ORDER = re.compile(r"^([xyz]{1,3}|[XYZ]{1,3})$")
 _ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
 """As ``camlie.schema.ORIENTATIONS``, repeated so that this module never imports pydantic."""
+
+
+EULER_ORDER = r"^([xyz]{1,3}|[XYZ]{1,3})$"
+"""An Euler ``order``: 1 to 3 axes, all lower case (extrinsic) or all upper case (intrinsic)."""
+EULER_ORDER_RULE = ("give 1 to 3 of the axes x, y, z, all lower case (extrinsic) "
+                    "or all upper case (intrinsic), neighbours different: e.g. 'xyz' or 'ZYX'")
+"""The rule of :data:`EULER_ORDER` and :func:`euler_problem` in words, for messages."""
+
+
+def euler_problem(order: str, angles: int) -> str | None:
+    """What is wrong with Euler angles given as ``angles`` numbers about the axes of ``order``
+    (already matching :data:`EULER_ORDER`), or ``None``: the one statement of the Euler-order
+    rule, used by this fast path and by :class:`camlie.schema.Euler`."""
+    if len(order) != angles:
+        return f"order '{order}' has {len(order)} axes but {angles} angles are given"
+    if re.search(r"(.)\1", order.lower()):
+        return f"order '{order}' repeats an axis twice in a row; neighbouring axes must differ"
+    return None
 
 
 class _Defer(Exception):
@@ -124,6 +141,6 @@ def _euler(value: Any) -> SimpleNamespace:
         raise _Defer
     angles, order, degrees = value["angles"], value["order"], value.get("degrees", True)
     if (type(angles) is not list or type(order) is not str or type(degrees) is not bool
-            or not _ORDER.match(order) or len(angles) != len(order) or re.search(r"(.)\1", order.lower())):
+            or not re.match(EULER_ORDER, order) or euler_problem(order, len(angles)) is not None):
         raise _Defer
     return SimpleNamespace(angles=[_number(a) for a in angles], order=order, degrees=degrees)

@@ -6,7 +6,7 @@ column each, with shared axis limits so they compare at a glance (the paper's Fi
 
 >>> import camlie
 >>> from camlie.plot import plot_paths
->>> keys = camlie.load_keyframes("examples/orbit.yaml")                       # doctest: +SKIP
+>>> keys = camlie.read_keyframes("examples/orbit.yaml")                       # doctest: +SKIP
 >>> paths = [camlie.interpolate(keys, 241, method=m) for m in ("linear", "quaternion", "lie")]  # doctest: +SKIP
 >>> plot = plot_paths(paths, "orbit.png", keys=keys, views=("3d", "top"))  # doctest: +SKIP
 
@@ -295,10 +295,10 @@ def render_demo(
     import warnings
 
     from camlie.errors import NotRigidWarning
-    from camlie.load import load_keyframes
+    from camlie.readers import read_keyframes
     from camlie.solver import interpolate
 
-    keyframes = load_keyframes(keys)
+    keyframes = read_keyframes(keys, "keys")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotRigidWarning)  # linear's: the point of the picture
         paths = [interpolate(keyframes, frames, method=m, curve=curve) for m in methods]

@@ -10,14 +10,13 @@ bottom row, a look-at target on the camera) run vectorised over all keys in :mod
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable
 from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
 from camlie.errors import shown_value
-from camlie.plain import finite
+from camlie.plain import EULER_ORDER, euler_problem, finite
 
 ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
 """The ways a key with a ``position`` gives its orientation; exactly one per key."""
@@ -117,17 +116,16 @@ class Euler(BaseModel):
     model_config = _STRICT
     angles: list[Number] = Field(min_length=1, max_length=3, description="One angle per axis of `order`.")
     order: str = Field(
-        pattern=r"^([xyz]{1,3}|[XYZ]{1,3})$",
+        pattern=EULER_ORDER,
         description="Axes in application order, e.g. 'xyz' (extrinsic) or 'ZYX' (intrinsic).",
     )
     degrees: bool = Field(True, description="Angles in degrees (default) or radians.")
 
     @model_validator(mode="after")
     def _check(self) -> "Euler":
-        if len(self.angles) != len(self.order):
-            raise ValueError(f"order '{self.order}' has {len(self.order)} axes but {len(self.angles)} angles are given")
-        if re.search(r"(.)\1", self.order.lower()):
-            raise ValueError(f"order '{self.order}' repeats an axis twice in a row; neighbouring axes must differ")
+        problem = euler_problem(self.order, len(self.angles))
+        if problem is not None:
+            raise ValueError(problem)
         return self
 
 

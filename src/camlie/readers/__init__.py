@@ -3,7 +3,8 @@
 Each reader module has ``parse(text, name, *, repair=False, axes=None, pick=None) -> Keyframes``
 and puts the poses into a :class:`~camlie.keyframes.Keyframes` once, in the file's own camera axes
 (each module's docstring states its conventions: axes, order, times, field of view), checked as
-keyframe files are. :func:`load` reads a file, finds its format (:func:`detect`) unless told, and
+keyframe files are. :func:`read_keyframes` (``camlie.read_keyframes``, the one way to read keys;
+also ``camlie.readers.load``) reads a file, a stream or a string, finds its format (:func:`detect`) unless told, and
 keeps a range of the poses and every K-th of them (a dense SLAM trajectory is far too many keys):
 ``pick`` (a :data:`~camlie.readers._common.Pick`) chooses them from the file's rows before any
 check. The syntax of the whole file is checked (a line that is not a pose at all refuses it); the
@@ -94,10 +95,12 @@ def parse(
     return reader(text, name, repair=repair, axes=axes, pick=pick, **options)
 
 
-def load(
-    source: Source,
+def read_keyframes(
+    source: Source | None = None,
     format: str | None = None,
     *,
+    text: str | None = None,
+    name: str | None = None,
     repair: bool = False,
     max_bytes: int | None = None,
     every: int | None = None,
@@ -107,8 +110,10 @@ def load(
     dataparser: str | Path | tuple[Any, float] | None = None,
     dataparser_inverse: bool = False,
 ) -> Keyframes:
-    """Read keys from ``source`` (a path, ``"-"`` for standard input, or an open file) in ``format``
-    (a name in :data:`READERS`; default: :func:`detect`), keeping the poses in ``select`` and every
+    """Read keys from ``source`` (a path, ``"-"`` for standard input, or an open text or binary
+    file), or from ``text=`` (the document itself, as a string, never taken for a path; ``name``
+    is what messages call it, default ``"<text>"``, and its suffix helps :func:`detect`), in
+    ``format`` (a name in :data:`READERS`; default: :func:`detect`), keeping the poses in ``select`` and every
     ``every``-th of those (see :func:`indices`). They are picked from the file's poses (in the
     reader's order) before any check, so a bad pose that is not kept does not refuse the file;
     messages still name the file's own lines and keys.
@@ -121,7 +126,14 @@ def load(
     in, or with ``dataparser_inverse`` back out of it (:mod:`camlie.readers.dataparser`). Every problem is an :class:`InputError` naming the file, and the line
     or key and the field.
     """
-    name, text = read_text(source, max_bytes)
+    if (source is None) == (text is None):
+        raise InputError("give one of source (a path, '-' or an open file) and text (the document as a string)")
+    if text is None:
+        name, text = read_text(source, max_bytes)  # type: ignore[arg-type]  # source is not None here
+    else:
+        name = "<text>" if name is None else name
+        if not isinstance(text, str):
+            raise InputError(f"text must be the document as a string, not {type(text).__name__}", name)
     try:
         pick = picker(every=every, select=select)
     except InputError as error:
@@ -206,5 +218,21 @@ def _shown(select: Any) -> str:
     return str(select)
 
 
-read_keyframes = load
-"""``camlie.read_keyframes``: :func:`load` under the name the package exports."""
+load = read_keyframes
+""":func:`read_keyframes` under the name the CLI and the tests use (``camlie.readers.load``)."""
+
+
+def load_keyframes(source: Source, *, repair: bool = False, max_bytes: int | None = None) -> Keyframes:
+    """Deprecated since 0.3 (0.4 removes it): ``camlie.read_keyframes(source, "keys")``."""
+    _deprecated("load_keyframes(source)", 'read_keyframes(source, "keys")')
+    return read_keyframes(source, "keys", repair=repair, max_bytes=max_bytes)
+
+
+def parse_keyframes(text: str, name: str = "<keyframes>", *, repair: bool = False) -> Keyframes:
+    """Deprecated since 0.3 (0.4 removes it): ``camlie.read_keyframes(text=text, name=name, format="keys")``."""
+    _deprecated("parse_keyframes(text, name)", 'read_keyframes(text=text, name=name, format="keys")')
+    return read_keyframes(text=text, name=name, format="keys", repair=repair)
+
+
+def _deprecated(old: str, new: str) -> None:
+    warnings.warn(f"camlie.{old} is deprecated and goes in 0.4; use camlie.{new}", DeprecationWarning, stacklevel=3)

@@ -8,7 +8,6 @@ an error names the file, the line and the field.
 
 from __future__ import annotations
 
-import json
 import re
 import warnings
 from collections.abc import Callable, Iterator
@@ -184,18 +183,6 @@ def rigid(matrices: np.ndarray, field: str, repair: bool) -> np.ndarray:
     if problems:
         raise InputError(problems)
     return fixed
-
-
-def parse_json(text: str, name: str) -> Any:
-    """The JSON document in ``text``, or an :class:`InputError` naming the line and column."""
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as error:
-        raise InputError(f"is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}", name) from None
-    except ValueError as error:  # an integer of more digits than Python converts
-        raise InputError(f"is not valid JSON for camlie: {error}", name) from None
-    except RecursionError:
-        raise InputError("is nested too deeply to be a camera file", name) from None
 
 
 def plain_array(values: list[Any], shape: tuple[int, ...]) -> np.ndarray | None:

@@ -18,7 +18,8 @@ import numpy as np
 from camlie import axes as axes_mod
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.readers._common import Pick, check_axes, keyed_by_lines, mapping, matrix, number, parse_json, picked, plain_array, rigid, unit_quaternions
+from camlie.load import parse_json
+from camlie.readers._common import Pick, check_axes, keyed_by_lines, mapping, matrix, number, picked, plain_array, rigid, unit_quaternions
 
 
 def parse(

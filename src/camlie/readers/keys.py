@@ -1,4 +1,4 @@
-"""``keys``: camlie's own keyframe files (YAML or JSON), read by :mod:`camlie.load`.
+"""``keys``: camlie's own keyframe files (YAML or JSON), parsed and checked by :mod:`camlie.load`.
 
 The file says its camera axes itself (``axes:``, default opengl). A ``pick`` keeps some of the
 ``keyframes`` before the document is checked; messages name the file's own keyframe numbers.
@@ -14,7 +14,8 @@ from camlie.readers._common import Pick, check_axes, keyed_by_lines, picked
 def parse(
     text: str, name: str = "<keyframes>", *, repair: bool = False, axes: str | None = None, pick: Pick | None = None,
 ) -> Keyframes:
-    """Keys from the text of a keyframe file (as :func:`camlie.load.parse_keyframes` reads it)."""
+    """Keys from the text of a keyframe file: the one path every keyframe file takes
+    (``camlie.read_keyframes``, the CLI); each key is validated once (:func:`camlie.load.validate_document`)."""
     document = parse_document(text, name)
     index = None
     if pick is not None and isinstance(document, dict) and isinstance(document.get("keyframes"), list) and len(document["keyframes"]) >= 2:

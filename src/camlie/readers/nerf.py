@@ -38,7 +38,8 @@ import numpy as np
 from camlie import formats
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
-from camlie.readers._common import (Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number, parse_json,
+from camlie.load import parse_json
+from camlie.readers._common import (Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number,
                                     picked, plain_array, rigid)
 
 AXES = formats.assumed_axes("nerf")

@@ -43,7 +43,8 @@ import numpy as np
 from camlie import formats
 from camlie.errors import InputError, Problem, option
 from camlie.keyframes import Keyframes
-from camlie.readers._common import Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, number, parse_json, picked, plain_array, rigid
+from camlie.load import parse_json
+from camlie.readers._common import Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, number, picked, plain_array, rigid
 
 AXES = formats.assumed_axes("nerfstudio")
 UP = (0.0, 0.0, 1.0)
