@@ -9,6 +9,9 @@ field of view on every key or none.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -89,7 +92,7 @@ class Keyframes:
         if self.axes not in axes_mod.AXES:
             raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
         n = len(poses)
-        problems, poses = check_poses(poses, "pose")
+        problems, poses = ([], poses) if _POSES_CHECKED.get() else check_poses(poses, "pose")
         far = np.abs(poses[:, :3, 3]).max(axis=1)
         problems += [Problem(
             f"the camera centre is {far[k]:.3g} from the origin along an axis, past camlie's limit of {MAX_COORDINATE:g} "
@@ -159,9 +162,10 @@ class Keyframes:
         index = np.arange(len(self))[keys]
         pick = lambda a: None if a is None else a[index]  # noqa: E731
         ends = len(index) > 0 and index[0] == 0 and index[-1] == len(self) - 1
-        return replace(self, poses=self.poses[index], times=pick(self.times), fov=pick(self.fov),
-                       targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented),
-                       loop_seconds=self.loop_seconds if ends else None)
+        with poses_checked():  # these keys' poses were checked when they were built
+            return replace(self, poses=self.poses[index], times=pick(self.times), fov=pick(self.fov),
+                           targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented),
+                           loop_seconds=self.loop_seconds if ends else None)
 
     @classmethod
     def from_poses(cls, poses: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
@@ -280,6 +284,22 @@ def orientations(
         rotations = np.tile(np.eye(3), (m, 1, 1))
         rotations[fine] = look_at_rotations(positions[fine], value[fine], ups[fine], axes)
     return rotations, problems
+
+
+_POSES_CHECKED: ContextVar[bool] = ContextVar("camlie_poses_checked", default=False)
+
+
+@contextmanager
+def poses_checked() -> Iterator[None]:
+    """Within it, :class:`Keyframes` takes its ``poses`` as already checked by :func:`check_poses`
+    (or built from rotations :func:`orientations` checked): for the readers and the keyframe-file
+    path, which check each key once, where they can name its line and field, and for
+    :meth:`Keyframes.select`. Everything else (shape, coordinates' size, times, fov, ...) is still checked."""
+    token = _POSES_CHECKED.set(True)
+    try:
+        yield
+    finally:
+        _POSES_CHECKED.reset(token)
 
 
 def check_poses(

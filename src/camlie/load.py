@@ -30,7 +30,7 @@ import numpy as np
 
 from camlie import mistakes, se3, so3
 from camlie.errors import InputError, Problem, option, shown_value
-from camlie.keyframes import Keyframes, check_poses, orientations
+from camlie.keyframes import Keyframes, check_poses, orientations, poses_checked
 from camlie.plain import EULER_ORDER_RULE
 
 MAX_BYTES = 64 * 1024 * 1024
@@ -450,11 +450,17 @@ def _from_document(doc: Any, repair: bool) -> Keyframes:
     times, fov = column("time"), column("fov")
     mistakes.warn(keys, groups, poses, times, fov)
     holds = np.array([k.hold or 0.0 for k in keys]) if any(k.hold for k in keys) else None
-    return Keyframes(
-        poses=poses, times=times, fov=fov, axes=doc.axes, up=world_up,
-        targets=targets if "look_at" in groups else None, holds=holds,
-        oriented=np.array([k.position is None or any(getattr(k, o) is not None for o in _KINDS[2:]) for k in keys]) if "position" in groups else None,
-    )
+    composed = np.array(sorted(k for kind, members in groups.items() if kind not in ("extrinsic", "pose") for k in members), dtype=int)
+    if len(composed):  # the matrix keys were checked above; the poses composed from the others here, once
+        found = check_poses(poses[composed], "pose", composed)[0]
+        if found:
+            raise InputError(found)
+    with poses_checked():  # so Keyframes does not check them again
+        return Keyframes(
+            poses=poses, times=times, fov=fov, axes=doc.axes, up=world_up,
+            targets=targets if "look_at" in groups else None, holds=holds,
+            oriented=np.array([k.position is None or any(getattr(k, o) is not None for o in _KINDS[2:]) for k in keys]) if "position" in groups else None,
+        )
 
 
 _KINDS = ("extrinsic", "pose", "quaternion", "euler", "rotvec", "rotation", "look_at")

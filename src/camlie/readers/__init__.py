@@ -128,6 +128,9 @@ def read_keyframes(
     """
     if (source is None) == (text is None):
         raise InputError("give one of source (a path, '-' or an open file) and text (the document as a string)")
+    if isinstance(source, str) and "\n" in source:
+        raise InputError("source is a path, and this one holds line breaks; to read a document held in a string, "
+                         "pass it as text= (with name= for the messages)")
     if text is None:
         name, text = read_text(source, max_bytes)  # type: ignore[arg-type]  # source is not None here
     else:
