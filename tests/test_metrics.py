@@ -442,10 +442,10 @@ def test_compare_is_keyed_by_method_and_curve():
     """compare() returns a Comparison keyed by (method, curve) tuples, grouped per method in order,
     whose JSON is keyed by "method curve" as camlie compare --json prints it."""
     from camlie.compare import Comparison, Measured, compare
-    from camlie.load import load_keyframes
+    from camlie.readers import read_keyframes
     from tests.conftest import EXAMPLES
 
-    result = compare(load_keyframes(EXAMPLES / "flythrough.yaml"), 60, methods=("lie", "linear"),
+    result = compare(read_keyframes(EXAMPLES / "flythrough.yaml", "keys"), 60, methods=("lie", "linear"),
                      curves=("piecewise", "c2"))
     assert isinstance(result, Comparison) and result.frames == 60 and result.length_scale > 0
     assert list(result) == [("lie", "piecewise"), ("lie", "c2"), ("linear", "piecewise"), ("linear", "c2")]
