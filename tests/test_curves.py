@@ -1,7 +1,7 @@
-"""The curves (piecewise, catmull-rom, c2) on every method: continuity measured at the keys, the
-invariance table of docs/math.md section 3.5, keys hit, keys on one geodesic reproduced, the c2 solve
+"""The curves (piecewise, catmull-rom, c2) on every method: continuity measured at the keys, keys hit, keys on one geodesic reproduced, the c2 solve
 (end conditions, loops, the banded solver, its cost and its warning), loops and their seam, and
-the curve options through the CLI.
+the curve options through the CLI. The invariance table (docs/math.md section 3.5) is
+tests/test_invariance.py.
 
 Continuity is measured, not assumed: :func:`camlie.metrics.classify_jumps` probes the curve on
 both sides of each key at a step ``h`` and ``h / 10``; a real jump stays, a smooth key's
@@ -162,15 +162,8 @@ def test_tension_and_bias_change_the_curve():
 
 
 # ---------------------------------------------------------------------------------------------
-# Invariance table (docs/math.md section 3.5)
-
-
-def _world_change():
-    return pose_matrix(rot([0.4, -1.0, 0.3], 2.1), [3.0, -7.0, 11.0])
-
-
-def _rig_offset():
-    return pose_matrix(rot([-0.5, 0.2, 1.0], 0.9), [0.3, -0.8, 0.5])
+# The invariance table (docs/math.md section 3.5) is tests/test_invariance.py, over every method x
+# curve x orientation mode.
 
 
 def _compare(method, path, expected_poses, expected_raw=None, tol=TOL):
@@ -180,137 +173,6 @@ def _compare(method, path, expected_poses, expected_raw=None, tol=TOL):
         close(path.raw_extrinsics, expected_raw, tol)
     else:
         close(path.poses, expected_poses, tol)
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_left_multiplication_world_change(method, curve, keys):
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    a = _world_change()
-    base = run(poses, times, samples, method=method, curve=curve)
-    moved = run(a @ poses, times, samples, method=method, curve=curve)
-    raw = None if base.raw_extrinsics is None else base.raw_extrinsics @ se3.inverse(a)
-    _compare(method, moved, a @ base.poses, raw, tolerance(method, curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_right_multiplication_camera_frame_change(method, curve, keys):
-    """lie and linear: any rig offset B; quaternion: a pure rotation B only (its centres move on
-    lines, which P B does not keep when B translates)."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    b = _rig_offset()
-    if method == "quaternion":
-        b[:3, 3] = 0.0
-    base = run(poses, times, samples, method=method, curve=curve)
-    moved = run(poses @ b, times, samples, method=method, curve=curve)
-    raw = None if base.raw_extrinsics is None else se3.inverse(b) @ base.raw_extrinsics
-    _compare(method, moved, base.poses @ b, raw, tolerance(method, curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-def test_quaternion_is_not_right_invariant_under_a_translating_offset(curve):
-    """The table's cross: SO(3) x R^3 moves centres on lines, P B's on rotated offsets."""
-    poses, times = _near_half_turn_keys()
-    samples = np.linspace(times[0], times[-1], 41)
-    b = _rig_offset()
-    base = run(poses, times, samples, method="quaternion", curve=curve)
-    moved = run(poses @ b, times, samples, method="quaternion", curve=curve)
-    assert np.abs(moved.poses - base.poses @ b).max() > 1e-2
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_axis_flip(method, curve, keys):
-    """An OpenGL <-> OpenCV flip is right-multiplication by diag(1, -1, -1): every method, every curve."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve=curve)
-    flipped = run(poses @ FLIP, times, samples, method=method, curve=curve)
-    raw = None if base.raw_extrinsics is None else FLIP @ base.raw_extrinsics
-    _compare(method, flipped, base.poses @ FLIP, raw, tolerance(method, curve))
-    # and through the axes option: the same cameras declared in OpenCV axes
-    declared = quiet(interpolate, Keyframes.from_poses(poses @ FLIP, times=times, axes="opencv"), times=samples,
-                     method=method, curve=curve, axes="opengl")
-    close(declared.poses if method != "linear" else declared.raw_extrinsics,
-          base.poses if method != "linear" else base.raw_extrinsics, tolerance(method, curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@SOME
-@given(keys=key_sets)
-def test_inversion_lie(curve, keys):
-    """w2c == c2w: interpolating the inverse poses P^-1 (as poses) gives the inverse path. So
-    extrinsics read with from_extrinsics (which inverts them) give the same path as the poses."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, curve=curve)
-    inverted = run(se3.inverse(poses), times, samples, curve=curve)
-    close(inverted.poses, se3.inverse(base.poses), tolerance("lie", curve), base.poses)
-    from_extrinsics = quiet(interpolate, Keyframes.from_extrinsics(se3.inverse(poses), times=times), times=samples, curve=curve)
-    close(from_extrinsics.poses, base.poses, tolerance("lie", curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", ["quaternion", "linear"])
-def test_inversion_fails_off_se3(method, curve):
-    """The table's crosses: SO(3) x R^3 and matrix lerp are not inversion-invariant."""
-    poses, times = _near_half_turn_keys()
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve=curve)
-    inverted = run(se3.inverse(poses), times, samples, method=method, curve=curve)
-    assert np.abs(inverted.poses - se3.inverse(base.poses)).max() > 1e-2
-
-
-def _reversed(method, curve, poses, times, samples, **opts):
-    """The path of the reversed keys at reversed times, put back in forward order."""
-    back = run(poses[::-1], -times[::-1], -samples[::-1], method=method, curve=curve, **opts)
-    return back.poses[::-1], None if back.raw_extrinsics is None else back.raw_extrinsics[::-1]
-
-
-@pytest.mark.parametrize("curve", ["piecewise", "catmull-rom"])
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_reversal(method, curve, keys):
-    """Reversed keys at reversed times trace the reversed path (piecewise, catmull-rom)."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve=curve)
-    back, back_raw = _reversed(method, curve, poses, times, samples)
-    if method == "linear":
-        close(back_raw, base.raw_extrinsics, TOL)
-    else:
-        close(back, base.poses, TOL)
-
-
-@pytest.mark.parametrize("ends", ["natural", "chord"])
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
-def test_c2_is_not_reversal_invariant(method, ends):
-    """docs/math.md section 3.5: c2 is not reversal-invariant: the twist cubics live in the tangent
-    space of each segment's first key, which reversal swaps. It differs measurably here."""
-    poses, times = _near_half_turn_keys()
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve="c2", ends=ends).poses
-    assert np.abs(_reversed(method, "c2", poses, times, samples, ends=ends)[0] - base).max() > 1e-3
-
-
-@FEW
-@given(keys=key_sets)
-def test_c2_on_linear_is_reversal_invariant(keys):
-    """On the flat space of matrix lerp c2 is an ordinary cubic spline, which reversal keeps."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method="linear", curve="c2")
-    close(_reversed("linear", "c2", poses, times, samples)[1], base.raw_extrinsics, TOL)
 
 
 # ---------------------------------------------------------------------------------------------

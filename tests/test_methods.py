@@ -1,9 +1,9 @@
 """Properties of the interpolation methods (lie, quaternion, linear) through ``interpolate`` and
-through the method classes directly: rigidity, keys hit, invariances (docs/math.md section 3.5), agreement
-with scipy, and the 180-degree rule of ``camlie.methods.turns``.
+through the method classes directly: rigidity, keys hit, agreement with scipy, and the 180-degree
+rule of ``camlie.methods.turns`` (the invariance table is tests/test_invariance.py).
 
-Tolerances: 1e-12 times ``1 + max |entry|`` of the poses involved (centres go up to a few hundred
-after a world change), since every pose here comes from closed forms.
+Tolerances: 1e-12 times ``1 + max |entry|`` of the poses involved, since every pose here comes from
+closed forms.
 """
 
 from __future__ import annotations
@@ -29,7 +29,6 @@ from tests.strategies import (
     log_uniform,
     pose_lists,
     pose_matrix,
-    poses,
     rigidity_errors,
     rot,
     rotations,
@@ -197,90 +196,7 @@ def _step_angles(keys):
 
 
 # ---------------------------------------------------------------------------------------------
-# Invariances (docs/math.md section 3.5)
-
-
-@pytest.mark.parametrize("method", ALL)
-@PROPS
-@given(data=st.data(), per_segment=frames_per_segment)
-def test_reversal_invariance(method, data, per_segment):
-    """Reversed keys give the reversed path."""
-    keys = data.draw(keys_for(method))
-    forward, backward = run(keys, method, per_segment), run(keys[::-1], method, per_segment)
-    if method == "linear":
-        close(backward.raw_extrinsics[::-1], forward.raw_extrinsics)
-        close(backward.poses[::-1], forward.poses, inverse_tol(forward.raw_extrinsics))
-    else:
-        close(backward.poses[::-1], forward.poses)
-
-
-@pytest.mark.parametrize("method", ALL)
-@PROPS
-@given(data=st.data(), world=poses())
-def test_left_multiplication_invariance(method, data, world):
-    """A change of world frame A: keys A M give the path A M(t)."""
-    keys = data.draw(keys_for(method))
-    moved = world @ keys
-    moved[:, 3] = [0.0, 0.0, 0.0, 1.0]
-    base, path = run(keys, method), run(moved, method)
-    expected = world @ base.poses
-    tol = TOL if method != "linear" else inverse_tol(base.raw_extrinsics)
-    close(path.poses, expected, tol, moved)
-
-
-@pytest.mark.parametrize("method", ["lie", "linear"])
-@PROPS
-@given(data=st.data(), rig=poses())
-def test_right_multiplication_invariance(method, data, rig):
-    """A change of camera frame B (a rig offset): keys M B give the path M(t) B. Holds for lie
-    (the screw is conjugated) and for linear (matrix lerp is linear: B^-1 E(t))."""
-    keys = data.draw(keys_for(method))
-    moved = keys @ rig
-    moved[:, 3] = [0.0, 0.0, 0.0, 1.0]
-    base, path = run(keys, method), run(moved, method)
-    tol = TOL if method != "linear" else inverse_tol(base.raw_extrinsics) * scale(rig)
-    close(path.poses, base.poses @ rig, tol, moved)
-    if method == "linear":
-        close(path.raw_extrinsics, se3.inverse(rig) @ base.raw_extrinsics, TOL, rig, base.raw_extrinsics)
-
-
-@PROPS
-@given(keys=keys_generic, offset=rotations())
-def test_quaternion_right_invariance_for_a_pure_rotation_offset(keys, offset):
-    rig = pose_matrix(offset, np.zeros(3))
-    base, path = run(keys, "quaternion"), run(keys @ rig, "quaternion")
-    close(path.poses, base.poses @ rig)
-
-
-def test_quaternion_is_not_right_invariant():
-    """With a rig offset that translates, the centre's straight line does not follow the camera:
-    at the midpoint of a 90-degree pan with a 5 m offset, the gap is 5 (1 - cos 45 deg) = 1.46."""
-    keys = np.stack([np.eye(4), pose_matrix(rot("y", PI / 2), [10.0, 0.0, 0.0])])
-    rig = pose_matrix(np.eye(3), [0.0, 0.0, 5.0])
-    base, path = run(keys, "quaternion", frames=3), run(keys @ rig, "quaternion", frames=3)
-    gap = np.linalg.norm(path.poses[1] - base.poses[1] @ rig)
-    assert gap > 1.0
-    np.testing.assert_allclose(gap, 5 * (1 - np.cos(PI / 4)), rtol=1e-12)
-    # lie on the same input: invariant.
-    close(run(keys @ rig, "lie", frames=3).poses, run(keys, "lie", frames=3).poses @ rig)
-
-
-@pytest.mark.parametrize("method", ALL)
-@PROPS
-@given(data=st.data())
-def test_axis_flip_commutes(method, data):
-    """diag(1, -1, -1, 1) (OpenGL <-> OpenCV camera axes) commutes with every method, as a right
-    multiplication and through the ``axes`` of the keys."""
-    keys = data.draw(keys_for(method))
-    base = run(keys, method)
-    flipped = run(keys @ FLIP, method)
-    tol = TOL if method != "linear" else inverse_tol(base.raw_extrinsics)
-    close(flipped.poses, base.poses @ FLIP, tol)
-    as_cv = run(Keyframes.from_poses(keys, axes="opencv"), method)
-    assert as_cv.axes == "opencv"
-    close(as_cv.poses, base.poses, tol)
-    if method == "linear":
-        close(as_cv.raw_extrinsics, base.raw_extrinsics)
+# Keys from positions, and axes (the invariance table is tests/test_invariance.py)
 
 
 @settings(max_examples=25, deadline=None)
@@ -330,28 +246,6 @@ def test_quaternions_kept_across_an_axes_change(method, data, target):
     assert np.all(np.einsum("ij,ij->i", q[1:], q[:-1]) >= 0.0)
     fresh = run(Keyframes.from_poses(keys), method, axes=target)
     close(Rotation.from_quat(q).as_matrix(), fresh.rotations)
-
-
-@PROPS
-@given(keys=keys_generic)
-def test_lie_extrinsic_and_pose_input_agree(keys):
-    from_e = run(Keyframes.from_extrinsics(se3.inverse(keys)), "lie")
-    close(from_e.poses, run(keys, "lie").poses)
-
-
-@PROPS
-@given(keys=keys_generic)
-def test_lie_inversion_invariance(keys):
-    """Interpolating the inverses (w2c treated as c2w) gives exactly the inverse path."""
-    inverse_path = run(se3.inverse(keys), "lie")
-    base = run(keys, "lie")
-    close(inverse_path.poses, se3.inverse(base.poses), TOL, base.poses)
-
-
-def test_quaternion_is_not_inversion_invariant():
-    keys = np.stack([np.eye(4), pose_matrix(rot("y", PI / 2), [10.0, 0.0, 0.0])])
-    gap = np.abs(run(se3.inverse(keys), "quaternion", frames=3).poses[1] - se3.inverse(run(keys, "quaternion", frames=3).poses)[1]).max()
-    assert gap > 1.0
 
 
 # ---------------------------------------------------------------------------------------------
