@@ -12,6 +12,7 @@ import pytest
 from camlie.load import load_keyframes
 from camlie.readers import load
 from camlie.solver import interpolate
+from tests.strategies import CURVES, METHODS
 
 ROOT = Path(__file__).resolve().parent.parent
 FLY = ROOT / "examples" / "flythrough.yaml"
@@ -88,7 +89,7 @@ def test_compare_table_and_json(cli):
         assert name in table.stdout
     result = cli("compare", str(FLY), "-n", "300", "--json")
     numbers = json.loads(result.stdout)
-    assert set(numbers) == {f"{m} {c}" for m in ("lie", "quaternion", "linear") for c in ("piecewise", "catmull-rom", "c2")}
+    assert set(numbers) == {f"{m} {c}" for m in METHODS for c in CURVES}
     classes = {name: numbers[name]["continuity"] for name in numbers}
     assert [classes[f"lie {c}"] for c in ("piecewise", "catmull-rom", "c2")] == ["C0", "C1", "C2"]
     assert numbers["lie c2"]["orthonormality_error"] < 1e-12 and numbers["linear piecewise"]["orthonormality_error"] > 0.01
@@ -139,7 +140,7 @@ def test_cli_choices_match_the_library():
 
 
 @pytest.mark.parametrize("length_scale", ["0.3", "0.5", "1", "2", "3"])
-@pytest.mark.parametrize("method", ["lie", "quaternion", "linear"])
+@pytest.mark.parametrize("method", METHODS)
 def test_loop_at_constant_speed_for_any_length_scale(cli, tmp_path, method, length_scale):
     """The periodic re-timing table closes exactly, whatever the metric (it once missed by rounding)."""
     result = cli("interp", str(FLY), "-c", "c2", "--loop", "--speed", "constant", "--length-scale", length_scale,

@@ -34,10 +34,22 @@ from camlie.keyframes import Keyframes
 from camlie.methods import get_method
 from camlie.metrics import classify_jumps, relative_twists
 from camlie.solver import interpolate
-from tests.strategies import KEYS_YAML, quiet, generic_key_sets, loop_key_sets, pose_matrix, rot, rotation_from_rotvec, scale
+from tests.strategies import (
+    CURVES,
+    ENDS,
+    KEYS_YAML,
+    METHODS,
+    RIGID,
+    SMOOTH,
+    generic_key_sets,
+    loop_key_sets,
+    pose_matrix,
+    quiet,
+    rot,
+    rotation_from_rotvec,
+    scale,
+)
 
-METHODS = ["lie", "quaternion", "linear"]
-CURVES = ["piecewise", "catmull-rom", "c2"]
 TOL = 1e-12
 C2_TOL = 1e-9
 FLIP = np.diag([1.0, -1.0, -1.0, 1.0])
@@ -212,7 +224,7 @@ def _screw_keys(count):
 
 
 @pytest.mark.parametrize("loop", [False, True])
-@pytest.mark.parametrize("ends", ["natural", "chord"])
+@pytest.mark.parametrize("ends", ENDS)
 @pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("count", [3, 4, 6])
 def test_keys_on_one_screw_are_reproduced_lie(count, curve, ends, loop):
@@ -247,8 +259,8 @@ def test_keys_on_one_geodesic_are_reproduced_quaternion_and_linear(curve):
     close(path.poses, np.stack([line(s) for s in samples]), TOL)
 
 
-@pytest.mark.parametrize("ends", ["natural", "chord"])
-@pytest.mark.parametrize("curve", ["catmull-rom", "c2"])
+@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("curve", SMOOTH)
 @pytest.mark.parametrize("method", METHODS)
 @SOME
 @given(keys=generic_key_sets(2, 2, 0.0, 2.8))
@@ -264,16 +276,16 @@ def test_two_keys_give_the_geodesic(method, curve, ends, keys):
 # c2: end conditions, loops, the banded solve, its cost, its warning
 
 
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
+@pytest.mark.parametrize("method", RIGID)
 def test_c2_chord_and_natural_ends_differ_and_both_interpolate(method):
     poses, times = _near_half_turn_keys()
     samples = np.linspace(times[0], times[-1], 91)
-    paths = {ends: run(poses, times, samples, method=method, curve="c2", ends=ends) for ends in ("natural", "chord")}
+    paths = {ends: run(poses, times, samples, method=method, curve="c2", ends=ends) for ends in ENDS}
     assert np.abs(paths["natural"].poses - paths["chord"].poses).max() > 1e-2
     solver = get_method(method)
     points = solver.encode(poses)
     knots = times - times[0]
-    for ends in ("natural", "chord"):
+    for ends in ENDS:
         out = quiet(c2_module.evaluate, solver, points, knots, knots, UP, Shape(ends=ends))
         close(out, points, C2_TOL)
         check_class(classify(Keyframes.from_poses(poses, times=times), method=method, curve="c2", ends=ends), "c2", method=method)
@@ -349,7 +361,7 @@ def _speed_at(keys, t, **opts):
 
 
 @pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
+@pytest.mark.parametrize("method", RIGID)
 def test_generic_loop_seam_speed_is_not_a_dip(method, curve):
     """Six keys on an ellipse aimed at its centre, starting off its axes: the half-turn symmetry
     maps the seam (key 0) onto key 3, so their speeds agree, and the seam's speed lies within
@@ -484,7 +496,7 @@ def test_c2_does_not_warn_on_keys_that_move_far():
         interpolate(keys, frames=10, curve="c2")
 
 
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
+@pytest.mark.parametrize("method", RIGID)
 def test_control_leg_over_half_a_turn_is_an_error_not_a_silent_kink(method):
     """Keys 2 rad apart, the first leg 0.1 s and the next 1.9 s: the tangent at key 1 is about
     (1.9 * 20 + 0.1 * 1.05) / 2 = 19 rad/s, so the control point leaving it sits h w / 3 = 12 rad

@@ -15,6 +15,7 @@ import pytest
 
 from camlie.load import load_keyframes, parse_keyframes
 from camlie.solver import interpolate
+from tests.strategies import CURVES, METHODS
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").rglob("*.yaml"))
@@ -30,7 +31,7 @@ def test_there_are_the_examples_the_readme_lists():
 
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda p: p.stem)
-@pytest.mark.parametrize("method", ["lie", "quaternion", "linear"])
+@pytest.mark.parametrize("method", METHODS)
 def test_example_runs_through_the_cli(cli, tmp_path, example, method):
     out = tmp_path / "path.csv"
     result = cli("interp", str(example), "-n", "400", "-m", method, "-o", str(out))
@@ -54,7 +55,7 @@ def test_examples_as_a_real_process(sh, tmp_path):
 def test_orbit_stays_on_its_circle_with_lie_not_with_quaternion():
     keys = load_keyframes(ROOT / "examples" / "orbit.yaml")
     radius = lambda p: np.hypot(p.positions[:, 0], p.positions[:, 2])  # noqa: E731
-    for curve in ("piecewise", "catmull-rom", "c2"):  # the keys lie on one screw: every curve keeps it
+    for curve in CURVES:  # the keys lie on one screw: every curve keeps it
         np.testing.assert_allclose(radius(interpolate(keys, frames=401, method="lie", curve=curve, loop=True)), 5.0, atol=1e-12)
     chord = interpolate(keys, frames=401, method="quaternion", curve="piecewise", loop=True)
     assert radius(chord)[50] == pytest.approx(5 / np.sqrt(2), abs=1e-12)  # mid-segment: the chord

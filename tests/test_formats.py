@@ -14,6 +14,7 @@ from camlie import so3
 from camlie.export import write
 from camlie.load import parse_keyframes
 from camlie.solver import interpolate
+from tests.strategies import METHODS
 
 KEYS = """
 axes: opencv
@@ -25,7 +26,7 @@ keyframes:
 """
 
 
-@pytest.fixture(params=["lie", "quaternion", "linear"])
+@pytest.fixture(params=METHODS)
 def path(request):
     with pytest.warns() if request.param == "linear" else _nothing():
         return interpolate(parse_keyframes(KEYS, "k.yaml"), frames=101, method=request.param)

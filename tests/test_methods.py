@@ -20,10 +20,13 @@ from scipy.spatial.transform import RigidTransform, Rotation, Slerp
 from camlie import se3
 from camlie.errors import CamlieWarning, InputError, NotRigidWarning
 from camlie.keyframes import Keyframes
-from camlie.methods import METHODS, get_method
+from camlie.methods import METHODS as METHOD_CLASSES
+from camlie.methods import get_method
 from camlie.methods.turns import NEAR_PI
 from camlie.solver import interpolate
 from tests.strategies import (
+    METHODS,
+    RIGID,
     PI,
     generic_pose_pairs,
     log_uniform,
@@ -38,8 +41,6 @@ from tests.strategies import (
 )
 
 TOL = 1e-12
-ALL = ["lie", "quaternion", "linear"]
-RIGID = ["lie", "quaternion"]
 FLIP = np.diag([1.0, -1.0, -1.0, 1.0])
 PROPS = settings(max_examples=40, deadline=None)
 
@@ -81,14 +82,14 @@ def inverse_tol(raw):
 # Method classes directly
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", METHODS)
 @settings(max_examples=40, deadline=None)
 @given(keys=keys_generic, data=st.data())
 def test_method_geodesic_axioms(name, keys, data):
     """``geodesic(a, v, 0) == a`` and ``geodesic(a, v, 1) == b`` for every segment a -> b, for the
     gathered (``segment``) and the single-segment call; lie and quaternion points are rigid."""
     method = get_method(name)
-    assert isinstance(method, METHODS[name])
+    assert isinstance(method, METHOD_CLASSES[name])
     points = method.encode(keys)
     tangents = method.tangents(points, np.array([0.0, 1.0, 0.0]))
     k = len(points) - 1
@@ -163,7 +164,7 @@ def test_bottom_row_within_tolerance_gives_an_exact_bottom_row(method):
     np.testing.assert_array_equal(path.poses[:, 3], np.tile([0.0, 0.0, 0.0, 1.0], (5, 1)))
 
 
-@pytest.mark.parametrize("method", ALL)
+@pytest.mark.parametrize("method", METHODS)
 @PROPS
 @given(keys=keys_generic, per_segment=frames_per_segment_long)
 def test_keys_on_frames_are_reproduced(method, keys, per_segment):
@@ -175,7 +176,7 @@ def test_keys_on_frames_are_reproduced(method, keys, per_segment):
     close(hits, keys)
 
 
-@pytest.mark.parametrize("method", ALL)
+@pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=25, deadline=None)
 @given(keys=keys_linear, gaps=st.lists(st.floats(0.05, 3.0), min_size=4, max_size=4), fps=st.floats(1.0, 40.0))
 def test_endpoints_exact_with_given_times_and_fps(method, keys, gaps, fps):
@@ -231,7 +232,7 @@ def test_from_positions_look_at_aims_and_levels(positions, target, axes):
     assert ortho < TOL and det < TOL
 
 
-@pytest.mark.parametrize("method", ALL)
+@pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=25, deadline=None)
 @given(data=st.data(), target=st.sampled_from(["opencv", "opengl"]))
 def test_quaternions_kept_across_an_axes_change(method, data, target):

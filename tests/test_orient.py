@@ -23,10 +23,8 @@ from camlie.keyframes import Keyframes
 from camlie.load import keyframes_from_document, parse_keyframes
 from camlie.metrics import classify_jumps
 from camlie.solver import interpolate
-from tests.strategies import quiet, rigidity_errors
+from tests.strategies import CURVES, METHODS, ORIENTS, SMOOTH, quiet, rigidity_errors
 
-METHODS = ["lie", "quaternion", "linear"]
-CURVES = ["piecewise", "catmull-rom", "c2"]
 UP = np.array([0.0, 1.0, 0.0])
 
 
@@ -257,7 +255,7 @@ def test_path_straight_up_is_an_error():
         interpolate(rising, frames=10, orient="path")
 
 
-@pytest.mark.parametrize("curve", ["catmull-rom", "c2"])
+@pytest.mark.parametrize("curve", SMOOTH)
 def test_path_with_a_hold_is_an_error(curve):
     """During a hold the camera stops (the curve's velocity at a held key is exactly zero), so
     follow-path has no direction: the same InputError wherever the scene's origin is."""
@@ -268,7 +266,7 @@ def test_path_with_a_hold_is_an_error(curve):
             interpolate(held, fps=10, curve=curve, orient="path")
 
 
-@pytest.mark.parametrize("orient", ["target", "path"])
+@pytest.mark.parametrize("orient", [o for o in ORIENTS if o != "keys"])
 @pytest.mark.parametrize("method", METHODS)
 def test_outputs_are_rigid_for_every_method(method, orient):
     """linear's lerped matrices are not rigid, but aiming replaces their rotation: rigid frames,
@@ -356,7 +354,7 @@ def test_target_says_when_it_drops_a_keys_roll():
         interpolate(keys, frames=5, orient="target")
 
 
-@pytest.mark.parametrize("curve", ["catmull-rom", "c2"])
+@pytest.mark.parametrize("curve", SMOOTH)
 def test_path_orientation_closes_a_loop(curve):
     """Round the seam the view direction is the same at the last frame as at the first."""
     orbit = Keyframes.from_positions([[5, 0, 0], [0, 0, -5], [-5, 0, 0], [0, 0, 5]])

@@ -24,7 +24,7 @@ from camlie import se3
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
 from camlie.solver import interpolate
-from tests.strategies import PI, pose_matrix, poses, rigidity_errors, rot, scale
+from tests.strategies import METHODS, PI, RIGID, pose_matrix, poses, rigidity_errors, rot, scale
 
 TOL = 1e-12
 FRAMES = 21  # odd: frame 10 is the midpoint s = 1/2
@@ -70,7 +70,7 @@ def close(actual, expected, *refs, tol=TOL):
 # Every case, every method: keys hit; lie and quaternion rigid
 
 
-@pytest.mark.parametrize("method", ["lie", "quaternion", "linear"])
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("case", [c for c in CASES if c != "i"])
 @CASE_SETTINGS
 @given(start=starts)
@@ -87,7 +87,7 @@ def test_case_keys_and_rigidity(case, method, start):
 # Pure translations (a, e, f): straight, evenly spaced, orientation constant, for every method
 
 
-@pytest.mark.parametrize("method", ["lie", "quaternion", "linear"])
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("case", TRANSLATIONS)
 @CASE_SETTINGS
 @given(start=starts)
@@ -216,7 +216,7 @@ def test_paper_extrinsic_formula_is_the_inverse_of_lie_on_poses(case, start):
 # (i) rotation of 180 degrees about Z: a tie, broken by the rule of camlie.methods.turns
 
 
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
+@pytest.mark.parametrize("method", RIGID)
 @pytest.mark.parametrize(
     "up, rule, sign",
     [((0.0, 1.0, 0.0), "first non-zero component positive", 1.0), ((0.0, 0.0, 1.0), "world up", 1.0), ((0.0, 0.0, -1.0), "world up", -1.0)],

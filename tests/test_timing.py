@@ -25,10 +25,8 @@ from camlie.keyframes import Keyframes
 from camlie.metrics import path_metrics, relative_twists
 from camlie.solver import interpolate
 from camlie.timing import default_length_scale
-from tests.strategies import KEYS_YAML, quiet, generic_key_sets, pose_matrix, rot
+from tests.strategies import CURVES, EASES, KEYS_YAML, METHODS, SMOOTH, TIMINGS, generic_key_sets, pose_matrix, quiet, rot
 
-METHODS = ["lie", "quaternion", "linear"]
-SMOOTH = ["catmull-rom", "c2"]
 FEW = settings(max_examples=6, deadline=None)
 SOME = settings(max_examples=20, deadline=None)
 
@@ -147,7 +145,7 @@ def test_schedule_closing_leg():
 # --timing through interpolate
 
 
-@pytest.mark.parametrize("timing", ["uniform", "chord", "centripetal"])
+@pytest.mark.parametrize("timing", [t for t in TIMINGS if t != "given"])
 @pytest.mark.parametrize("method", METHODS)
 def test_interpolate_spaces_keys_by_their_distance(method, timing):
     poses, times = _fixed_keys()
@@ -327,7 +325,7 @@ def _map_back(natural, retimed, t0, t1, length_scale):
     return tau, residual
 
 
-@pytest.mark.parametrize("curve", SMOOTH + ["piecewise"])
+@pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=4, deadline=None)
 @given(keys=key_sets)
@@ -432,8 +430,8 @@ def _distance(a, b, length_scale=1.0):
     return float(np.sqrt(length_scale**2 * x[3:] @ x[3:] + x[:3] @ x[:3]))
 
 
-@pytest.mark.parametrize("ease,order", [("none", 1), ("smooth", 2), ("smoother", 3)])
-@pytest.mark.parametrize("curve", ["piecewise", "catmull-rom", "c2"])
+@pytest.mark.parametrize("ease,order", list(zip(EASES, (1, 2, 3), strict=True)))
+@pytest.mark.parametrize("curve", CURVES)
 def test_ease_starts_and_stops_with_zero_velocity(curve, ease, order):
     """The distance covered in the first (and last) h seconds shrinks like h^order: the speed at the
     ends goes to 0 for smooth (h^2) and smoother (h^3), not without an ease (h)."""
@@ -464,7 +462,7 @@ def _held_keys(times=True):
     return poses, (key_times if times else None), holds
 
 
-@pytest.mark.parametrize("curve", ["piecewise", "catmull-rom", "c2"])
+@pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("method", METHODS)
 def test_hold_rests_at_the_key(method, curve):
     poses, times, holds = _held_keys()
@@ -489,7 +487,7 @@ def _speed(keys, t, delta, **opts):
     return _distance(p[0], p[1]) / (2 * delta)
 
 
-@pytest.mark.parametrize("curve", SMOOTH + ["piecewise"])
+@pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("method", METHODS)
 def test_motion_into_and_out_of_a_hold_is_smooth(method, curve):
     """The camera slows to a stop: the speed h before the hold (and h after it) is small and
