@@ -1,7 +1,7 @@
-"""The curves (piecewise, catmull-rom, c2) on every method: continuity measured at the keys, the
-invariance table of docs/math.md section 3.5, keys hit, keys on one geodesic reproduced, the c2 solve
+"""The curves (piecewise, catmull-rom, c2) on every method: continuity measured at the keys, keys hit, keys on one geodesic reproduced, the c2 solve
 (end conditions, loops, the banded solver, its cost and its warning), loops and their seam, and
-the curve options through the CLI.
+the curve options through the CLI. The invariance table (docs/math.md section 3.5) is
+tests/test_invariance.py.
 
 Continuity is measured, not assumed: :func:`camlie.metrics.classify_jumps` probes the curve on
 both sides of each key at a step ``h`` and ``h / 10``; a real jump stays, a smooth key's
@@ -34,10 +34,22 @@ from camlie.keyframes import Keyframes
 from camlie.methods import get_method
 from camlie.metrics import classify_jumps, relative_twists
 from camlie.solver import interpolate
-from tests.strategies import KEYS_YAML, quiet, generic_key_sets, loop_key_sets, pose_matrix, rot, rotation_from_rotvec, scale
+from tests.strategies import (
+    CURVES,
+    ENDS,
+    KEYS_YAML,
+    METHODS,
+    RIGID,
+    SMOOTH,
+    generic_key_sets,
+    loop_key_sets,
+    pose_matrix,
+    quiet,
+    rot,
+    rotation_from_rotvec,
+    scale,
+)
 
-METHODS = ["lie", "quaternion", "linear"]
-CURVES = ["piecewise", "catmull-rom", "c2"]
 TOL = 1e-12
 C2_TOL = 1e-9
 FLIP = np.diag([1.0, -1.0, -1.0, 1.0])
@@ -162,15 +174,8 @@ def test_tension_and_bias_change_the_curve():
 
 
 # ---------------------------------------------------------------------------------------------
-# Invariance table (docs/math.md section 3.5)
-
-
-def _world_change():
-    return pose_matrix(rot([0.4, -1.0, 0.3], 2.1), [3.0, -7.0, 11.0])
-
-
-def _rig_offset():
-    return pose_matrix(rot([-0.5, 0.2, 1.0], 0.9), [0.3, -0.8, 0.5])
+# The invariance table (docs/math.md section 3.5) is tests/test_invariance.py, over every method x
+# curve x orientation mode.
 
 
 def _compare(method, path, expected_poses, expected_raw=None, tol=TOL):
@@ -180,137 +185,6 @@ def _compare(method, path, expected_poses, expected_raw=None, tol=TOL):
         close(path.raw_extrinsics, expected_raw, tol)
     else:
         close(path.poses, expected_poses, tol)
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_left_multiplication_world_change(method, curve, keys):
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    a = _world_change()
-    base = run(poses, times, samples, method=method, curve=curve)
-    moved = run(a @ poses, times, samples, method=method, curve=curve)
-    raw = None if base.raw_extrinsics is None else base.raw_extrinsics @ se3.inverse(a)
-    _compare(method, moved, a @ base.poses, raw, tolerance(method, curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_right_multiplication_camera_frame_change(method, curve, keys):
-    """lie and linear: any rig offset B; quaternion: a pure rotation B only (its centres move on
-    lines, which P B does not keep when B translates)."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    b = _rig_offset()
-    if method == "quaternion":
-        b[:3, 3] = 0.0
-    base = run(poses, times, samples, method=method, curve=curve)
-    moved = run(poses @ b, times, samples, method=method, curve=curve)
-    raw = None if base.raw_extrinsics is None else se3.inverse(b) @ base.raw_extrinsics
-    _compare(method, moved, base.poses @ b, raw, tolerance(method, curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-def test_quaternion_is_not_right_invariant_under_a_translating_offset(curve):
-    """The table's cross: SO(3) x R^3 moves centres on lines, P B's on rotated offsets."""
-    poses, times = _near_half_turn_keys()
-    samples = np.linspace(times[0], times[-1], 41)
-    b = _rig_offset()
-    base = run(poses, times, samples, method="quaternion", curve=curve)
-    moved = run(poses @ b, times, samples, method="quaternion", curve=curve)
-    assert np.abs(moved.poses - base.poses @ b).max() > 1e-2
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_axis_flip(method, curve, keys):
-    """An OpenGL <-> OpenCV flip is right-multiplication by diag(1, -1, -1): every method, every curve."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve=curve)
-    flipped = run(poses @ FLIP, times, samples, method=method, curve=curve)
-    raw = None if base.raw_extrinsics is None else FLIP @ base.raw_extrinsics
-    _compare(method, flipped, base.poses @ FLIP, raw, tolerance(method, curve))
-    # and through the axes option: the same cameras declared in OpenCV axes
-    declared = quiet(interpolate, Keyframes.from_poses(poses @ FLIP, times=times, axes="opencv"), times=samples,
-                     method=method, curve=curve, axes="opengl")
-    close(declared.poses if method != "linear" else declared.raw_extrinsics,
-          base.poses if method != "linear" else base.raw_extrinsics, tolerance(method, curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@SOME
-@given(keys=key_sets)
-def test_inversion_lie(curve, keys):
-    """w2c == c2w: interpolating the inverse poses P^-1 (as poses) gives the inverse path. So
-    extrinsics read with from_extrinsics (which inverts them) give the same path as the poses."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, curve=curve)
-    inverted = run(se3.inverse(poses), times, samples, curve=curve)
-    close(inverted.poses, se3.inverse(base.poses), tolerance("lie", curve), base.poses)
-    from_extrinsics = quiet(interpolate, Keyframes.from_extrinsics(se3.inverse(poses), times=times), times=samples, curve=curve)
-    close(from_extrinsics.poses, base.poses, tolerance("lie", curve))
-
-
-@pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", ["quaternion", "linear"])
-def test_inversion_fails_off_se3(method, curve):
-    """The table's crosses: SO(3) x R^3 and matrix lerp are not inversion-invariant."""
-    poses, times = _near_half_turn_keys()
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve=curve)
-    inverted = run(se3.inverse(poses), times, samples, method=method, curve=curve)
-    assert np.abs(inverted.poses - se3.inverse(base.poses)).max() > 1e-2
-
-
-def _reversed(method, curve, poses, times, samples, **opts):
-    """The path of the reversed keys at reversed times, put back in forward order."""
-    back = run(poses[::-1], -times[::-1], -samples[::-1], method=method, curve=curve, **opts)
-    return back.poses[::-1], None if back.raw_extrinsics is None else back.raw_extrinsics[::-1]
-
-
-@pytest.mark.parametrize("curve", ["piecewise", "catmull-rom"])
-@pytest.mark.parametrize("method", METHODS)
-@SOME
-@given(keys=key_sets)
-def test_reversal(method, curve, keys):
-    """Reversed keys at reversed times trace the reversed path (piecewise, catmull-rom)."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve=curve)
-    back, back_raw = _reversed(method, curve, poses, times, samples)
-    if method == "linear":
-        close(back_raw, base.raw_extrinsics, TOL)
-    else:
-        close(back, base.poses, TOL)
-
-
-@pytest.mark.parametrize("ends", ["natural", "chord"])
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
-def test_c2_is_not_reversal_invariant(method, ends):
-    """docs/math.md section 3.5: c2 is not reversal-invariant: the twist cubics live in the tangent
-    space of each segment's first key, which reversal swaps. It differs measurably here."""
-    poses, times = _near_half_turn_keys()
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method=method, curve="c2", ends=ends).poses
-    assert np.abs(_reversed(method, "c2", poses, times, samples, ends=ends)[0] - base).max() > 1e-3
-
-
-@FEW
-@given(keys=key_sets)
-def test_c2_on_linear_is_reversal_invariant(keys):
-    """On the flat space of matrix lerp c2 is an ordinary cubic spline, which reversal keeps."""
-    poses, times = keys
-    samples = np.linspace(times[0], times[-1], 41)
-    base = run(poses, times, samples, method="linear", curve="c2")
-    close(_reversed("linear", "c2", poses, times, samples)[1], base.raw_extrinsics, TOL)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -350,7 +224,7 @@ def _screw_keys(count):
 
 
 @pytest.mark.parametrize("loop", [False, True])
-@pytest.mark.parametrize("ends", ["natural", "chord"])
+@pytest.mark.parametrize("ends", ENDS)
 @pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("count", [3, 4, 6])
 def test_keys_on_one_screw_are_reproduced_lie(count, curve, ends, loop):
@@ -385,8 +259,8 @@ def test_keys_on_one_geodesic_are_reproduced_quaternion_and_linear(curve):
     close(path.poses, np.stack([line(s) for s in samples]), TOL)
 
 
-@pytest.mark.parametrize("ends", ["natural", "chord"])
-@pytest.mark.parametrize("curve", ["catmull-rom", "c2"])
+@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("curve", SMOOTH)
 @pytest.mark.parametrize("method", METHODS)
 @SOME
 @given(keys=generic_key_sets(2, 2, 0.0, 2.8))
@@ -402,16 +276,16 @@ def test_two_keys_give_the_geodesic(method, curve, ends, keys):
 # c2: end conditions, loops, the banded solve, its cost, its warning
 
 
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
+@pytest.mark.parametrize("method", RIGID)
 def test_c2_chord_and_natural_ends_differ_and_both_interpolate(method):
     poses, times = _near_half_turn_keys()
     samples = np.linspace(times[0], times[-1], 91)
-    paths = {ends: run(poses, times, samples, method=method, curve="c2", ends=ends) for ends in ("natural", "chord")}
+    paths = {ends: run(poses, times, samples, method=method, curve="c2", ends=ends) for ends in ENDS}
     assert np.abs(paths["natural"].poses - paths["chord"].poses).max() > 1e-2
     solver = get_method(method)
     points = solver.encode(poses)
     knots = times - times[0]
-    for ends in ("natural", "chord"):
+    for ends in ENDS:
         out = quiet(c2_module.evaluate, solver, points, knots, knots, UP, Shape(ends=ends))
         close(out, points, C2_TOL)
         check_class(classify(Keyframes.from_poses(poses, times=times), method=method, curve="c2", ends=ends), "c2", method=method)
@@ -487,7 +361,7 @@ def _speed_at(keys, t, **opts):
 
 
 @pytest.mark.parametrize("curve", CURVES)
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
+@pytest.mark.parametrize("method", RIGID)
 def test_generic_loop_seam_speed_is_not_a_dip(method, curve):
     """Six keys on an ellipse aimed at its centre, starting off its axes: the half-turn symmetry
     maps the seam (key 0) onto key 3, so their speeds agree, and the seam's speed lies within
@@ -622,7 +496,7 @@ def test_c2_does_not_warn_on_keys_that_move_far():
         interpolate(keys, frames=10, curve="c2")
 
 
-@pytest.mark.parametrize("method", ["lie", "quaternion"])
+@pytest.mark.parametrize("method", RIGID)
 def test_control_leg_over_half_a_turn_is_an_error_not_a_silent_kink(method):
     """Keys 2 rad apart, the first leg 0.1 s and the next 1.9 s: the tangent at key 1 is about
     (1.9 * 20 + 0.1 * 1.05) / 2 = 19 rad/s, so the control point leaving it sits h w / 3 = 12 rad
