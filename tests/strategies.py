@@ -388,3 +388,16 @@ keyframes:
   - {time: 2.5, position: [-4, 2.0, 0], look_at: [0, 0, 1]}
   - {time: 4.0, position: [0, 1.5, 6], look_at: [1, 0, 0]}
 """
+
+
+def near_half_turn_keys():
+    """Five keys at uneven times; the middle segment turns 179.9 degrees (inside the 180-degree
+    limit, outside the near-180 warning band)."""
+    steps = [(rot([1.0, 2.0, -0.5], 1.0), [1.0, 0.5, -2.0]),
+             (rot([0.2, 1.0, 0.3], np.radians(179.9)), [2.0, -1.0, 0.5]),
+             (rot([-1.0, 0.3, 0.4], 0.8), [0.5, 2.0, 1.0]),
+             (rot([0.3, -0.4, 1.0], 1.2), [-1.5, 0.5, 2.0])]
+    poses = [pose_matrix(rot([0.3, -0.2, 0.9], 0.5), [1.0, 2.0, 3.0])]
+    for turn, move in steps:
+        poses.append(poses[-1] @ pose_matrix(turn, move))
+    return np.stack(poses), np.array([0.0, 1.0, 2.3, 3.1, 4.5])

@@ -35,6 +35,7 @@ from camlie.methods import get_method
 from camlie.metrics import classify_jumps, relative_twists
 from camlie.solver import interpolate
 from tests.strategies import (
+    near_half_turn_keys,
     CURVES,
     ENDS,
     KEYS_YAML,
@@ -118,23 +119,10 @@ def test_continuity_class_on_random_keys(method, curve, keys):
     check_class(classify(Keyframes.from_poses(poses, times=times), method=method, curve=curve), curve, method=method)
 
 
-def _near_half_turn_keys():
-    """Five keys at uneven times; the middle segment turns 179.9 degrees (inside the 180-degree
-    limit, outside the near-180 warning band)."""
-    steps = [(rot([1.0, 2.0, -0.5], 1.0), [1.0, 0.5, -2.0]),
-             (rot([0.2, 1.0, 0.3], np.radians(179.9)), [2.0, -1.0, 0.5]),
-             (rot([-1.0, 0.3, 0.4], 0.8), [0.5, 2.0, 1.0]),
-             (rot([0.3, -0.4, 1.0], 1.2), [-1.5, 0.5, 2.0])]
-    poses = [pose_matrix(rot([0.3, -0.2, 0.9], 0.5), [1.0, 2.0, 3.0])]
-    for turn, move in steps:
-        poses.append(poses[-1] @ pose_matrix(turn, move))
-    return np.stack(poses), np.array([0.0, 1.0, 2.3, 3.1, 4.5])
-
-
 @pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("method", METHODS)
 def test_continuity_class_near_half_turn(method, curve):
-    poses, times = _near_half_turn_keys()
+    poses, times = near_half_turn_keys()
     phi = se3.log(se3.inverse(poses[1]) @ poses[2])[3:]
     assert np.degrees(np.linalg.norm(phi)) == pytest.approx(179.9, abs=1e-9)
     keys = Keyframes.from_poses(poses, times=times)
@@ -166,7 +154,7 @@ def test_kochanek_bartels_tension_and_bias_stay_c1(method, keys, tension, bias):
 
 
 def test_tension_and_bias_change_the_curve():
-    poses, times = _near_half_turn_keys()
+    poses, times = near_half_turn_keys()
     samples = np.linspace(times[0], times[-1], 101)
     base = run(poses, times, samples).poses
     for opts in ({"tension": 0.5}, {"bias": -0.2}, {"continuity": 0.3}):
@@ -278,7 +266,7 @@ def test_two_keys_give_the_geodesic(method, curve, ends, keys):
 
 @pytest.mark.parametrize("method", RIGID)
 def test_c2_chord_and_natural_ends_differ_and_both_interpolate(method):
-    poses, times = _near_half_turn_keys()
+    poses, times = near_half_turn_keys()
     samples = np.linspace(times[0], times[-1], 91)
     paths = {ends: run(poses, times, samples, method=method, curve="c2", ends=ends) for ends in ENDS}
     assert np.abs(paths["natural"].poses - paths["chord"].poses).max() > 1e-2
@@ -462,7 +450,7 @@ def test_c2_solve_is_banded_and_linear_in_the_number_of_keys(monkeypatch, closed
 
 
 def test_c2_warns_when_the_rates_do_not_settle(monkeypatch):
-    poses, times = _near_half_turn_keys()
+    poses, times = near_half_turn_keys()
     keys = Keyframes.from_poses(poses, times=times)
     monkeypatch.setattr(c2_module, "MAX_ITERATIONS", 1)
     with pytest.warns(CamlieWarning, match=rf"curve 'c2': the key rates did not settle in 1 iterations .*tolerance {c2_module.TOLERANCE:g}"):
@@ -521,7 +509,7 @@ def test_control_leg_over_half_a_turn_is_an_error_not_a_silent_kink(method):
 @pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("method", METHODS)
 def test_loop_ends_on_the_first_key_and_open_seam_drops_it(method, curve):
-    poses, times = _near_half_turn_keys()
+    poses, times = near_half_turn_keys()
     keys = Keyframes.from_poses(poses, times=times)
     closed = quiet(interpolate, keys, frames=60, method=method, curve=curve, loop=True)
     np.testing.assert_array_equal(closed.poses[-1], poses[0])

@@ -43,7 +43,7 @@ from hypothesis import strategies as st
 from camlie import se3
 from camlie.keyframes import Keyframes
 from camlie.solver import interpolate
-from tests.strategies import CURVES, ENDS, METHODS, ORIENTS, PI, RIGID, generic_key_sets, pose_matrix, quiet, rot, scale
+from tests.strategies import CURVES, ENDS, METHODS, ORIENTS, PI, RIGID, generic_key_sets, near_half_turn_keys, pose_matrix, quiet, rot, scale
 from tests.strategies import poses as rigid_motions
 
 FLIP = np.diag([1.0, -1.0, -1.0, 1.0])
@@ -86,18 +86,6 @@ def same(method, orient, path, poses, raw, tol, *refs):
 
 def rig_offset():
     return pose_matrix(rot([-0.5, 0.2, 1.0], 0.9), [0.3, -0.8, 0.5])
-
-
-def near_half_turn_keys():
-    """Five keys at uneven times; the middle segment turns 179.9 degrees."""
-    steps = [(rot([1.0, 2.0, -0.5], 1.0), [1.0, 0.5, -2.0]),
-             (rot([0.2, 1.0, 0.3], np.radians(179.9)), [2.0, -1.0, 0.5]),
-             (rot([-1.0, 0.3, 0.4], 0.8), [0.5, 2.0, 1.0]),
-             (rot([0.3, -0.4, 1.0], 1.2), [-1.5, 0.5, 2.0])]
-    poses = [pose_matrix(rot([0.3, -0.2, 0.9], 0.5), [1.0, 2.0, 3.0])]
-    for turn, move in steps:
-        poses.append(poses[-1] @ pose_matrix(turn, move))
-    return np.stack(poses), np.array([0.0, 1.0, 2.3, 3.1, 4.5])
 
 
 def every(filter=lambda method, curve, orient: True):
