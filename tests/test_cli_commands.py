@@ -183,7 +183,8 @@ def test_a_warning_of_many_paths_is_said_once_naming_the_file(cli, command):
 
 @pytest.mark.parametrize("command", [["compare"], ["plot", "-o", "p.png"], ["interp"]])
 def test_path_errors_name_the_keys_file_in_every_command(cli, write_keys, tmp_path, command):
-    pytest.importorskip("matplotlib") if command[0] == "plot" else None
+    if command[0] == "plot":
+        pytest.importorskip("matplotlib")
     keys = write_keys("keyframes:\n  - {position: [0, 0, 0]}\n  - {position: [1, 0, 0]}\n", "positions.yaml")
     args = [str(tmp_path / a) if a.endswith(".png") else a for a in command[1:]]
     result = cli(command[0], str(keys), *args)
