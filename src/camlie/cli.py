@@ -7,7 +7,6 @@ traceback). Modules are imported when a command needs them, to keep start-up fas
 
 from __future__ import annotations
 
-import errno
 import functools
 import os
 import sys
@@ -21,6 +20,7 @@ from typer._click.types import FloatRange  # typer's own click (camlie needs typ
 
 from camlie import formats
 from camlie._version import __version__
+from camlie.errors import FULL_DISK
 
 # Pydantic scans every installed package's entry points for plugins on first use (~15 ms of
 # importlib.metadata); the CLI validates only camlie's own schema, so it skips that scan.
@@ -140,7 +140,7 @@ def _reporting(output: str | None = None) -> Iterator[None]:
             _say("error", "terminated")
             raise typer.Exit(143) from None
         except OSError as error:
-            if error.errno not in FULL:
+            if error.errno not in FULL_DISK:
                 raise _internal(error) from None
             _full(error, error.filename or (output if output not in (None, "-") else None))
             raise typer.Exit(1) from None
@@ -180,12 +180,8 @@ def _reported(command: Callable[..., None]) -> Callable[..., None]:
     return wrapper
 
 
-FULL = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
-"""A full disk, a quota or a file size limit: the machine, not the input (exit 1, no internal error)."""
-
-
 def _full(error: OSError, to_file: str | None) -> None:
-    """Say that ``error`` (one of :data:`FULL`) stopped writing ``to_file``, or standard output."""
+    """Say that ``error`` (one of :data:`camlie.errors.FULL_DISK`) stopped writing ``to_file``, or standard output."""
     if not to_file:
         _silence_stdout()
     _say("error", f"{(error.strerror or str(error)).lower()} writing " + (f"{to_file}; it was not written" if to_file else "standard output"))
@@ -200,7 +196,7 @@ def _version(value: bool) -> None:
             _silence_stdout()
             raise typer.Exit(141) from None
         except OSError as error:
-            if error.errno not in FULL:
+            if error.errno not in FULL_DISK:
                 raise
             _full(error, None)
             raise typer.Exit(1) from None
@@ -667,7 +663,7 @@ def main() -> None:
     try:
         app()
     except OSError as error:  # typer's own output (--help) on a full disk; a command's is handled in _reporting
-        if error.errno not in FULL:
+        if error.errno not in FULL_DISK:
             raise
         _full(error, None)
         sys.exit(1)

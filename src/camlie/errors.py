@@ -8,6 +8,7 @@ file's name, as its errors do (:func:`warnings_named`).
 
 from __future__ import annotations
 
+import errno
 import math
 import warnings
 from collections.abc import Iterator, Mapping
@@ -72,6 +73,10 @@ def warnings_named(source: str, *others: str) -> Iterator[None]:
             if isinstance(message, CamlieWarning) and not str(message).startswith(tuple(f"{s}:" for s in (source, *others))):
                 message = item.category(f"{source}: {message}")
             warnings.warn_explicit(message, item.category, item.filename, item.lineno, source=item.source)
+
+
+FULL_DISK = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+"""A full disk, a quota or a file size limit: the machine, not the input (the CLI's exit 1, said as such)."""
 
 
 class CamlieWarning(UserWarning):

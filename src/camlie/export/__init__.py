@@ -17,7 +17,6 @@ output is written to its temporary file first, then all are renamed, companions 
 from __future__ import annotations
 
 import contextlib
-import errno
 import importlib
 import os
 import secrets
@@ -30,7 +29,7 @@ from pathlib import Path
 from typing import BinaryIO
 
 from camlie import formats
-from camlie.errors import InputError, Problem, option
+from camlie.errors import FULL_DISK, InputError, Problem, option
 from camlie.path import CameraPath
 
 Progress = Callable[[int], None]
@@ -245,7 +244,7 @@ class atomic_output:
                 current = target
                 os.replace(temp, target)
         except OSError as error_:
-            if error_.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):  # not the input's fault: the CLI says so
+            if error_.errno in FULL_DISK:  # not the input's fault: the CLI says so
                 raise
             raise InputError(f"cannot write '{current}': {error_.strerror}") from None
         finally:
