@@ -172,6 +172,27 @@ def right_jacobian_inverse(xi: np.ndarray) -> np.ndarray:
     return out
 
 
+def bracket(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The Lie bracket ``ad(x) y = (phi x sigma + rho x psi, phi x psi)`` of twists
+    ``x = (rho, phi)``, ``y = (sigma, psi)``."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    return np.concatenate([np.cross(x[..., 3:], y[..., :3]) + np.cross(x[..., :3], y[..., 3:]), np.cross(x[..., 3:], y[..., 3:])], -1)
+
+
+def adjoint(pose: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """``Ad_T xi = vee(T hat(xi) T^-1) = (R rho + t x R phi, R phi)`` for ``T = [[R, t], [0, 1]]``."""
+    rotation, translation = np.asarray(pose, dtype=float)[..., :3, :3], np.asarray(pose, dtype=float)[..., :3, 3]
+    xi = np.asarray(xi, dtype=float)
+    turned = np.einsum("...ij,...j->...i", rotation, xi[..., 3:])
+    return np.concatenate([np.einsum("...ij,...j->...i", rotation, xi[..., :3]) + np.cross(translation, turned), turned], -1)
+
+
+def right_jacobian_derivative(xi: np.ndarray, eta: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``dJ_r(xi)[eta] z``: how ``J_r(xi) z`` changes as ``xi`` moves along ``eta``, by
+    :func:`camlie.so3.jacobian_series` with :func:`bracket` (``docs/math.md`` section 3.6)."""
+    return so3.jacobian_series(bracket, xi, eta, z)[1]
+
+
 def _exp_basis() -> np.ndarray:
     basis = np.zeros((14, 4, 4))
     basis[0, :3, :3] = np.eye(3)

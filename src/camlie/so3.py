@@ -93,6 +93,38 @@ def coefficient_d(theta: np.ndarray) -> np.ndarray:
     return np.where(small, _series(_D_SERIES, theta * theta), closed)
 
 
+JACOBIAN_TERMS = 36
+"""Terms ``k = 0 .. 35`` of :func:`jacobian_series`. The first left out are bounded by
+``sum_{k>35} k^2 t^(k-1)/(k+1)! |y||z|``: under ``3e-23`` at ``t = pi``, ``2e-19`` at 4 rad and
+``1e-12`` at ``2 pi`` (``docs/math.md`` section 3.6)."""
+
+
+def jacobian_series(bracket, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(J_r(x) z, dJ_r(x)[y] z)`` for a Lie algebra with ``bracket(a, b) = ad(a) b``.
+
+    ``J_r(x) = sum_k (-ad x)^k / (k+1)!`` (the right Jacobian of the exponential) and its directional
+    derivative along ``y``, by Horner's rule and its derivative (``v <- c_k z + ad(x) v``,
+    ``dv <- ad(y) v + ad(x) dv``), ``JACOBIAN_TERMS`` terms: each step is two or three brackets,
+    with no matrix formed. Stacks over the leading axes.
+    """
+    x, y, z = (np.asarray(a, dtype=float) for a in (x, y, z))
+    v = np.broadcast_to(z * _JACOBIAN_COEFFICIENTS[-1], np.broadcast_shapes(x.shape, y.shape, z.shape))
+    dv = np.zeros_like(v)
+    for c in _JACOBIAN_COEFFICIENTS[-2::-1]:
+        dv = bracket(y, v) + bracket(x, dv)
+        v = c * z + bracket(x, v)
+    return v, dv
+
+
+_JACOBIAN_COEFFICIENTS = tuple((-1) ** k / math.factorial(k + 1) for k in range(JACOBIAN_TERMS))
+
+
+def right_jacobian_derivative(phi: np.ndarray, psi: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``dJ_r(phi)[psi] z``: how ``J_r(phi) z`` changes as ``phi`` moves along ``psi`` (SO(3),
+    ``J_r(phi) = I - B Phi + C Phi^2``), by :func:`jacobian_series` with the cross product."""
+    return jacobian_series(np.cross, phi, psi, z)[1]
+
+
 def exp(phi: np.ndarray) -> np.ndarray:
     """Rotation matrix ``exp(hat(phi)) = cos(t) I + A hat(phi) + B phi phi^T`` (Rodrigues)."""
     phi = np.asarray(phi, dtype=float)

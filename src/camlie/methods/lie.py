@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from camlie import se3
-from camlie.methods.base import Method
+from camlie.methods.base import Jet, Method
 from camlie.methods.turns import relative_rotvecs
 
 
@@ -35,6 +35,19 @@ class Lie(Method):
 
     def right_jacobian_inverse(self, v: np.ndarray) -> np.ndarray:
         return se3.right_jacobian_inverse(v)
+
+    def right_jacobian_derivative(self, v: np.ndarray, dv: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return se3.right_jacobian_derivative(v, dv, z)
+
+    def transport(self, v: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        return se3.adjoint(se3.exp(-np.asarray(v, dtype=float)), rate)
+
+    def bracket(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return se3.bracket(x, y)
+
+    def body_twist(self, jet: Jet) -> tuple[np.ndarray, np.ndarray]:
+        """The rate is the body twist already."""
+        return jet.rate, jet.accel
 
     def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
         """Twists ``xi_k = log(P_k^-1 P_{k+1})``, with the 180-degree rule on the rotation."""

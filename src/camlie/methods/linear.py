@@ -13,7 +13,7 @@ import numpy as np
 
 from camlie import se3, so3
 from camlie.errors import InputError, NotRigidWarning, option
-from camlie.methods.base import Method
+from camlie.methods.base import Jet, Method
 
 
 class Linear(Method):
@@ -48,6 +48,18 @@ class Linear(Method):
                 NotRigidWarning, stacklevel=3)
         return np.linalg.inv(points), points
 
+    def body_twist(self, jet: Jet) -> tuple[np.ndarray, np.ndarray]:
+        """For the pose ``P = E^-1`` (not rigid): ``Omega = P^-1 P' = -E' E^-1`` and
+        ``Omega' = -E'' E^-1 + (E' E^-1)^2``, read as ``(Omega[:3, 3], vee(Omega[:3, :3]))``, the
+        translation column and the vector of the skew-symmetric part of the 3x3 block (the body
+        twist when ``E`` is rigid; ``docs/math.md`` section 3.6)."""
+        inverse = np.linalg.inv(jet.point)
+        shape = jet.point.shape
+        velocity = jet.rate.reshape(shape) @ inverse
+        omega = -velocity
+        change = -jet.accel.reshape(shape) @ inverse + velocity @ velocity
+        return _vee(omega), _vee(change)
+
     def tangents(self, points: np.ndarray, up: np.ndarray) -> np.ndarray:
         return self.log(points[:-1], points[1:])
 
@@ -56,3 +68,8 @@ class Linear(Method):
         start = start if segment is None else start[segment]
         tangent = tangent if segment is None else tangent[segment]
         return start + s[..., None, None] * tangent.reshape(tangent.shape[:-1] + (4, 4))
+
+
+def _vee(matrix: np.ndarray) -> np.ndarray:
+    """``(M[:3, 3], vee(M[:3, :3]))``: a 4x4 matrix read as a twist, the 3x3 block's skew part only."""
+    return np.concatenate([matrix[..., :3, 3], so3.vee(matrix[..., :3, :3])], -1)

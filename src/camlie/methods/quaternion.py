@@ -9,13 +9,14 @@ from __future__ import annotations
 import numpy as np
 
 from camlie import se3, so3
-from camlie.methods.base import Method
+from camlie.methods.base import Jet, Method
 from camlie.methods.turns import relative_rotvecs
 
 
 class Quaternion(Method):
     """Tangents are ``(dC, phi)``: the centre's displacement in the world and the body rotation
-    vector, so the two channels move independently."""
+    vector, so the two channels move independently: the group R^3 x SO(3), whose jets have rates
+    ``(dC/ds, omega)`` (the centre's velocity in the world, the body angular velocity)."""
 
     name = "quaternion"
     dim = 6
@@ -32,6 +33,27 @@ class Quaternion(Method):
 
     def right_jacobian_inverse(self, v: np.ndarray) -> np.ndarray:
         return self._blocks(se3.left_jacobian_inverse(-v[..., 3:]))
+
+    def right_jacobian_derivative(self, v: np.ndarray, dv: np.ndarray, z: np.ndarray) -> np.ndarray:
+        turn = so3.right_jacobian_derivative(v[..., 3:], dv[..., 3:], z[..., 3:])
+        return np.concatenate([np.zeros_like(turn), turn], -1)
+
+    def transport(self, v: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        """``(dC, Exp(-phi) omega)``: the centre's rate is in the world, the rotation's in the body."""
+        turned = np.einsum("...ji,...j->...i", so3.exp(v[..., 3:]), rate[..., 3:])
+        return np.concatenate([np.broadcast_to(rate[..., :3], turned.shape), turned], -1)
+
+    def bracket(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        turn = np.cross(x[..., 3:], y[..., 3:])
+        return np.concatenate([np.zeros_like(turn), turn], -1)
+
+    def body_twist(self, jet: Jet) -> tuple[np.ndarray, np.ndarray]:
+        """``(R^T C', omega)`` and its derivative ``(R^T C'' - omega x R^T C', omega')``."""
+        rotation = jet.point[..., :3, :3]
+        velocity = np.einsum("...ji,...j->...i", rotation, jet.rate[..., :3])
+        omega = jet.rate[..., 3:]
+        change = np.einsum("...ji,...j->...i", rotation, jet.accel[..., :3]) - np.cross(omega, velocity)
+        return np.concatenate([velocity, omega], -1), np.concatenate([change, jet.accel[..., 3:]], -1)
 
     @staticmethod
     def _blocks(rotation_block: np.ndarray) -> np.ndarray:
