@@ -176,7 +176,7 @@ def bracket(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """The Lie bracket ``ad(x) y = (phi x sigma + rho x psi, phi x psi)`` of twists
     ``x = (rho, phi)``, ``y = (sigma, psi)``."""
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    return np.concatenate([np.cross(x[..., 3:], y[..., :3]) + np.cross(x[..., :3], y[..., 3:]), np.cross(x[..., 3:], y[..., 3:])], -1)
+    return np.concatenate([so3.cross(x[..., 3:], y[..., :3]) + so3.cross(x[..., :3], y[..., 3:]), so3.cross(x[..., 3:], y[..., 3:])], -1)
 
 
 def adjoint(pose: np.ndarray, xi: np.ndarray) -> np.ndarray:
@@ -184,13 +184,25 @@ def adjoint(pose: np.ndarray, xi: np.ndarray) -> np.ndarray:
     rotation, translation = np.asarray(pose, dtype=float)[..., :3, :3], np.asarray(pose, dtype=float)[..., :3, 3]
     xi = np.asarray(xi, dtype=float)
     turned = np.einsum("...ij,...j->...i", rotation, xi[..., 3:])
-    return np.concatenate([np.einsum("...ij,...j->...i", rotation, xi[..., :3]) + np.cross(translation, turned), turned], -1)
+    return np.concatenate([np.einsum("...ij,...j->...i", rotation, xi[..., :3]) + so3.cross(translation, turned), turned], -1)
 
 
 def right_jacobian_derivative(xi: np.ndarray, eta: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """``dJ_r(xi)[eta] z``: how ``J_r(xi) z`` changes as ``xi`` moves along ``eta``, by
-    :func:`camlie.so3.jacobian_series` with :func:`bracket` (``docs/math.md`` section 3.6)."""
-    return so3.jacobian_series(bracket, xi, eta, z)[1]
+    """``dJ_r(xi)[eta] z``: how ``J_r(xi) z`` changes as ``xi = (rho, phi)`` moves along
+    ``eta = (sigma, psi)``. With ``J`` the SO(3) right Jacobian, ``J_r(xi) (zeta, chi) =
+    (J(phi) zeta + dJ(phi)[rho] chi, J(phi) chi)`` (its coupling block is ``J``'s derivative along
+    ``rho``), so for ``z = (zeta, chi)``::
+
+        dJ_r(xi)[eta] z = (dJ(phi)[psi] zeta + d^2 J(phi)[rho, psi] chi + dJ(phi)[sigma] chi, dJ(phi)[psi] chi)
+
+    (``docs/math.md`` section 3.6)."""
+    xi, eta, z = (np.asarray(a, dtype=float) for a in (xi, eta, z))
+    rho, phi, sigma, psi, zeta, chi = xi[..., :3], xi[..., 3:], eta[..., :3], eta[..., 3:], z[..., :3], z[..., 3:]
+    k = so3.jacobian_coefficients(np.linalg.norm(phi, axis=-1))
+    turn = so3.right_jacobian_derivative(phi, psi, chi, k)
+    move = (so3.right_jacobian_derivative(phi, psi, zeta, k) + so3.right_jacobian_second_derivative(phi, rho, psi, chi, k)
+            + so3.right_jacobian_derivative(phi, sigma, chi, k))
+    return np.concatenate([move, turn], -1)
 
 
 def _exp_basis() -> np.ndarray:

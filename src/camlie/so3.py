@@ -93,36 +93,68 @@ def coefficient_d(theta: np.ndarray) -> np.ndarray:
     return np.where(small, _series(_D_SERIES, theta * theta), closed)
 
 
-JACOBIAN_TERMS = 36
-"""Terms ``k = 0 .. 35`` of :func:`jacobian_series`. The first left out are bounded by
-``sum_{k>35} k^2 t^(k-1)/(k+1)! |y||z|``: under ``3e-23`` at ``t = pi``, ``2e-19`` at 4 rad and
-``1e-12`` at ``2 pi`` (``docs/math.md`` section 3.6)."""
+JACOBIAN_SERIES_TERMS = 20
+"""Terms of the power series of ``B`` and ``C``'s derivatives in ``u = theta^2`` (section 3.6 of
+``docs/math.md``): the first left out is under ``2e-20`` for ``theta <= 2 pi``."""
 
 
-def jacobian_series(bracket, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(J_r(x) z, dJ_r(x)[y] z)`` for a Lie algebra with ``bracket(a, b) = ad(a) b``.
+def _series_derivatives(k: int, order: int) -> tuple[float, ...]:
+    """Coefficients in ``u`` of ``d^m/du^m sum_n (-1)^n u^n / (2n + k)!``, scaled by ``2^m``."""
+    return tuple(2**order * (-1) ** n * math.perm(n, order) / math.factorial(2 * n + k)
+                 for n in range(order, order + JACOBIAN_SERIES_TERMS))
 
-    ``J_r(x) = sum_k (-ad x)^k / (k+1)!`` (the right Jacobian of the exponential) and its directional
-    derivative along ``y``, by Horner's rule and its derivative (``v <- c_k z + ad(x) v``,
-    ``dv <- ad(y) v + ad(x) dv``), ``JACOBIAN_TERMS`` terms: each step is two or three brackets,
-    with no matrix formed. Stacks over the leading axes.
+
+_JACOBIAN_SERIES = {(k, m): _series_derivatives(k, m) for k in (2, 3) for m in (1, 2)}
+
+
+def jacobian_coefficients(theta: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``(B, C, B1, C1, B2, C2)``: ``B`` and ``C`` of :func:`coefficients` and, as functions of
+    ``u = theta^2``, ``B1 = 2 dB/du``, ``C1 = 2 dC/du``, ``B2 = 4 d^2B/du^2``, ``C2 = 4 d^2C/du^2``
+    (so that moving ``phi`` along ``psi`` changes ``B`` at the rate ``B1 (phi . psi)``), by their power
+    series, entire in ``u``, ``JACOBIAN_SERIES_TERMS`` terms each; each with a trailing axis of 1."""
+    theta = np.asarray(theta, dtype=float)
+    _, b, c = coefficients(theta)
+    u = theta * theta
+    rest = (_series(_JACOBIAN_SERIES[k, m], u) for m in (1, 2) for k in (2, 3))
+    return tuple(w[..., None] for w in (b, c, *rest))
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` over stacks of 3-vectors, by components (faster than ``np.cross`` on ``(N, 3)``)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -1)
+
+
+def right_jacobian_derivative(phi: np.ndarray, psi: np.ndarray, z: np.ndarray, scalars: tuple[np.ndarray, ...] | None = None) -> np.ndarray:
+    """``dJ_r(phi)[psi] z``, the change of ``J_r(phi) z = z - B phi x z + C phi x (phi x z)`` as
+    ``phi`` moves along ``psi``::
+
+        -B1 (phi.psi) phi x z - B psi x z + C1 (phi.psi) phi x (phi x z) + C (psi x (phi x z) + phi x (psi x z))
+
+    ``scalars``: :func:`jacobian_coefficients` of ``|phi|``, when the caller has them.
     """
-    x, y, z = (np.asarray(a, dtype=float) for a in (x, y, z))
-    v = np.broadcast_to(z * _JACOBIAN_COEFFICIENTS[-1], np.broadcast_shapes(x.shape, y.shape, z.shape))
-    dv = np.zeros_like(v)
-    for c in _JACOBIAN_COEFFICIENTS[-2::-1]:
-        dv = bracket(y, v) + bracket(x, dv)
-        v = c * z + bracket(x, v)
-    return v, dv
+    phi, psi, z = (np.asarray(a, dtype=float) for a in (phi, psi, z))
+    b, c, b1, c1, _, _ = jacobian_coefficients(np.linalg.norm(phi, axis=-1)) if scalars is None else scalars
+    dot = np.sum(phi * psi, axis=-1, keepdims=True)
+    phi_z, psi_z = cross(phi, z), cross(psi, z)
+    return -b1 * dot * phi_z - b * psi_z + c1 * dot * cross(phi, phi_z) + c * (cross(psi, phi_z) + cross(phi, psi_z))
 
 
-_JACOBIAN_COEFFICIENTS = tuple((-1) ** k / math.factorial(k + 1) for k in range(JACOBIAN_TERMS))
-
-
-def right_jacobian_derivative(phi: np.ndarray, psi: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """``dJ_r(phi)[psi] z``: how ``J_r(phi) z`` changes as ``phi`` moves along ``psi`` (SO(3),
-    ``J_r(phi) = I - B Phi + C Phi^2``), by :func:`jacobian_series` with the cross product."""
-    return jacobian_series(np.cross, phi, psi, z)[1]
+def right_jacobian_second_derivative(phi: np.ndarray, r: np.ndarray, psi: np.ndarray, z: np.ndarray,
+                                     scalars: tuple[np.ndarray, ...] | None = None) -> np.ndarray:
+    """``d^2 J_r(phi)[r, psi] z``, the mixed second derivative (symmetric in ``r`` and ``psi``) of
+    ``J_r(phi) z`` (``docs/math.md`` section 3.6); ``scalars`` as for
+    :func:`right_jacobian_derivative`."""
+    phi, r, psi, z = (np.asarray(a, dtype=float) for a in (phi, r, psi, z))
+    b, c, b1, c1, b2, c2 = jacobian_coefficients(np.linalg.norm(phi, axis=-1)) if scalars is None else scalars
+    dot = lambda x, y: np.sum(x * y, axis=-1, keepdims=True)  # noqa: E731
+    phi_r, phi_psi, r_psi = dot(phi, r), dot(phi, psi), dot(r, psi)
+    phi_z, psi_z, r_z = cross(phi, z), cross(psi, z), cross(r, z)
+    return (-(b2 * phi_r * phi_psi + b1 * r_psi) * phi_z - b1 * (phi_psi * r_z + phi_r * psi_z)
+            + (c2 * phi_r * phi_psi + c1 * r_psi) * cross(phi, phi_z)
+            + c1 * phi_psi * (cross(r, phi_z) + cross(phi, r_z)) + c1 * phi_r * (cross(psi, phi_z) + cross(phi, psi_z))
+            + c * (cross(psi, r_z) + cross(r, psi_z)))
 
 
 def exp(phi: np.ndarray) -> np.ndarray:

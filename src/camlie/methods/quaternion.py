@@ -44,7 +44,7 @@ class Quaternion(Method):
         return np.concatenate([np.broadcast_to(rate[..., :3], turned.shape), turned], -1)
 
     def bracket(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        turn = np.cross(x[..., 3:], y[..., 3:])
+        turn = so3.cross(x[..., 3:], y[..., 3:])
         return np.concatenate([np.zeros_like(turn), turn], -1)
 
     def body_twist(self, jet: Jet) -> tuple[np.ndarray, np.ndarray]:
@@ -52,7 +52,7 @@ class Quaternion(Method):
         rotation = jet.point[..., :3, :3]
         velocity = np.einsum("...ji,...j->...i", rotation, jet.rate[..., :3])
         omega = jet.rate[..., 3:]
-        change = np.einsum("...ji,...j->...i", rotation, jet.accel[..., :3]) - np.cross(omega, velocity)
+        change = np.einsum("...ji,...j->...i", rotation, jet.accel[..., :3]) - so3.cross(omega, velocity)
         return np.concatenate([velocity, omega], -1), np.concatenate([change, jet.accel[..., 3:]], -1)
 
     @staticmethod
