@@ -8,13 +8,15 @@ A jet's derivatives are read in the method's chart at its point, ``c(h) = log(x(
 - ``rate``: ``(c(H) - c(-H)) / 2H`` with ``H = 1e-5``: truncation ``H^2 |c'''| / 6 ~ 2e-11``,
   rounding ``eps |x| / H ~ 2e-11 |x|``;
 - ``accel``: Richardson's ``(4 D(H2) - D(2 H2)) / 3`` of ``D(h) = (c(h) + c(-h)) / h^2`` with
-  ``H2 = 2e-3``: truncation ``O(H2^4) ~ 2e-11``, rounding ``~ 6 eps |x| / H2^2 ~ 3e-10 |x|``.
+  ``H2 = 1e-3``: truncation ``H2^4 |c^(6)| / 90``, rounding ``~ 6 eps |x| / H2^2 ~ 1.3e-9 |x|``.
 
 Tolerance: per channel (translation part and rotation part of a 6-vector; the 16 entries of a
 ``linear`` tangent together) and per sample, ``|jet - reference| <= 1e-6 |reference| + FLOOR (1 +
-max |x|)`` with ``FLOOR = 1e-8``, thirty times the references' rounding: the relative 1e-6 of
+max |x|)`` with ``FLOOR = 1e-8``, eight times the references' rounding: the relative 1e-6 of
 issue 8, with an absolute floor where a channel is (nearly) zero (small angles, pure translations),
-which the references cannot resolve better.
+which the references cannot resolve better. Measured (``/tmp`` script over these strategies): the
+worst relative error is about 1e-7, and where it is largest the references disagree with each
+other (``H2`` and ``H2 / 2``) by as much: the jets are more accurate than the references.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from tests.strategies import ENDS, METHODS, PI, generic_key_sets, log_uniform, p
 REL = 1e-6
 FLOOR = 1e-8
 H = 1e-5
-H2 = 2e-3
+H2 = 1e-3
 PROPS = settings(max_examples=30, deadline=None)
 REGIMES = ("generic", "small", "near_pi", "translation")
 """Rotation parts: any angle up to 2.5 rad; all below 1e-6 rad; the main one within 0.01-0.1 rad

@@ -195,7 +195,7 @@ def right_jacobian_derivative(xi: np.ndarray, eta: np.ndarray, z: np.ndarray) ->
 
         dJ_r(xi)[eta] z = (dJ(phi)[psi] zeta + d^2 J(phi)[rho, psi] chi + dJ(phi)[sigma] chi, dJ(phi)[psi] chi)
 
-    (``docs/math.md`` section 3.6)."""
+    (``docs/math.md`` section 2.4)."""
     xi, eta, z = (np.asarray(a, dtype=float) for a in (xi, eta, z))
     rho, phi, sigma, psi, zeta, chi = xi[..., :3], xi[..., 3:], eta[..., :3], eta[..., 3:], z[..., :3], z[..., 3:]
     k = so3.jacobian_coefficients(np.linalg.norm(phi, axis=-1))

@@ -94,8 +94,8 @@ def coefficient_d(theta: np.ndarray) -> np.ndarray:
 
 
 JACOBIAN_SERIES_TERMS = 20
-"""Terms of the power series of ``B`` and ``C``'s derivatives in ``u = theta^2`` (section 3.6 of
-``docs/math.md``): the first left out is under ``2e-20`` for ``theta <= 2 pi``."""
+"""Terms of the power series of ``B`` and ``C``'s derivatives in ``u = theta^2``
+(``docs/math.md`` section 2.4): the first left out is under ``2e-20`` for ``theta <= 2 pi``."""
 
 
 def _series_derivatives(k: int, order: int) -> tuple[float, ...]:
@@ -144,7 +144,7 @@ def right_jacobian_derivative(phi: np.ndarray, psi: np.ndarray, z: np.ndarray, s
 def right_jacobian_second_derivative(phi: np.ndarray, r: np.ndarray, psi: np.ndarray, z: np.ndarray,
                                      scalars: tuple[np.ndarray, ...] | None = None) -> np.ndarray:
     """``d^2 J_r(phi)[r, psi] z``, the mixed second derivative (symmetric in ``r`` and ``psi``) of
-    ``J_r(phi) z`` (``docs/math.md`` section 3.6); ``scalars`` as for
+    ``J_r(phi) z`` (``docs/math.md`` section 2.4); ``scalars`` as for
     :func:`right_jacobian_derivative`."""
     phi, r, psi, z = (np.asarray(a, dtype=float) for a in (phi, r, psi, z))
     b, c, b1, c1, b2, c2 = jacobian_coefficients(np.linalg.norm(phi, axis=-1)) if scalars is None else scalars
