@@ -3,7 +3,7 @@
 Three figures, each a ratio against a baseline measured in this same process (so the machine's
 speed cancels out):
 
-1. in process: frames/s of ``camlie.solver.interpolate`` (lie, quaternion, linear) between two
+1. in process: frames/s of ``camlie.spline.interpolate`` (lie, quaternion, linear) between two
    keys against scipy's vectorised route for the same poses (numpy for ``linear``, which scipy
    has no route for), after checking that both give the same poses;
 2. whole process: ``camlie interp KEYS -n N -o out.npy`` against the same job scripted with
@@ -44,7 +44,7 @@ from scipy.spatial.transform import RigidTransform, Rotation, Slerp
 import camlie
 from camlie.errors import CamlieWarning
 from camlie.keyframes import Keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 
 TOLERANCE = 1e-9
 TARGET_LIE_SPEEDUP = 3.0  # camlie lie frames/s >= 3x scipy RigidTransform's

@@ -2,7 +2,7 @@
 
 Two figures:
 
-1. evaluation: frames/s of ``camlie.solver.interpolate`` through 100 generic keys with
+1. evaluation: frames/s of ``camlie.spline.interpolate`` through 100 generic keys with
    ``method="lie"`` and ``curve="catmull-rom"`` or ``"c2"`` against scipy's decoupled route for
    the same keys and frame times (``RotationSpline`` on the rotations plus ``CubicSpline`` on the
    centres, assembled into 4x4 poses), with camlie's own decoupled ``quaternion`` + ``c2`` for
@@ -40,11 +40,11 @@ from bench_interp import Table, best_of, fmt_s, machine, verdict  # noqa: E402
 
 import camlie.curves.c2 as c2_module
 from camlie.curves.banded import BlockTridiagonal  # noqa: E402
-from camlie.curves import Shape, get_curve  # noqa: E402
+from camlie.curves import Shape, fit_curve  # noqa: E402
 from camlie.errors import CamlieWarning  # noqa: E402
 from camlie.keyframes import Keyframes  # noqa: E402
 from camlie.methods import get_method  # noqa: E402
-from camlie.solver import interpolate  # noqa: E402
+from camlie.spline import interpolate  # noqa: E402
 
 TOLERANCE = 1e-9  # keys hit: max abs difference of the 4x4 poses
 ANGLE_LIMIT = 1e-6  # rad: camlie quaternion c2 (chord ends) vs scipy RotationSpline, beyond this it is a bug
@@ -171,7 +171,7 @@ def key_errors(keys: Keyframes, method: str, curve: str, ends: str) -> float:
         solver = get_method(method)
         points = solver.encode(keys.poses)  # the keys are in OpenGL axes, camlie's own
         taus = np.concatenate([key_times, np.nextafter(key_times[1:], -np.inf)])
-        raw, _ = solver.decode(get_curve(curve)(solver, points, key_times, taus, keys.up, Shape(ends=ends)))
+        raw, _ = solver.decode(fit_curve(curve, solver, points, key_times, keys.up, Shape(ends=ends))(taus))
     target = np.concatenate([keys.poses, keys.poses[1:]])
     return max(float(np.max(np.abs(ends_to_end - keys.poses))), float(np.max(np.abs(raw - target))))
 

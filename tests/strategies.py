@@ -21,8 +21,8 @@ from scipy.spatial.transform import Rotation
 from camlie.curves import CURVE_NAMES, Shape, smoothness
 from camlie.methods import METHODS as METHOD_CLASSES
 from camlie.orient import ORIENTS as ORIENT_MODES
-from camlie.solver import ENDS as END_CONDITIONS
-from camlie.solver import SPEEDS as SPEED_MODES
+from camlie.spline import ENDS as END_CONDITIONS
+from camlie.spline import SPEEDS as SPEED_MODES
 from camlie.timing import EASES as EASE_KINDS
 from camlie.timing import TIMINGS as TIMING_RULES
 

@@ -11,7 +11,7 @@ import pytest
 
 from camlie.readers import read_keyframes
 from camlie.readers import load
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import CURVES, METHODS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -136,7 +136,7 @@ def test_plot_through_the_cli(cli, tmp_path):
 def test_cli_choices_match_the_library():
     from typing import get_args
 
-    from camlie import cli, curves, formats, methods, orient, solver, timing
+    from camlie import cli, curves, formats, methods, orient, spline, timing
 
     assert set(get_args(cli.Method)) == set(methods.METHODS)
     assert set(get_args(cli.CurveName)) == set(curves.CURVE_NAMES)
@@ -144,9 +144,9 @@ def test_cli_choices_match_the_library():
     assert set(get_args(cli.Source)) == {f.name for f in formats.RECORDS if f.reader}
     assert set(get_args(cli.Timing)) == set(timing.TIMINGS)
     assert set(get_args(cli.Ease)) == set(timing.EASES)
-    assert set(get_args(cli.Speed)) == set(solver.SPEEDS)
+    assert set(get_args(cli.Speed)) == set(spline.SPEEDS)
     assert set(get_args(cli.Orient)) == set(orient.ORIENTS)
-    assert set(get_args(cli.Ends)) == set(solver.ENDS)
+    assert set(get_args(cli.Ends)) == set(spline.ENDS)
 
 
 @pytest.mark.parametrize("length_scale", ["0.3", "0.5", "1", "2", "3"])

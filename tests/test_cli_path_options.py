@@ -3,6 +3,8 @@ compare and plot, and each reaches interpolate() from every one of them."""
 
 from __future__ import annotations
 
+import inspect
+
 import json
 import sys
 
@@ -14,7 +16,7 @@ import camlie.compare  # noqa: F401  (the module, for monkeypatching)
 from camlie import cli as cli_module
 from camlie.compare import Comparison
 from camlie.readers import read_keyframes
-from camlie.solver import interpolate
+from camlie.spline import CameraSpline, interpolate
 from tests.conftest import EXAMPLES
 
 ORBIT = EXAMPLES / "orbit.yaml"
@@ -37,7 +39,7 @@ def test_one_definition_of_the_path_options():
         a, b, c = interp[name], compare[name], plot[name]
         for other in (b, c):
             assert (other.opts, other.default, other.help, repr(other.type)) == (a.opts, a.default, a.help, repr(a.type)), name
-    assert set(cli_module.PATH_OPTIONS) <= set(interpolate.__code__.co_varnames)  # interpolate()'s own names
+    assert set(cli_module.PATH_OPTIONS) <= set(inspect.signature(CameraSpline).parameters)  # the library's own names
 
 
 def test_plot_takes_interps_path_options(cli, tmp_path, monkeypatch):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from camlie.readers import load
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 
 HOLDS = """
 keyframes:

@@ -27,13 +27,13 @@ from hypothesis import strategies as st
 
 import camlie.curves.c2 as c2_module
 from camlie import se3
-from camlie.curves import Shape, get_curve
+from camlie.curves import Shape, fit_curve
 from camlie.curves.banded import BlockTridiagonal
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
 from camlie.methods import get_method
 from camlie.metrics import classify_jumps, relative_twists
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import (
     near_half_turn_keys,
     CURVES,
@@ -194,7 +194,7 @@ def test_curves_hit_every_key(method, curve, closed, keys):
     if closed:
         points = np.concatenate([points, points[:1]])
         knots = np.append(knots, knots[-1] + np.mean(np.diff(knots)))
-    out = quiet(get_curve(curve), solver, points, knots, knots, UP, Shape(closed=closed))
+    out = quiet(fit_curve, curve, solver, points, knots, UP, Shape(closed=closed))(knots)
     close(out, points, tolerance(method, curve) if curve == "c2" else TOL, points)
     # and through interpolate: the frames at the key times are the keys, exactly
     path = run(poses, times, times, method=method, curve=curve)
@@ -274,7 +274,7 @@ def test_c2_chord_and_natural_ends_differ_and_both_interpolate(method):
     points = solver.encode(poses)
     knots = times - times[0]
     for ends in ENDS:
-        out = quiet(c2_module.evaluate, solver, points, knots, knots, UP, Shape(ends=ends))
+        out = quiet(c2_module.C2, solver, points, knots, UP, Shape(ends=ends))(knots)
         close(out, points, C2_TOL)
         check_class(classify(Keyframes.from_poses(poses, times=times), method=method, curve="c2", ends=ends), "c2", method=method)
     # chord: the end rates are the first and last chords' rates

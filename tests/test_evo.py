@@ -20,7 +20,7 @@ import pytest
 
 from camlie import readers
 from camlie.errors import CamlieWarning, InputError
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 
 file_interface = pytest.importorskip("evo.tools.file_interface")
 

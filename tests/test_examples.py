@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from camlie.readers import read_keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import CURVES, METHODS
 
 ROOT = Path(__file__).resolve().parent.parent

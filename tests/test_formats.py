@@ -13,7 +13,7 @@ import camlie
 from camlie import so3
 from camlie.export import write
 from camlie.readers import read_keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import METHODS
 
 KEYS = """

@@ -31,7 +31,7 @@ from camlie.export import gltf as gltf_writer
 from camlie.readers import read_keyframes
 from camlie import so3
 from camlie.path import CameraPath
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.conftest import realworld_file
 
 JS = Path(__file__).parent / "js"

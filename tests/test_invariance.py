@@ -42,7 +42,7 @@ from hypothesis import strategies as st
 
 from camlie import se3
 from camlie.keyframes import Keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import CURVES, ENDS, METHODS, ORIENTS, PI, RIGID, generic_key_sets, near_half_turn_keys, pose_matrix, quiet, rot, scale
 from tests.strategies import poses as rigid_motions
 

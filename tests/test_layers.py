@@ -41,7 +41,7 @@ LAYER_OF = {
     "camlie.methods": "interpolation",  # the package and every module in it
     "camlie.curves": "interpolation",
     "camlie.orient": "interpolation",
-    "camlie.solver": "interpolation",
+    "camlie.spline": "interpolation",
     "camlie.path": "interpolation",
     "camlie.formats": "io",  # the format registry: what the readers, the writers and the CLI share
     "camlie.schema": "io",

@@ -12,7 +12,7 @@ from camlie.errors import InputError
 from camlie.keyframes import Keyframes
 from camlie.load import keyframes_from_document
 from camlie.readers import read_keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 
 
 def test_alias_bomb_is_refused_quickly(cli, write_keys):

@@ -18,7 +18,7 @@ from camlie.errors import CamlieWarning, InputError, option, spelled_as_flags, w
 from camlie.export import write
 from camlie.load import keyframes_from_document
 from camlie.readers import read_keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.conftest import EXAMPLES, ROOT
 from tests.test_bad_input import CASES as BAD_FILES
 

@@ -23,7 +23,7 @@ from camlie.keyframes import Keyframes
 from camlie.methods import METHODS as METHOD_CLASSES
 from camlie.methods import get_method
 from camlie.methods.turns import NEAR_PI
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import (
     METHODS,
     RIGID,

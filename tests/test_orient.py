@@ -23,7 +23,7 @@ from camlie.keyframes import Keyframes
 from camlie.load import keyframes_from_document
 from camlie.readers import read_keyframes
 from camlie.metrics import classify_jumps
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import CURVES, METHODS, ORIENTS, SMOOTH, quiet, rigidity_errors
 
 UP = np.array([0.0, 1.0, 0.0])

@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 from camlie import se3
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import METHODS, PI, RIGID, pose_matrix, poses, rigidity_errors, rot, scale
 
 TOL = 1e-12

@@ -24,7 +24,7 @@ from camlie import readers
 from camlie.errors import CamlieNotice, CamlieWarning, InputError
 from camlie.export import write
 from camlie.export.intrinsics import frame_names
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.conftest import EXAMPLES
 
 pycolmap = pytest.importorskip("pycolmap")

@@ -40,7 +40,7 @@ from camlie import readers, so3
 from camlie.errors import CamlieWarning
 from camlie.formats import WRITERS
 from camlie.keyframes import Keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 
 from tests.conftest import REALWORLD, format_file
 from tests.test_gltf import accessor, parse_asset

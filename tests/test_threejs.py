@@ -34,7 +34,7 @@ import pytest
 
 import camlie
 from camlie.readers import read_keyframes
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.test_gltf import (GEOREFERENCED_GLTF, INSTALL, JS, ORBIT, SPIN, Z_UP_KEYS, assert_clean, cube_scene,
                              read_csv, validator, world_positions, write_georeferenced)  # noqa: F401 (validator: a fixture)
 

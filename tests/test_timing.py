@@ -23,7 +23,7 @@ from camlie import timing as clock
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
 from camlie.metrics import path_metrics, relative_twists
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from camlie.timing import default_length_scale
 from tests.strategies import CURVES, EASES, KEYS_YAML, METHODS, SMOOTH, TIMINGS, generic_key_sets, pose_matrix, quiet, rot
 

@@ -20,7 +20,7 @@ from camlie.errors import CamlieWarning, InputError
 from camlie.export import format_for, write
 from camlie.keyframes import Keyframes
 from camlie.path import CameraPath
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 
 from tests.conftest import round_trip_files
 from tests.test_readers import DATA

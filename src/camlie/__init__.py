@@ -5,6 +5,8 @@
 >>> path = camlie.interpolate(keys, frames=400, loop=True)        # doctest: +SKIP
 >>> path.poses.shape                                               # doctest: +SKIP
 (400, 4, 4)
+>>> spline = camlie.CameraSpline(keys, curve="c2", loop=True)     # doctest: +SKIP
+>>> twists = spline(path.times, order=1)                           # doctest: +SKIP
 >>> camlie.write(path, "orbit.glb")                               # doctest: +SKIP
 
 The names below are imported on first use, so ``import camlie`` stays cheap for the CLI; so are
@@ -23,7 +25,8 @@ _EXPORTS = {
     "read_keyframes": "camlie.readers",
     "compare": "camlie.compare",
     "Keyframes": "camlie.keyframes",
-    "interpolate": "camlie.solver",
+    "interpolate": "camlie.spline",
+    "CameraSpline": "camlie.spline",
     "CameraPath": "camlie.path",
     "write": "camlie.export",
     "InputError": "camlie.errors",
@@ -45,7 +48,7 @@ if TYPE_CHECKING:
     from camlie.readers import load_keyframes, parse_keyframes, read_keyframes
     from camlie.methods import METHODS
     from camlie.path import CameraPath
-    from camlie.solver import interpolate
+    from camlie.spline import CameraSpline, interpolate
 
 
 def __getattr__(name: str) -> Any:

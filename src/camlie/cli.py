@@ -363,7 +363,7 @@ def interp(
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.export import format_for, write
-    from camlie.solver import interpolate
+    from camlie.spline import interpolate
 
     options = _path_keywords(locals(), [curve])
     fmt = format_for(output, format)
@@ -635,7 +635,7 @@ def plot(
     """Draw camera paths in 3D, side by side for several methods or curves (needs camlie\\[plot])."""
     from camlie.errors import NotRigidWarning
     from camlie.plot import format_for, plot_paths
-    from camlie.solver import interpolate
+    from camlie.spline import interpolate
 
     curves = [c.strip() for c in curve.split(",")]
     options = _path_keywords(locals(), curves)

@@ -21,7 +21,7 @@ from camlie.jumps import classify_jumps, jump_summary
 from camlie.keyframes import Keyframes
 from camlie.methods import METHODS
 from camlie.metrics import PathMetrics, path_metrics
-from camlie.solver import interpolate
+from camlie.spline import CameraSpline
 from camlie.tables import as_json
 from camlie.timing import default_length_scale
 
@@ -83,11 +83,11 @@ def compare(
     **options: Any,
 ) -> Comparison:
     """Every method x curve through ``keys``, measured on ``frames`` frames; ``options`` go to
-    :func:`interpolate` (timing, speed, ease, loop, ...). ``length_scale`` defaults to
+    :class:`~camlie.spline.CameraSpline` (timing, speed, ease, loop, ...), fitted once per pair and
+    probed at its keys without fitting again. ``length_scale`` defaults to
     :func:`~camlie.timing.default_length_scale` of the keys, one for every pair."""
     if length_scale is None:
         length_scale = default_length_scale(keys.poses)
-    closed = keys.loop if options.get("loop") is None else bool(options["loop"])
     results: dict[tuple[str, str], Measured] = {}
     for method in methods:
         for curve in curves:
@@ -95,10 +95,10 @@ def compare(
             with warnings.catch_warnings():
                 if method == "linear":  # every evaluation would say again that it is not rigid
                     warnings.simplefilter("ignore", NotRigidWarning)
-                path = interpolate(keys, frames, **settings)
+                spline = CameraSpline(keys, **settings)
+                path = spline.sample(frames)
                 numbers = path_metrics(path.times, path.poses, length_scale)
-                assert path.key_times is not None  # interpolate sets them
-                jumps = classify_jumps(lambda t: interpolate(keys, times=t, **settings).poses, path.key_times,
-                                       length_scale=length_scale, mean_speed=numbers, closed=closed)
+                jumps = classify_jumps(lambda t: spline(t).poses, spline.key_times,
+                                       length_scale=length_scale, mean_speed=numbers, closed=spline.loop)
             results[method, curve] = Measured(numbers, jumps)
     return Comparison(results, frames, float(length_scale))

@@ -296,7 +296,7 @@ def render_demo(
 
     from camlie.errors import NotRigidWarning
     from camlie.readers import read_keyframes
-    from camlie.solver import interpolate
+    from camlie.spline import interpolate
 
     keyframes = read_keyframes(keys, "keys")
     with warnings.catch_warnings():

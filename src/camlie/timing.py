@@ -20,6 +20,7 @@ the keys themselves.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -213,11 +214,49 @@ def unease(times: np.ndarray, start: float, end: float, kind: str = "none") -> n
     return np.where(slope > 1e-9, fine - (bent - times) / np.where(slope > 1e-9, slope, 1.0), fine)
 
 
-def arc_length_knots(
-    motion: np.ndarray, knots: np.ndarray, step_lengths, samples: int, *, smoothness: int = 2, closed: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
-    """Knot times at which the curve has covered the same share of its length as ``motion`` of
-    its time (constant speed), and the share of the length covered at each knot.
+@dataclass(frozen=True)
+class ArcLength:
+    """Constant speed: the knot time ``tau(m)`` at which the curve has covered the same share of its
+    length as motion time ``m`` of its time, with its first two derivatives.
+
+    ``tau = k0 + span * l / total + drift(l)`` (a C2 curve) or ``tau = table(l)`` (else), where
+    ``l = total * (m - k0) / span`` is the length to cover; ``shares`` the share of the length
+    covered at each knot.
+    """
+
+    knots: np.ndarray
+    total: float
+    shares: np.ndarray
+    inverse: Any
+    """``drift(l)`` (``smooth``) or ``table(l)``: a scipy piecewise polynomial in the length."""
+    smooth: bool
+
+    def _target(self, motion: np.ndarray) -> np.ndarray:
+        span = self.knots[-1] - self.knots[0]
+        return self.total * np.clip((motion - self.knots[0]) / span, 0.0, 1.0)
+
+    def __call__(self, motion: np.ndarray) -> np.ndarray:
+        knots = self.knots
+        target = self._target(motion)
+        if self.smooth:
+            out = knots[0] + (knots[-1] - knots[0]) * target / self.total + self.inverse(target)
+        else:
+            out = self.inverse(target)
+        out = np.clip(out, knots[0], knots[-1])
+        out[motion >= knots[-1]] = knots[-1]
+        out[motion <= knots[0]] = knots[0]
+        return out
+
+    def rates(self, motion: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``d tau / dm`` and ``d^2 tau / dm^2`` at motion times ``motion``."""
+        gain = self.total / (self.knots[-1] - self.knots[0])
+        target = self._target(motion)
+        first = self.inverse(target, 1) * gain
+        return (1.0 + first if self.smooth else first), self.inverse(target, 2) * gain**2
+
+
+def arc_length_knots(knots: np.ndarray, step_lengths, samples: int, *, smoothness: int = 2, closed: bool = False) -> ArcLength:
+    """The re-timing of a curve at ``knots`` to constant speed.
 
     ``step_lengths(taus)`` gives the lengths between consecutive curve points at ``taus``, taken
     evenly within each segment (about ``samples`` in all), so the knots are sample points. The
@@ -239,33 +278,28 @@ def arc_length_knots(
     if total <= 0 or np.any(np.diff(lengths) <= 0):
         raise InputError(f"{option('speed', 'constant')} needs a camera that keeps moving, and this path stops "
                          f"(repeated keys?); use {option('speed', 'natural')}")
-    target = total * np.clip((motion - knots[0]) / span, 0.0, 1.0)
+    shares = lengths[::per_segment] / total
     if smoothness >= 2:
         drift = taus - knots[0] - span * lengths / total
         drift[[0, -1]] = 0.0  # zero at both ends (to rounding; exactly, for a loop's periodic spline)
-        out = knots[0] + span * target / total + CubicSpline(lengths, drift, bc_type="periodic" if closed else "not-a-knot")(target)
-    else:
-        s = np.append(lengths[:-1].reshape(segments, per_segment), lengths[per_segment::per_segment, None], axis=1)
-        step = np.diff(knots)[:, None] / per_segment
-        speed = np.empty_like(s)  # ds/dtau at every sample of every segment, from that segment alone
-        speed[:, 1:-1] = (s[:, 2:] - s[:, :-2]) / (2 * step)
-        speed[:, 0] = (-3 * s[:, 0] + 4 * s[:, 1] - s[:, 2]) / (2 * step[:, 0])
-        speed[:, -1] = (3 * s[:, -1] - 4 * s[:, -2] + s[:, -3]) / (2 * step[:, 0])
-        if smoothness == 1:
-            joined = 0.5 * (speed[:-1, -1] + speed[1:, 0])
-            speed[:-1, -1] = speed[1:, 0] = joined
-            if closed:
-                speed[-1, -1] = speed[0, 0] = 0.5 * (speed[-1, -1] + speed[0, 0])
-        y0, y1 = grid[:, :-1], grid[:, 1:]
-        x0, x1 = s[:, :-1], s[:, 1:]
-        m0, m1 = 1 / speed[:, :-1], 1 / speed[:, 1:]
-        h, dy = x1 - x0, y1 - y0
-        coefficients = np.stack([(m0 + m1 - 2 * dy / h) / h**2, (3 * dy / h - 2 * m0 - m1) / h, m0, y0]).reshape(4, -1)
-        out = PPoly(coefficients, lengths)(target)
-    out = np.clip(out, knots[0], knots[-1])
-    out[motion >= knots[-1]] = knots[-1]
-    out[motion <= knots[0]] = knots[0]
-    return out, lengths[::per_segment] / total
+        return ArcLength(knots, float(total), shares, CubicSpline(lengths, drift, bc_type="periodic" if closed else "not-a-knot"), True)
+    s = np.append(lengths[:-1].reshape(segments, per_segment), lengths[per_segment::per_segment, None], axis=1)
+    step = np.diff(knots)[:, None] / per_segment
+    speed = np.empty_like(s)  # ds/dtau at every sample of every segment, from that segment alone
+    speed[:, 1:-1] = (s[:, 2:] - s[:, :-2]) / (2 * step)
+    speed[:, 0] = (-3 * s[:, 0] + 4 * s[:, 1] - s[:, 2]) / (2 * step[:, 0])
+    speed[:, -1] = (3 * s[:, -1] - 4 * s[:, -2] + s[:, -3]) / (2 * step[:, 0])
+    if smoothness == 1:
+        joined = 0.5 * (speed[:-1, -1] + speed[1:, 0])
+        speed[:-1, -1] = speed[1:, 0] = joined
+        if closed:
+            speed[-1, -1] = speed[0, 0] = 0.5 * (speed[-1, -1] + speed[0, 0])
+    y0, y1 = grid[:, :-1], grid[:, 1:]
+    x0, x1 = s[:, :-1], s[:, 1:]
+    m0, m1 = 1 / speed[:, :-1], 1 / speed[:, 1:]
+    h, dy = x1 - x0, y1 - y0
+    coefficients = np.stack([(m0 + m1 - 2 * dy / h) / h**2, (3 * dy / h - 2 * m0 - m1) / h, m0, y0]).reshape(4, -1)
+    return ArcLength(knots, float(total), shares, PPoly(coefficients, lengths), False)
 
 
 def default_length_scale(poses: np.ndarray) -> float:

@@ -7,14 +7,15 @@
 - ``c2``: cubics in the tangent space of each key with rates at the keys from one banded solve
   (C2, global), the counterpart of scipy's ``RotationSpline`` for the method's space.
 
-A curve is ``evaluate(method, points, knots, times, up, shape) -> points``: the method's points at
-the keys, their knot times, the times to sample, the world up (for 180-degree ties) and the
-:class:`Shape`. Adding a curve means adding one module here and a line in ``CURVES``.
+A curve is a :class:`Curve`, fitted once to the method's points at the keys, their knot times, the
+world up (for 180-degree ties) and the :class:`Shape`, then evaluated at any motion times:
+``fit_curve(name, method, points, knots, up, shape)(taus) -> points``. Adding a curve means adding
+one module here with a :class:`Curve` subclass and its name in ``CURVE_NAMES``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,9 +50,21 @@ class Shape:
         return count == 2 and not self.closed and not self.is_still(2).any()
 
 
-Curve = Callable[[Method, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Shape], np.ndarray]
+class Curve(ABC):
+    """A curve through the method's ``points`` at motion times ``knots``, fitted when made (tangents,
+    control points, a spline's solve), so that evaluating it costs only the evaluation."""
 
-CURVE_NAMES = ("piecewise", "catmull-rom", "c2")
+    def __init__(self, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> None:
+        self.method, self.points, self.knots, self.up, self.shape = method, points, knots, up, shape
+
+    @abstractmethod
+    def __call__(self, taus: np.ndarray) -> np.ndarray:
+        """The method's points at motion times ``taus`` (clamped to the knots)."""
+
+
+CURVES = {"piecewise": "piecewise:Piecewise", "catmull-rom": "catmull_rom:CatmullRom", "c2": "c2:C2"}
+"""Each curve's module in this package and its class, imported on first use."""
+CURVE_NAMES = tuple(CURVES)
 
 
 def smoothness(curve: str, shape: Shape) -> int:
@@ -59,10 +72,18 @@ def smoothness(curve: str, shape: Shape) -> int:
     return {"piecewise": 0, "catmull-rom": 0 if shape.continuity else 1, "c2": 2}[curve]
 
 
-def get_curve(name: str) -> Curve:
-    """The curve called ``name`` (its module is imported on first use)."""
+def get_curve(name: str) -> type[Curve]:
+    """The curve class called ``name`` (its module is imported on first use)."""
     import importlib
 
     if name not in CURVE_NAMES:
         raise InputError(f"unknown curve {name!r}; choose one of {', '.join(CURVE_NAMES)}")
-    return importlib.import_module(f"camlie.curves.{name.replace('-', '_')}").evaluate
+    module, cls = CURVES[name].split(":")
+    curve: type[Curve] = getattr(importlib.import_module(f"camlie.curves.{module}"), cls)
+    return curve
+
+
+def fit_curve(name: str, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> Curve:
+    """Curve ``name`` fitted through ``points`` at ``knots``. Two keys (open, neither resting) make
+    the geodesic between them whatever the curve, so that is ``piecewise``'s."""
+    return get_curve("piecewise" if shape.single_geodesic(len(points)) else name)(method, points, knots, up, shape)

@@ -24,7 +24,7 @@ import warnings
 
 import numpy as np
 
-from camlie.curves import Shape, piecewise
+from camlie.curves import Curve, Shape
 from camlie.curves.banded import BlockTridiagonal
 from camlie.errors import CamlieWarning
 from camlie.methods import Method
@@ -122,20 +122,24 @@ def _delta(method: Method, p: np.ndarray, rate: np.ndarray) -> np.ndarray:
     return np.einsum("kij,kj->ki", plus - minus, rate) / (2 * step)
 
 
-def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:
-    """``exp(P_i, p_i(tau))`` with the Hermite cubic ``p_i`` of every sample's segment. Two keys
-    (open, not resting) make the geodesic itself: both ends' rates are the chord's."""
-    if shape.single_geodesic(len(points)):
-        return piecewise.evaluate(method, points, knots, times, up, shape)
-    chords = method.tangents(points, up)
-    h = np.diff(knots)
-    w = rates(method, chords, h, shape)
-    start = w[:-1]
-    end = np.einsum("kij,kj->ki", method.right_jacobian_inverse(chords), w[1:])
-    hh = h[:, None]
-    quadratic = (3 * chords - hh * (2 * start + end)) / hh**2
-    cubic = (hh * (start + end) - 2 * chords) / hh**3
-    segment, s = locate(knots, times)
-    tau = (s * h[segment])[:, None]
-    p = tau * (start[segment] + tau * (quadratic[segment] + tau * cubic[segment]))
-    return method.exp_at(points[:-1], p, segment)
+class C2(Curve):
+    """``exp(P_i, p_i(tau))`` with the Hermite cubic ``p_i`` of every sample's segment, whose
+    coefficients come from the one banded solve for the key rates, made when the curve is fitted."""
+
+    def __init__(self, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> None:
+        super().__init__(method, points, knots, up, shape)
+        chords = method.tangents(points, up)
+        h = np.diff(knots)
+        w = rates(method, chords, h, shape)
+        self.start = w[:-1]
+        self.end = np.einsum("kij,kj->ki", method.right_jacobian_inverse(chords), w[1:])
+        hh = h[:, None]
+        self.quadratic = (3 * chords - hh * (2 * self.start + self.end)) / hh**2
+        self.cubic = (hh * (self.start + self.end) - 2 * chords) / hh**3
+        self.h = h
+
+    def __call__(self, taus: np.ndarray) -> np.ndarray:
+        segment, s = locate(self.knots, taus)
+        tau = (s * self.h[segment])[:, None]
+        p = tau * (self.start[segment] + tau * (self.quadratic[segment] + tau * self.cubic[segment]))
+        return self.method.exp_at(self.points[:-1], p, segment)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie.curves import Shape, piecewise
+from camlie.curves import Curve, Shape
 from camlie.errors import InputError, option
 from camlie.methods import Method
 from camlie.timing import locate
@@ -67,24 +67,28 @@ def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np
     return c1, c2
 
 
-def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:
-    """De Casteljau on each segment: three geodesics along fixed control legs, then two levels of
-    geodesics between the moving points. Two keys (open, not resting) make the geodesic itself."""
-    if shape.single_geodesic(len(points)):
-        return piecewise.evaluate(method, points, knots, times, up, shape)
-    c1, c2 = control_points(method, points, knots, up, shape)
-    starts = (points[:-1], c1, c2)
-    legs = [method.log(x, y) for x, y in zip(starts, (c1, c2, points[1:]))]
-    _check_legs(method, legs, len(points) - 1 if shape.closed else 0)
-    segment, s = locate(knots, times)
-    out = np.empty((len(times),) + points.shape[1:])
-    for lo in range(0, len(times), CHUNK):  # a chunk's intermediate points stay in cache
-        part = slice(lo, lo + CHUNK)
-        level = [method.geodesic(x, leg, s[part], segment[part]) for x, leg in zip(starts, legs)]
-        while len(level) > 1:
-            level = [method.between(x, y, s[part]) for x, y in zip(level[:-1], level[1:])]
-        out[part] = level[0]
-    return out
+class CatmullRom(Curve):
+    """De Casteljau on each segment: three geodesics along fixed control legs (fitted once), then
+    two levels of geodesics between the moving points."""
+
+    def __init__(self, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> None:
+        super().__init__(method, points, knots, up, shape)
+        c1, c2 = control_points(method, points, knots, up, shape)
+        self.starts = (points[:-1], c1, c2)
+        self.legs = [method.log(x, y) for x, y in zip(self.starts, (c1, c2, points[1:]))]
+        _check_legs(method, self.legs, len(points) - 1 if shape.closed else 0)
+
+    def __call__(self, taus: np.ndarray) -> np.ndarray:
+        method = self.method
+        segment, s = locate(self.knots, taus)
+        out = np.empty((len(taus),) + self.points.shape[1:])
+        for lo in range(0, len(taus), CHUNK):  # a chunk's intermediate points stay in cache
+            part = slice(lo, lo + CHUNK)
+            level = [method.geodesic(x, leg, s[part], segment[part]) for x, leg in zip(self.starts, self.legs)]
+            while len(level) > 1:
+                level = [method.between(x, y, s[part]) for x, y in zip(level[:-1], level[1:])]
+            out[part] = level[0]
+        return out
 
 
 def _check_legs(method: Method, legs: list[np.ndarray], keys: int = 0) -> None:

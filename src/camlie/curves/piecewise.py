@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie.curves import Shape
+from camlie.curves import Curve, Shape
 from camlie.methods import Method
 from camlie.timing import locate
 
 
-def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.ndarray, up: np.ndarray, shape: Shape) -> np.ndarray:
+class Piecewise(Curve):
     """On segment ``k``, ``geodesic(points[k], tangent[k], s)`` with ``s`` the fraction of its time.
 
     A leg into or out of a held key eases there, so the camera comes to rest and leaves it
@@ -17,12 +17,17 @@ def evaluate(method: Method, points: np.ndarray, knots: np.ndarray, times: np.nd
     rest) or ``3 s^2 - 2 s^3`` (both), each with speed 1 at the leg's other end, which stays a
     corner like every other key.
     """
-    tangents = method.tangents(points, up)
-    segment, s = locate(knots, times)
-    still = shape.is_still(len(points))
-    if still.any():
-        starts, stops = still[:-1][segment], still[1:][segment]
-        s = np.select([starts & stops, starts, stops], [s * s * (3 - 2 * s), s * s * (2 - s), s + s * s * (1 - s)], s)
-    if len(tangents) == 1:
-        return method.geodesic(points[:1], tangents, s)
-    return method.geodesic(points[:-1], tangents, s, segment)
+
+    def __init__(self, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> None:
+        super().__init__(method, points, knots, up, shape)
+        self.tangents = method.tangents(points, up)
+
+    def __call__(self, taus: np.ndarray) -> np.ndarray:
+        segment, s = locate(self.knots, taus)
+        still = self.shape.is_still(len(self.points))
+        if still.any():
+            starts, stops = still[:-1][segment], still[1:][segment]
+            s = np.select([starts & stops, starts, stops], [s * s * (3 - 2 * s), s * s * (2 - s), s + s * s * (1 - s)], s)
+        if len(self.tangents) == 1:
+            return self.method.geodesic(self.points[:1], self.tangents, s)
+        return self.method.geodesic(self.points[:-1], self.tangents, s, segment)

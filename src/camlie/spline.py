@@ -1,0 +1,322 @@
+"""The core: keyframes in, a fitted camera path out, evaluated at any time.
+
+A :class:`CameraSpline` is fitted once from the keys and the path's options; the steps, each in its
+own module: the keys' :class:`~camlie.timing.Schedule` (times, holds, ``timing``, the loop's
+closing leg); the clock bent by ``ease``; the motion time, standing still during holds; with
+``speed="constant"``, the knot times that cover equal lengths of the curve (a table made once);
+the curve (:mod:`camlie.curves`) through the method's points (:mod:`camlie.methods`); and the
+orientation mode (:mod:`camlie.orient`). :func:`interpolate` is the spline sampled once.
+
+Calling the spline evaluates it: ``spline(times)`` is a :class:`~camlie.path.CameraPath`,
+``spline(times, order=1)`` the body twist rate ``vee(P^-1 dP/dt)`` per second ``(N, 6)``
+(translation first, in the poses' own camera axes) and ``order=2`` its time derivative, both in
+closed form (docs/math.md section 7).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import replace
+
+import numpy as np
+
+from camlie import axes as axes_mod
+from camlie import se3
+from camlie import timing as clock
+from camlie.curves import CURVE_NAMES, Curve, Shape, fit_curve, smoothness
+from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, option
+from camlie.keyframes import Keyframes, look_at_rotations
+from camlie.methods import Method, get_method
+from camlie.orient import ORIENTS, aim
+from camlie.path import CameraPath
+
+SPEEDS = ("natural", "constant")
+ENDS = ("natural", "chord")
+ARC_SAMPLES = 1 << 18
+"""Curve samples behind ``speed="constant"``'s length-to-time table: 4096 per segment up to this
+many in all (at least 16 per segment). Dense enough that the table's own structure stays below
+what ``camlie compare`` resolves at the keys, so a re-timed path keeps its continuity class."""
+PATH_STEP = 1e-6
+"""``orient="path"`` looks along the chord from ``tau - step`` to ``tau + step`` of the curve,
+``step`` this fraction of the motion time (within ~1e-12 of the tangent's direction)."""
+
+
+class CameraSpline:
+    """A camera path fitted once through ``keys``: call it at any clock times.
+
+    Shape: ``method`` ``lie`` (SE(3), the paper's), ``quaternion`` (slerp + lerp) or ``linear``
+    (matrix lerp, not rigid); ``curve`` ``catmull-rom`` (C1, the default), ``c2`` (C2) or
+    ``piecewise`` (the paper's C0 chaining), with Kochanek-Bartels ``tension``, ``continuity``,
+    ``bias`` and ``c2``'s ``ends`` (``natural`` or ``chord``). ``loop`` closes the path back to the
+    first key (default ``keys.loop``; a closing leg of ``loop_seconds``, else the keys' own
+    ``keys.loop_seconds``, else the mean leg).
+
+    Timing: ``timing`` ``given``, ``uniform``, ``chord`` or ``centripetal`` (legs in proportion to
+    1, ``d`` or ``sqrt d`` with ``d^2 = L^2 |phi|^2 + |t|^2``, ``L = length_scale`` metres per
+    radian, default from the keys); ``duration`` spreads keys without times evenly over that many
+    seconds; ``speed="constant"`` re-times the path by its length in that metric; ``ease``
+    ``smooth`` or ``smoother`` starts and stops gently. Keys may ``hold``.
+
+    ``orient``: ``keys`` (the keys' orientations, interpolated), ``target`` (aim at the keys'
+    ``look_at`` targets, interpolated) or ``path`` (look along the motion). The poses come in the
+    keys' camera axes unless ``axes`` says otherwise; with ``orient="keys"``, frames where the curve
+    is at a key reproduce it.
+
+    After fitting: ``start``, ``end`` and ``duration`` (seconds), ``key_times`` (when the camera
+    passes each key: with constant speed or an ease, generally between frames), ``keys`` (the keys
+    as the path passes them: re-oriented by ``orient`` ``target`` or ``path``), ``length_scale``
+    (where the timing used one), ``loop``.
+    """
+
+    def __init__(
+        self,
+        keys: Keyframes,
+        *,
+        method: str = "lie",
+        curve: str = "catmull-rom",
+        timing: str = "given",
+        length_scale: float | None = None,
+        speed: str = "natural",
+        ease: str = "none",
+        loop: bool | None = None,
+        loop_seconds: float | None = None,
+        duration: float | None = None,
+        orient: str = "keys",
+        tension: float = 0.0,
+        continuity: float = 0.0,
+        bias: float = 0.0,
+        ends: str = "natural",
+        axes: str | None = None,
+    ) -> None:
+        _check_choice("axes", axes, axes_mod.AXES, allow_none=True)
+        _check_choice("speed", speed, SPEEDS)
+        _check_choice("ends", ends, ENDS)
+        _check_choice("orient", orient, ORIENTS)
+        _check_choice("curve", curve, CURVE_NAMES)
+        solver = get_method(method)
+        _check_orientations(keys, orient)
+        loop = keys.loop if loop is None else loop
+        if loop and loop_seconds is None and timing == "given":
+            loop_seconds = keys.loop_seconds
+        count = len(keys)
+        opengl = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")
+        points = solver.encode(opengl)
+        holds = np.zeros(count) if keys.holds is None else np.asarray(keys.holds, dtype=float)
+        still = holds > 0
+        if loop:
+            if np.allclose(keys.poses[-1], keys.poses[0], rtol=0, atol=1e-12):
+                warnings.warn(f"keyframe {count - 1} is keyframe 0 again, and {option('loop', True)} adds a closing leg after it; "
+                              "drop the last key to close the loop once", CamlieWarning, stacklevel=2)
+            points = np.concatenate([points, points[:1]])
+            still = np.append(still, still[0])
+        if length_scale is not None and not (np.isfinite(length_scale) and length_scale > 0):
+            raise InputError(f"{option('length_scale')} must be a positive number of metres per radian, not {length_scale:g}")
+        if length_scale is None and (timing in ("chord", "centripetal") or speed == "constant"):
+            length_scale = clock.default_length_scale(keys.poses)
+        distances = None
+        if timing in ("chord", "centripetal"):
+            assert length_scale is not None  # the default was set above
+            distances = step_lengths(solver, points[:-1], points[1:], length_scale)
+        plan = clock.schedule(keys.times, holds, count, duration=duration, timing=timing, distances=distances,
+                              loop_seconds=loop_seconds, closed=loop)
+        shape = Shape(tension, continuity, bias, ends, closed=loop, still=still)
+        fitted = fit_curve(curve, solver, points, plan.knots, keys.up, shape)
+        arc = None
+        if speed == "constant":
+            if still.any():
+                k = int(np.flatnonzero(still)[0])
+                raise InputError(f"{option('speed', 'constant')} keeps the camera moving, so it cannot rest at keyframe {k}'s "
+                                 "'hold'; drop one of the two")
+            samples = min(4096 * (len(points) - 1), max(ARC_SAMPLES, 16 * (len(points) - 1)))
+            scale = length_scale
+            assert scale is not None  # the default was set above
+            arc = clock.arc_length_knots(plan.knots, lambda taus: step_lengths(solver, *_pairs(fitted(taus)), scale),
+                                         samples, smoothness=smoothness(curve, shape), closed=loop)
+            passed = plan.start + (plan.end - plan.start) * arc.shares
+        else:
+            passed = plan.arrivals
+
+        self.method, self.curve, self.orient, self.ease, self.loop = method, curve, orient, ease, bool(loop)
+        self.length_scale = length_scale
+        self.axes = axes or keys.axes
+        self.schedule = plan
+        self.key_times = clock.unease(passed, plan.start, plan.end, ease)
+        self._solver, self._fitted, self._arc, self._shape, self._input = solver, fitted, arc, shape, keys
+        self._aims: Curve | None = None
+        if orient == "target":
+            assert keys.targets is not None  # _check_orientations refused keys without targets
+            targets = keys.targets if not loop else np.vstack([keys.targets, keys.targets[:1]])
+            self._aims = fit_curve(curve, get_method("quaternion"), se3.compose(np.eye(3), targets), plan.knots, keys.up, shape)
+        if orient != "keys":
+            at_keys = opengl.copy()  # the path's keys: as the path looks there
+            at_keys[:, :3, :3] = self._orientations(plan.knots[:count], at_keys[:, :3, 3], plan.arrivals[:count])
+            keys = replace(keys, poses=axes_mod.convert_poses(at_keys, "opengl", keys.axes), oriented=None)
+        self.keys = keys
+
+    @property
+    def start(self) -> float:
+        """The path's first time (the first key's), in seconds."""
+        return self.schedule.start
+
+    @property
+    def end(self) -> float:
+        """The path's last time: the last key's (after its hold), or a loop's seam."""
+        return self.schedule.end
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+    def __repr__(self) -> str:
+        """``CameraSpline(7 keys, 0 to 12 s, lie catmull-rom, loop, axes opengl)``."""
+        n = len(self._input)
+        parts = [f"{n} key{'' if n == 1 else 's'}", f"{self.start:g} to {self.end:g} s", f"{self.method} {self.curve}"]
+        parts += ["loop"] * self.loop + [f"orient {self.orient}"] * (self.orient != "keys") + [f"axes {self.axes}"]
+        return f"CameraSpline({', '.join(parts)})"
+
+    def frame_times(self, frames: int | None = None, fps: float | None = None, open_seam: bool = False) -> np.ndarray:
+        """Frame times: ``frames`` evenly from the start to the end (both exactly), or ``fps`` per
+        second (default 30). With neither, keys that carry their file's frame rate (``keys.fps``, a
+        nerfstudio camera path) give the file's own frames: ``fps`` per second from the start,
+        ``ceil(duration * fps)`` of them, the end (a loop's seam) one step after the last, as
+        nerfstudio renders a path. ``open_seam`` leaves out a loop's repeated last frame (``frames``
+        are then the frames before the seam)."""
+        span = np.array([self.start, self.end])
+        file_fps = self._input.fps
+        if frames is None and fps is None and file_fps is not None:  # the file's own frames
+            steps = max(2, int(np.ceil(self.duration * file_fps * (1 - 1e-12))))
+            warnings.warn(f"frames at the keys' file's {file_fps:g} fps, as nerfstudio renders them: {steps} over "
+                          f"{self.duration:g} s, the end one step after the last ({option('frames')} or "
+                          f"{option('fps')} for others)", CamlieNotice, stacklevel=2)
+            return clock.sample_times(span, fps=file_fps)[:steps]
+        if self.loop and open_seam and frames is not None:  # n frames, the seam's step after the last
+            return clock.sample_times(span, frames + 1, None)[:-1]
+        times = clock.sample_times(span, frames, fps)
+        return times[:-1] if self.loop and open_seam else times
+
+    def sample(self, frames: int | None = None, *, fps: float | None = None, open_seam: bool = False) -> CameraPath:
+        """The path at :meth:`frame_times`."""
+        return self(self.frame_times(frames, fps, open_seam))
+
+    def motion(self, times: np.ndarray) -> np.ndarray:
+        """The curve's parameter (motion time, re-timed for constant speed) at clock ``times``."""
+        motion = self.schedule.motion_time(clock.ease(np.asarray(times, dtype=float), self.start, self.end, self.ease))
+        return motion if self._arc is None else self._arc(motion)
+
+    def __call__(self, times: np.ndarray) -> CameraPath:
+        """The camera path at clock ``times`` (seconds; clamped to the path's span)."""
+        times = np.asarray(times, dtype=float)
+        taus = self.motion(times)
+        solver, plan, keys = self._solver, self.schedule, self._input
+        out = self._fitted(taus)
+        at = np.minimum(np.searchsorted(plan.knots, taus), len(plan.knots) - 1)
+        on_key = plan.knots[at] == taus
+        out[on_key] = self._fitted.points[at[on_key]]
+        with warnings.catch_warnings():
+            if self.orient != "keys":  # the orientation is replaced below, so the frames end up rigid
+                warnings.simplefilter("ignore", NotRigidWarning)
+            poses, raw = solver.decode(out)
+        poses[on_key] = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")[at[on_key] % len(keys)]
+        if self.orient != "keys":
+            poses[:, :3, :3] = self._orientations(taus, poses[:, :3, 3], times)
+            raw = None
+        fov = None if keys.fov is None else np.interp(taus, plan.knots, np.append(keys.fov, keys.fov[0]) if self.loop else keys.fov)
+        path = CameraPath(times=times, poses=poses, fov=fov, axes="opengl", method=self.method, curve=self.curve,
+                          raw_extrinsics=raw, key_times=self.key_times, length_scale=self.length_scale, size=keys.size,
+                          keys=self.keys)
+        return path.to_axes(self.axes)
+
+    def _orientations(self, taus: np.ndarray, centres: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """The rotations of ``target`` (aim at the interpolated targets) or ``path`` (look ahead)."""
+        up = self._input.up
+        if self._aims is not None:
+            return aim(centres, self._aims(taus)[:, :3, 3], up, times, "the direction to the target")
+        still = self._shape.is_still(len(self._fitted.points))
+        if still.any():
+            k = int(np.flatnonzero(still)[0])
+            raise InputError(f"{option('orient', 'path')} looks along the motion, but the camera rests at keyframe {k} "
+                             f"('hold'), where it has no direction; drop the hold or use {option('orient', 'keys')} or "
+                             f"{option('orient', 'target')}")
+        knots = self.schedule.knots
+        span = knots[-1] - knots[0]
+        step = PATH_STEP * span
+        if self.loop:  # round the seam: the same direction at the last frame as at the first
+            ahead = knots[0] + np.mod(taus + step - knots[0], span)
+            behind = knots[0] + np.mod(taus - step - knots[0], span)
+        else:
+            ahead = np.clip(taus + step, knots[0], knots[-1])
+            behind = np.clip(taus - step, knots[0], knots[-1])
+        velocity = self._centres(ahead) - self._centres(behind)
+        return aim(centres, centres + velocity, up, times, "the velocity (the camera stops there)")
+
+    def _centres(self, taus: np.ndarray) -> np.ndarray:
+        points = self._fitted(taus)
+        return (points if self._solver.rigid else _nearest_rigid(points))[:, :3, 3]
+
+
+def interpolate(
+    keys: Keyframes,
+    frames: int | None = None,
+    *,
+    fps: float | None = None,
+    times: np.ndarray | None = None,
+    open_seam: bool = False,
+    **options: object,
+) -> CameraPath:
+    """``keys`` interpolated into a dense path: :class:`CameraSpline` ``(keys, **options)`` (method,
+    curve, timing, speed, ease, loop, orient, ...) sampled at the clock ``times``, else at
+    :meth:`CameraSpline.frame_times` ``(frames, fps, open_seam)``."""
+    spline = CameraSpline(keys, **options)  # type: ignore[arg-type]
+    return spline(np.asarray(times, dtype=float)) if times is not None else spline.sample(frames, fps=fps, open_seam=open_seam)
+
+
+def step_lengths(method: Method, a: np.ndarray, b: np.ndarray, length_scale: float) -> np.ndarray:
+    """Lengths ``sqrt(L^2 |phi|^2 + |t|^2)`` of the steps from points ``a`` to ``b``: the screw
+    ``(rho, phi)`` for ``lie``; the centre's displacement and the rotation angle for the others
+    (``linear`` on the nearest rigid poses)."""
+    if not method.rigid:
+        a, b = (_nearest_rigid(x) for x in (a, b))
+        method = get_method("quaternion")
+    v = method.log(a, b)
+    return np.sqrt(length_scale**2 * np.einsum("ij,ij->i", v[:, 3:], v[:, 3:]) + np.einsum("ij,ij->i", v[:, :3], v[:, :3]))
+
+
+def _nearest_rigid(points: np.ndarray) -> np.ndarray:
+    """The rigid poses nearest to the inverses of ``linear``'s world-to-camera matrices."""
+    return se3.nearest_rigid(np.linalg.inv(points))
+
+
+def _pairs(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return points[:-1], points[1:]
+
+
+def _check_orientations(keys: Keyframes, orient: str) -> None:
+    if orient == "keys" and keys.oriented is not None and not keys.oriented.all():
+        missing = np.flatnonzero(~keys.oriented)
+        raise InputError(
+            f"keyframe{'s' if len(missing) > 1 else ''} {', '.join(map(str, missing[:8]))} "
+            f"{'have' if len(missing) > 1 else 'has'} a position but no orientation: add one of 'quaternion', "
+            f"'euler', 'rotvec', 'rotation' or 'look_at', or let the camera look along its motion with {option('orient', 'path')}")
+    if orient == "target":
+        targets = keys.targets
+        if targets is None or np.isnan(targets[:, 0]).any():
+            missing = np.arange(len(keys)) if targets is None else np.flatnonzero(np.isnan(targets[:, 0]))
+            raise InputError(
+                f"{option('orient', 'target')} aims at the keys' 'look_at' targets, but keyframe{'s' if len(missing) > 1 else ''} "
+                f"{', '.join(map(str, missing[:20]))} {'have' if len(missing) > 1 else 'has'} none; give every key a look_at")
+        level = look_at_rotations(keys.positions, targets, keys.up, keys.axes)
+        rolled = np.flatnonzero(np.abs(level - keys.poses[:, :3, :3]).max(axis=(1, 2)) > 1e-9)
+        if len(rolled):
+            warnings.warn(
+                f"{option('orient', 'target')} keeps the camera level with the world up, so the roll of keyframe"
+                f"{'s' if len(rolled) > 1 else ''} {', '.join(map(str, rolled[:20]))} (its own 'up') is not kept",
+                CamlieWarning, stacklevel=3)
+    if orient == "path" and (keys.oriented is None or keys.oriented.any()):
+        warnings.warn(f"{option('orient', 'path')} ignores the keys' orientations: the camera looks along its motion",
+                      CamlieWarning, stacklevel=3)
+
+
+def _check_choice(name: str, value: object, choices: tuple[str, ...], allow_none: bool = False) -> None:
+    if (value is None and allow_none) or value in choices:
+        return
+    raise InputError(f"unknown {option(name)} {value!r}; choose one of {', '.join(choices)}")
