@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import replace
+from typing import Literal, overload
 
 import numpy as np
 
@@ -27,7 +28,8 @@ from camlie.curves import CURVE_NAMES, Curve, Shape, fit_curve, smoothness
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, option
 from camlie.keyframes import Keyframes, look_at_rotations
 from camlie.methods import Method, get_method
-from camlie.orient import ORIENTS, aim
+from camlie.methods.base import Jet
+from camlie.orient import ORIENTS, aim, aim_rates
 from camlie.path import CameraPath
 
 SPEEDS = ("natural", "constant")
@@ -203,9 +205,76 @@ class CameraSpline:
         motion = self.schedule.motion_time(clock.ease(np.asarray(times, dtype=float), self.start, self.end, self.ease))
         return motion if self._arc is None else self._arc(motion)
 
-    def __call__(self, times: np.ndarray) -> CameraPath:
-        """The camera path at clock ``times`` (seconds; clamped to the path's span)."""
+    @overload
+    def __call__(self, times: np.ndarray, order: Literal[0] = 0) -> CameraPath: ...
+    @overload
+    def __call__(self, times: np.ndarray, order: Literal[1, 2]) -> np.ndarray: ...
+
+    def __call__(self, times: np.ndarray, order: int = 0) -> CameraPath | np.ndarray:
+        """The camera path at clock ``times`` (seconds; clamped to the path's span); with
+        ``order=1`` its body twist rate ``vee(P^-1 dP/dt)`` ``(N, 6)`` per second (translation
+        ``R^T dC/dt`` first, then the body angular velocity, in the poses' camera axes); with
+        ``order=2`` that rate's time derivative. Both are closed forms (docs/math.md section 7.2);
+        ``order=2`` with ``orient="path"`` would need the curve's third derivative and is refused."""
         times = np.asarray(times, dtype=float)
+        if order == 0:
+            return self._path(times)
+        if order not in (1, 2):
+            raise ValueError(f"order must be 0 (poses), 1 (body twist rates) or 2 (their derivative), not {order!r}")
+        if order == 2 and self.orient == "path":
+            raise ValueError("order=2 with orient='path' needs the curve's third derivative (the camera looks along "
+                             "the velocity); take order=1, or orient 'keys' or 'target'")
+        taus, rate, accel = self._clock_rates(times)
+        twist, twist_rate = self._curve_twists(taus)
+        out = twist * rate[:, None] if order == 1 else twist_rate * rate[:, None] ** 2 + twist * accel[:, None]
+        return out * np.tile(axes_mod.FLIP[:3], 2) if self.axes == "opencv" else out
+
+    def _clock_rates(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The curve's parameter ``tau`` at clock ``times``, and ``d tau/dt``, ``d2 tau/dt2``:
+        the chain rule through the ease, the holds (slope 0) and the constant-speed table."""
+        eased = clock.ease(times, self.start, self.end, self.ease)
+        d_ease, dd_ease = clock.ease_rates(times, self.start, self.end, self.ease)
+        motion = self.schedule.motion_time(eased)
+        slope = self.schedule.motion_rate(eased)
+        if self._arc is None:
+            return motion, slope * d_ease, slope * dd_ease
+        d_arc, dd_arc = self._arc.rates(motion)
+        return self._arc(motion), d_arc * slope * d_ease, dd_arc * (slope * d_ease) ** 2 + d_arc * slope * dd_ease
+
+    def _curve_twists(self, taus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The body twist per unit motion time and its derivative at ``taus``, OpenGL axes."""
+        jet = self._fitted.jet(taus)
+        if self.orient == "keys":
+            return self._solver.body_twist(jet)
+        centre, velocity, acceleration = self._centre_rates(jet)
+        if self._aims is not None:
+            aims = self._aims.jet(taus)  # the targets' points, with (dT, 0) rates
+            forward = aims.point[:, :3, 3] - centre
+            rotation, omega, alpha = aim_rates(forward, aims.rate[:, :3] - velocity, aims.accel[:, :3] - acceleration, self._input.up)
+        else:
+            rotation, omega, alpha = aim_rates(velocity, acceleration, None, self._input.up)
+        inverse = np.swapaxes(rotation, -1, -2)
+        v = np.einsum("nij,nj->ni", inverse, velocity)
+        dv = np.einsum("nij,nj->ni", inverse, acceleration) - np.cross(omega, v)
+        return np.hstack([v, omega]), np.hstack([dv, omega if alpha is None else alpha])
+
+    def _centre_rates(self, jet: Jet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The camera centre ``C`` in the world and its first two derivatives, from the curve's
+        jet: ``C' = R v`` and ``C'' = R (v' + omega x v)`` from the body twist (rigid); for
+        ``linear``, of ``P = E^-1``: ``P' = -P E' P``, ``P'' = -(P' E' P + P E'' P + P E' P')``."""
+        if self._solver.rigid:
+            twist, twist_rate = self._solver.body_twist(jet)
+            rotation = jet.point[:, :3, :3]
+            v, omega = twist[:, :3], twist[:, 3:]
+            velocity = np.einsum("nij,nj->ni", rotation, v)
+            return jet.point[:, :3, 3], velocity, np.einsum("nij,nj->ni", rotation, twist_rate[:, :3] + np.cross(omega, v))
+        pose = np.linalg.inv(jet.point)
+        d_e, dd_e = jet.rate.reshape(-1, 4, 4), jet.accel.reshape(-1, 4, 4)
+        d_pose = -pose @ d_e @ pose
+        dd_pose = -(d_pose @ d_e @ pose + pose @ dd_e @ pose + pose @ d_e @ d_pose)
+        return pose[:, :3, 3], d_pose[:, :3, 3], dd_pose[:, :3, 3]
+
+    def _path(self, times: np.ndarray) -> CameraPath:
         taus = self.motion(times)
         solver, plan, keys = self._solver, self.schedule, self._input
         out = self._fitted(taus)

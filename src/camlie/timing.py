@@ -121,6 +121,14 @@ class Schedule:
         order = np.argsort(breaks, kind="stable")
         return np.interp(times, breaks[order], knots[order])
 
+    def motion_rate(self, times: np.ndarray) -> np.ndarray:
+        """``d motion_time / dt``: 1 on the legs, 0 during a hold (from its key's arrival to its end)."""
+        times = np.asarray(times, dtype=float)
+        resting = self.holds > 0
+        starts, stops = self.arrivals[resting], (self.arrivals + self.holds)[resting]
+        held = ((times[:, None] >= starts) & (times[:, None] < stops)).any(axis=-1) if resting.any() else np.zeros(len(times), bool)
+        return np.where(held, 0.0, 1.0)
+
 
 def schedule(
     times: np.ndarray | None,
@@ -200,6 +208,19 @@ def ease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.
     u = (times - start) / (end - start)
     bent = u * u * (3 - 2 * u) if kind == "smooth" else u**3 * (u * (6 * u - 15) + 10)
     return start + (end - start) * bent
+
+
+def ease_rates(times: np.ndarray, start: float, end: float, kind: str = "none") -> tuple[np.ndarray, np.ndarray]:
+    """The first two derivatives in ``t`` of :func:`ease`: ``b'(u)`` and ``b''(u) / (end - start)``."""
+    times = np.asarray(times, dtype=float)
+    if kind == "none":
+        return np.ones_like(times), np.zeros_like(times)
+    u = (times - start) / (end - start)
+    if kind == "smooth":
+        first, second = 6 * u * (1 - u), 6 - 12 * u
+    else:
+        first, second = 30 * u * u * (1 - u) ** 2, 60 * u * (1 + u * (2 * u - 3))
+    return first, second / (end - start)
 
 
 def unease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.ndarray:

@@ -22,6 +22,7 @@ import numpy as np
 
 from camlie.errors import InputError
 from camlie.methods import Method
+from camlie.methods.base import Jet
 
 
 @dataclass(frozen=True)
@@ -60,6 +61,18 @@ class Curve(ABC):
     @abstractmethod
     def __call__(self, taus: np.ndarray) -> np.ndarray:
         """The method's points at motion times ``taus`` (clamped to the knots)."""
+
+    @abstractmethod
+    def jet(self, taus: np.ndarray) -> Jet:
+        """The points at ``taus`` with their first two derivatives in motion time, in closed form
+        from the curve's construction (the method's jets, docs/math.md section 3.6)."""
+
+
+def rescaled(jet: Jet, rate: np.ndarray, accel: np.ndarray) -> Jet:
+    """``jet`` (in ``s``) re-expressed in a parameter ``tau`` with ``ds/dtau = rate`` and
+    ``d2s/dtau2 = accel`` (per sample): the chain rule ``x' s'`` and ``x'' s'^2 + x' s''``."""
+    rate, accel = np.asarray(rate, dtype=float)[..., None], np.asarray(accel, dtype=float)[..., None]
+    return Jet(jet.point, jet.rate * rate, jet.accel * rate**2 + jet.rate * accel)
 
 
 CURVES = {"piecewise": "piecewise:Piecewise", "catmull-rom": "catmull_rom:CatmullRom", "c2": "c2:C2"}

@@ -28,6 +28,7 @@ from camlie.curves import Curve, Shape
 from camlie.curves.banded import BlockTridiagonal
 from camlie.errors import CamlieWarning
 from camlie.methods import Method
+from camlie.methods.base import Jet
 from camlie.timing import locate
 
 TOLERANCE = 1e-10
@@ -143,3 +144,13 @@ class C2(Curve):
         tau = (s * self.h[segment])[:, None]
         p = tau * (self.start[segment] + tau * (self.quadratic[segment] + tau * self.cubic[segment]))
         return self.method.exp_at(self.points[:-1], p, segment)
+
+    def jet(self, taus: np.ndarray) -> Jet:
+        """:meth:`~camlie.methods.base.Method.exp_jet` of the cubic and its two derivatives."""
+        segment, s = locate(self.knots, taus)
+        tau = (s * self.h[segment])[:, None]
+        start, quadratic, cubic = self.start[segment], self.quadratic[segment], self.cubic[segment]
+        p = tau * (start + tau * (quadratic + tau * cubic))
+        dp = start + tau * (2 * quadratic + 3 * tau * cubic)
+        ddp = 2 * quadratic + 6 * tau * cubic
+        return self.method.exp_jet(self.points[:-1], p, dp, ddp, segment)

@@ -21,9 +21,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie.curves import Curve, Shape
+from camlie.curves import Curve, Shape, rescaled
 from camlie.errors import InputError, option
 from camlie.methods import Method
+from camlie.methods.base import Jet
 from camlie.timing import locate
 
 CHUNK = 1 << 14
@@ -89,6 +90,17 @@ class CatmullRom(Curve):
                 level = [method.between(x, y, s[part]) for x, y in zip(level[:-1], level[1:])]
             out[part] = level[0]
         return out
+
+    def jet(self, taus: np.ndarray) -> Jet:
+        """De Casteljau's construction carried with its derivatives: the control legs' geodesic
+        jets, then two levels of :meth:`~camlie.methods.base.Method.between_jet`."""
+        method = self.method
+        segment, s = locate(self.knots, taus)
+        level = [method.geodesic_jet(x, leg, s, segment) for x, leg in zip(self.starts, self.legs)]
+        while len(level) > 1:
+            level = [method.between_jet(x, y, s) for x, y in zip(level[:-1], level[1:])]
+        h = np.diff(self.knots)[segment]
+        return rescaled(level[0], 1 / h, np.zeros_like(h))
 
 
 def _check_legs(method: Method, legs: list[np.ndarray], keys: int = 0) -> None:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie.curves import Curve, Shape
+from camlie.curves import Curve, Shape, rescaled
 from camlie.methods import Method
+from camlie.methods.base import Jet
 from camlie.timing import locate
 
 
@@ -24,10 +25,22 @@ class Piecewise(Curve):
 
     def __call__(self, taus: np.ndarray) -> np.ndarray:
         segment, s = locate(self.knots, taus)
+        return self.method.geodesic(self.points[:-1], self.tangents, self._eased(segment, s)[0], segment)
+
+    def jet(self, taus: np.ndarray) -> Jet:
+        segment, s = locate(self.knots, taus)
+        eased, rate, accel = self._eased(segment, s)
+        h = np.diff(self.knots)[segment]
+        return rescaled(self.method.geodesic_jet(self.points[:-1], self.tangents, eased, segment), rate / h, accel / h**2)
+
+    def _eased(self, segment: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The legs' parameter, eased at held keys, with its first two derivatives in ``s``."""
         still = self.shape.is_still(len(self.points))
-        if still.any():
-            starts, stops = still[:-1][segment], still[1:][segment]
-            s = np.select([starts & stops, starts, stops], [s * s * (3 - 2 * s), s * s * (2 - s), s + s * s * (1 - s)], s)
-        if len(self.tangents) == 1:
-            return self.method.geodesic(self.points[:1], self.tangents, s)
-        return self.method.geodesic(self.points[:-1], self.tangents, s, segment)
+        one, zero = np.ones_like(s), np.zeros_like(s)
+        if not still.any():
+            return s, one, zero
+        starts, stops = still[:-1][segment], still[1:][segment]
+        cases = [starts & stops, starts, stops]
+        return (np.select(cases, [s * s * (3 - 2 * s), s * s * (2 - s), s + s * s * (1 - s)], s),
+                np.select(cases, [6 * s * (1 - s), s * (4 - 3 * s), 1 + s * (2 - 3 * s)], one),
+                np.select(cases, [6 - 12 * s, 4 - 6 * s, 2 - 6 * s], zero))
