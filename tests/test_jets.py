@@ -1,6 +1,7 @@
 """Jets: the closed-form first and second derivatives of every method's constructions
 (``geodesic_jet``, ``between_jet``, ``exp_jet``, ``body_twist``), against central differences of
-the methods' own point functions and of the curves that are built from them.
+the methods' own point functions, and the curves' jets, built from them, against central
+differences of the curves' points.
 
 A jet's derivatives are read in the method's chart at its point, ``c(h) = log(x(s), x(s + h))``
 (``Jet``): ``rate = c'(0)`` and ``accel = c''(0)``. The references use the points alone:
@@ -27,10 +28,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from camlie import se3, so3
-from camlie.curves import Shape, c2, catmull_rom
+from camlie.curves import Shape, fit_curve
 from camlie.methods import METHODS as METHOD_CLASSES
 from camlie.methods.base import Jet, Method
-from tests.strategies import ENDS, METHODS, PI, generic_key_sets, log_uniform, poses, quiet, translations, unit_vectors
+from tests.strategies import CURVES, METHODS, PI, generic_key_sets, log_uniform, poses, quiet, translations, unit_vectors
 
 REL = 1e-6
 FLOOR = 1e-8
@@ -42,7 +43,6 @@ REGIMES = ("generic", "small", "near_pi", "translation")
 of pi (for ``between``, whose log has its branch at pi) or within 0.3 rad either side of pi, up
 to 0.3 rad over it (for ``exp``, which has none); all zero (pure translations)."""
 UP = np.array([0.0, 1.0, 0.0])
-SHAPE = Shape()
 
 
 def angle(regime: str, main: bool, over_pi: bool = False) -> st.SearchStrategy[float]:
@@ -189,60 +189,41 @@ def test_body_twist(name, data, regime, s):
     assert_close(twist_rate, read(change), p, "body twist rate")
 
 
-def segment_samples(knots: np.ndarray, per_segment: int = 3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(segment, s, times)``: ``per_segment`` samples inside every segment, clear of its ends."""
+def segment_samples(knots: np.ndarray, per_segment: int = 3) -> np.ndarray:
+    """``per_segment`` motion times inside every segment, clear of its ends."""
     segments = len(knots) - 1
     s = np.tile(np.linspace(0.1, 0.9, per_segment), segments)
     segment = np.repeat(np.arange(segments), per_segment)
-    return segment, s, knots[segment] + s * np.diff(knots)[segment]
+    return knots[segment] + s * np.diff(knots)[segment]
 
 
+SHAPES = {
+    "plain": lambda count: Shape(),
+    "chord ends": lambda count: Shape(ends="chord"),
+    "held key": lambda count: Shape(still=np.arange(count) == 1),
+    "tension, continuity, bias": lambda count: Shape(tension=0.3, continuity=-0.2, bias=0.25),
+}
+"""Shapes that change each curve's construction: ``c2``'s other end condition, a held key
+(``piecewise``'s eases, the zero tangents and rates of the smooth curves) and Kochanek-Bartels
+parameters (``catmull-rom``'s legs)."""
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+@pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("name", METHODS)
 @given(keys=generic_key_sets(3, 5))
-@settings(max_examples=12, deadline=None)
-def test_de_casteljau_composes_to_catmull_rom(name, keys):
-    """Three geodesic jets along the control legs, then two levels of ``between_jet``, are the jet of
-    ``curves.catmull_rom`` on every segment (the natural ends' control points included), in time
-    (``d/dt = d/ds / h``)."""
+@settings(max_examples=8, deadline=None)
+def test_curve_jets_compose_the_method_jets(name, curve, shape, keys):
+    """Every curve's ``jet`` (``catmull-rom``: three geodesic jets along the control legs, then two
+    levels of ``between_jet``, the natural ends' control points included; ``c2``: ``exp_jet`` of
+    each segment's Hermite cubic; ``piecewise``: the geodesic jet through its eases) is the jet of
+    the curve's own points in motion time, on every segment."""
     method = METHOD_CLASSES[name]()
     poses_, knots = keys
     points = method.encode(poses_)
-    c1, c2_ = catmull_rom.control_points(method, points, knots, UP, SHAPE)
-    starts = (points[:-1], c1, c2_)
-    legs = [method.log(x, y) for x, y in zip(starts, (c1, c2_, points[1:]))]
-    segment, s, times = segment_samples(knots)
-    level = [method.geodesic_jet(x, leg, s, segment) for x, leg in zip(starts, legs)]
-    while len(level) > 1:
-        level = [method.between_jet(x, y, s) for x, y in zip(level[:-1], level[1:])]
-    h = np.diff(knots)[segment][:, None]
-    jet = Jet(level[0].point, level[0].rate / h, level[0].accel / h**2)
-    assert_jet(method, jet, lambda t: quiet(catmull_rom.evaluate, method, points, knots, t, UP, SHAPE), times)
-
-
-@pytest.mark.parametrize("ends", ENDS)
-@pytest.mark.parametrize("name", METHODS)
-@given(keys=generic_key_sets(3, 5))
-@settings(max_examples=12, deadline=None)
-def test_exp_jet_composes_to_c2(name, ends, keys):
-    """``exp_jet`` of each segment's Hermite cubic ``p(tau)`` (``p' = w + 2 q tau + 3 c tau^2``,
-    ``p'' = 2 q + 6 c tau``) is the jet of ``curves.c2`` in time, for both end conditions."""
-    method = METHOD_CLASSES[name]()
-    poses_, knots = keys
-    points = method.encode(poses_)
-    shape = Shape(ends=ends)
-    chords = quiet(method.tangents, points, UP)
-    h = np.diff(knots)[:, None]
-    w = quiet(c2.rates, method, chords, h[:, 0], shape)
-    start = w[:-1]
-    end = np.einsum("kij,kj->ki", method.right_jacobian_inverse(chords), w[1:])
-    quadratic = (3 * chords - h * (2 * start + end)) / h**2
-    cubic = (h * (start + end) - 2 * chords) / h**3
-    segment, s, times = segment_samples(knots)
-    tau = (s * h[segment, 0])[:, None]
-    w0, q, c = start[segment], quadratic[segment], cubic[segment]
-    p = tau * (w0 + tau * (q + tau * c))
-    jet = method.exp_jet(points[:-1], p, w0 + tau * (2 * q + 3 * tau * c), 2 * q + 6 * tau * c, segment)
-    assert_jet(method, jet, lambda t: quiet(c2.evaluate, method, points, knots, t, UP, shape), times)
+    fitted = quiet(fit_curve, curve, method, points, knots, UP, SHAPES[shape](len(points)))
+    taus = segment_samples(knots)
+    assert_jet(method, quiet(fitted.jet, taus), lambda t: quiet(fitted, t), taus)
 
 
 @pytest.mark.parametrize("angle_", [0.0, 1e-9, 1e-4, 0.5, 2.0, PI - 1e-6, PI, PI + 1e-9, 4.0])
