@@ -245,3 +245,19 @@ def test_right_jacobian_derivative_against_its_series(angle_):
         v = c * z + se3.bracket(xi, v)
     np.testing.assert_allclose(v, np.einsum("nij,nj->ni", se3.right_jacobian(xi), z), rtol=0, atol=1e-13 * np.abs(v).max())
     np.testing.assert_allclose(se3.right_jacobian_derivative(xi, eta, z), dv, rtol=0, atol=1e-13 * np.abs(dv).max())
+
+
+@pytest.mark.parametrize("name", METHODS)
+@given(data=st.data(), regime=st.sampled_from(REGIMES))
+@PROPS
+def test_jacobian_products_are_the_matrices(name, data, regime):
+    """``right_jacobian_times`` and ``right_jacobian_inverse_times`` (matrix-free, as the jets use
+    them) are ``J_r(v) z`` and ``J_r(v)^-1 z`` of the method's matrices, to 1e-13 relative, with ``v``
+    broadcast against a stack of ``z`` as the jets do."""
+    method = METHOD_CLASSES[name]()
+    point = method.encode(data.draw(poses())[None])
+    v = tangent(method, point, data.draw(twist(regime, main=True, over_pi=True))[None])
+    z = np.stack([tangent(method, point, data.draw(twist("generic"))[None])[0] for _ in range(2)])[None]
+    for times, matrix in ((method.right_jacobian_times, method.right_jacobian), (method.right_jacobian_inverse_times, method.right_jacobian_inverse)):
+        want = np.einsum("nij,nkj->nki", matrix(v), z)
+        np.testing.assert_allclose(times(v[:, None], z), want, rtol=0, atol=1e-13 * (1 + np.abs(want).max()))

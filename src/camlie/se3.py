@@ -187,6 +187,25 @@ def adjoint(pose: np.ndarray, xi: np.ndarray) -> np.ndarray:
     return np.concatenate([np.einsum("...ij,...j->...i", rotation, xi[..., :3]) + so3.cross(translation, turned), turned], -1)
 
 
+def right_jacobian_times(xi: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``J_r(xi) z = (J(phi) zeta + dJ(phi)[rho] chi, J(phi) chi)`` for ``z = (zeta, chi)``, ``J`` the
+    SO(3) right Jacobian (``docs/math.md`` section 2.4), without forming the 6x6 matrix."""
+    xi, z = np.asarray(xi, dtype=float), np.asarray(z, dtype=float)
+    phi, chi = xi[..., 3:], z[..., 3:]
+    top = so3.right_jacobian_times(phi, z[..., :3]) + so3.right_jacobian_derivative(phi, xi[..., :3], chi)
+    return np.concatenate([top, so3.right_jacobian_times(phi, chi)], -1)
+
+
+def right_jacobian_inverse_times(xi: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``J_r(xi)^-1 z = (J^-1 (zeta - dJ(phi)[rho] J^-1 chi), J^-1 chi)``, the inverse of
+    :func:`right_jacobian_times`'s block triangle."""
+    xi, z = np.asarray(xi, dtype=float), np.asarray(z, dtype=float)
+    phi = xi[..., 3:]
+    turn = so3.right_jacobian_inverse_times(phi, z[..., 3:])
+    top = so3.right_jacobian_inverse_times(phi, z[..., :3] - so3.right_jacobian_derivative(phi, xi[..., :3], turn))
+    return np.concatenate([top, turn], -1)
+
+
 def right_jacobian_derivative(xi: np.ndarray, eta: np.ndarray, z: np.ndarray) -> np.ndarray:
     """``dJ_r(xi)[eta] z``: how ``J_r(xi) z`` changes as ``xi = (rho, phi)`` moves along
     ``eta = (sigma, psi)``. With ``J`` the SO(3) right Jacobian, ``J_r(xi) (zeta, chi) =

@@ -120,10 +120,31 @@ def jacobian_coefficients(theta: np.ndarray) -> tuple[np.ndarray, ...]:
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` over stacks of 3-vectors, by components (faster than ``np.cross`` on ``(N, 3)``)."""
+    """``a x b`` over (broadcast) stacks of 3-vectors, by components into one output array (several
+    times faster than ``np.cross`` on ``(N, 3)``)."""
+    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)))
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -1)
+    np.subtract(a1 * b2, a2 * b1, out=out[..., 0])
+    np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
+    return out
+
+
+def right_jacobian_times(phi: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``J_r(phi) z = z - B phi x z + C phi x (phi x z)``, without forming the matrix."""
+    phi, z = np.asarray(phi, dtype=float), np.asarray(z, dtype=float)
+    _, b, c = coefficients(np.linalg.norm(phi, axis=-1))
+    phi_z = cross(phi, z)
+    return z - b[..., None] * phi_z + c[..., None] * cross(phi, phi_z)
+
+
+def right_jacobian_inverse_times(phi: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``J_r(phi)^-1 z = z + phi x z / 2 + D phi x (phi x z)`` (``D`` of :func:`coefficient_d`)."""
+    phi, z = np.asarray(phi, dtype=float), np.asarray(z, dtype=float)
+    d = coefficient_d(np.linalg.norm(phi, axis=-1))
+    phi_z = cross(phi, z)
+    return z + 0.5 * phi_z + d[..., None] * cross(phi, phi_z)
 
 
 def right_jacobian_derivative(phi: np.ndarray, psi: np.ndarray, z: np.ndarray, scalars: tuple[np.ndarray, ...] | None = None) -> np.ndarray:

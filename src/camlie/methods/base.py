@@ -75,6 +75,14 @@ class Method(ABC):
         """``J_r(v)^-1``."""
         return self.right_jacobian(v)
 
+    def right_jacobian_times(self, v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``J_r(v) z`` (stacks; ``v`` broadcasts against ``z``)."""
+        return np.einsum("...ij,...j->...i", self.right_jacobian(v), z)
+
+    def right_jacobian_inverse_times(self, v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``J_r(v)^-1 z``."""
+        return np.einsum("...ij,...j->...i", self.right_jacobian_inverse(v), z)
+
     def right_jacobian_derivative(self, v: np.ndarray, dv: np.ndarray, z: np.ndarray) -> np.ndarray:
         """``dJ_r(v)[dv] z``: the change of ``J_r(v) z`` as ``v`` moves along ``dv`` (zero when flat)."""
         return np.zeros(np.broadcast_shapes(np.shape(v), np.shape(dv), np.shape(z)))
@@ -115,10 +123,8 @@ class Method(ABC):
     def exp_jet(self, start: np.ndarray, p: np.ndarray, dp: np.ndarray, ddp: np.ndarray, segment: np.ndarray) -> Jet:
         """The jet of ``exp_at(start, p(s), segment)`` for a moving tangent with ``p' = dp``,
         ``p'' = ddp`` (per sample): ``rate = J_r(p) p'``, ``accel = dJ_r(p)[p'] p' + J_r(p) p''``."""
-        jac = self.right_jacobian(p)
-        rate = np.einsum("...ij,...j->...i", jac, dp)
-        accel = self.right_jacobian_derivative(p, dp, dp) + np.einsum("...ij,...j->...i", jac, ddp)
-        return Jet(self.exp_at(start, p, segment), rate, accel)
+        rate, accel = np.moveaxis(self.right_jacobian_times(p[..., None, :], np.stack([dp, ddp], -2)), -2, 0)
+        return Jet(self.exp_at(start, p, segment), rate, accel + self.right_jacobian_derivative(p, dp, dp))
 
     def between_jet(self, a: Jet, b: Jet, u: np.ndarray) -> Jet:
         """The jet of ``between(a.point, b.point, u)`` when ``a`` and ``b`` move with ``s`` and
@@ -132,15 +138,14 @@ class Method(ABC):
         """
         u = np.asarray(u, dtype=float)[..., None]
         d = self.log(a.point, b.point)
-        carried = self.transport(d, a.rate)
-        jac_inv = self.right_jacobian_inverse(d)
-        dd = np.einsum("...ij,...j->...i", jac_inv, b.rate - carried)
-        curvature = b.accel - self.transport(d, a.accel) + self.bracket(b.rate, carried) - self.right_jacobian_derivative(d, dd, dd)
-        ddd = np.einsum("...ij,...j->...i", jac_inv, curvature)
+        moves = np.stack([a.rate, a.accel], -2)
+        carried, carried_accel = np.moveaxis(self.transport(d[..., None, :], moves), -2, 0)
+        dd = self.right_jacobian_inverse_times(d, b.rate - carried)
+        ddd = self.right_jacobian_inverse_times(
+            d, b.accel - carried_accel + self.bracket(b.rate, carried) - self.right_jacobian_derivative(d, dd, dd))
         z, dz, ddz = u * d, d + u * dd, 2.0 * dd + u * ddd
-        jac = self.right_jacobian(z)
-        carried = self.transport(z, a.rate)
-        rate = carried + np.einsum("...ij,...j->...i", jac, dz)
-        accel = (self.transport(z, a.accel) - self.bracket(rate, carried) + self.right_jacobian_derivative(z, dz, dz)
-                 + np.einsum("...ij,...j->...i", jac, ddz))
+        carried, carried_accel = np.moveaxis(self.transport(z[..., None, :], moves), -2, 0)
+        moved, moved_accel = np.moveaxis(self.right_jacobian_times(z[..., None, :], np.stack([dz, ddz], -2)), -2, 0)
+        rate = carried + moved
+        accel = carried_accel - self.bracket(rate, carried) + self.right_jacobian_derivative(z, dz, dz) + moved_accel
         return Jet(self.exp(a.point, z), rate, accel)

@@ -36,6 +36,12 @@ class Lie(Method):
     def right_jacobian_inverse(self, v: np.ndarray) -> np.ndarray:
         return se3.right_jacobian_inverse(v)
 
+    def right_jacobian_times(self, v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return se3.right_jacobian_times(v, z)
+
+    def right_jacobian_inverse_times(self, v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return se3.right_jacobian_inverse_times(v, z)
+
     def right_jacobian_derivative(self, v: np.ndarray, dv: np.ndarray, z: np.ndarray) -> np.ndarray:
         return se3.right_jacobian_derivative(v, dv, z)
 

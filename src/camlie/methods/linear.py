@@ -48,6 +48,12 @@ class Linear(Method):
                 NotRigidWarning, stacklevel=3)
         return np.linalg.inv(points), points
 
+    def right_jacobian_times(self, v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """The space is flat: ``J_r = I``."""
+        return np.broadcast_to(z, np.broadcast_shapes(np.shape(v), np.shape(z)))
+
+    right_jacobian_inverse_times = right_jacobian_times
+
     def body_twist(self, jet: Jet) -> tuple[np.ndarray, np.ndarray]:
         """For the pose ``P = E^-1`` (not rigid): ``Omega = P^-1 P' = -E' E^-1`` and
         ``Omega' = -E'' E^-1 + (E' E^-1)^2``, read as ``(Omega[:3, 3], vee(Omega[:3, :3]))``, the

@@ -34,14 +34,24 @@ class Quaternion(Method):
     def right_jacobian_inverse(self, v: np.ndarray) -> np.ndarray:
         return self._blocks(se3.left_jacobian_inverse(-v[..., 3:]))
 
+    def right_jacobian_times(self, v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return self._turned(so3.right_jacobian_times(v[..., 3:], z[..., 3:]), z)
+
+    def right_jacobian_inverse_times(self, v: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return self._turned(so3.right_jacobian_inverse_times(v[..., 3:], z[..., 3:]), z)
+
+    @staticmethod
+    def _turned(turn: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``z`` with its rotation part replaced by ``turn`` (its centre part passes unchanged)."""
+        return np.concatenate([np.broadcast_to(z[..., :3], turn.shape), turn], -1)
+
     def right_jacobian_derivative(self, v: np.ndarray, dv: np.ndarray, z: np.ndarray) -> np.ndarray:
         turn = so3.right_jacobian_derivative(v[..., 3:], dv[..., 3:], z[..., 3:])
         return np.concatenate([np.zeros_like(turn), turn], -1)
 
     def transport(self, v: np.ndarray, rate: np.ndarray) -> np.ndarray:
         """``(dC, Exp(-phi) omega)``: the centre's rate is in the world, the rotation's in the body."""
-        turned = np.einsum("...ji,...j->...i", so3.exp(v[..., 3:]), rate[..., 3:])
-        return np.concatenate([np.broadcast_to(rate[..., :3], turned.shape), turned], -1)
+        return self._turned(np.einsum("...ji,...j->...i", so3.exp(v[..., 3:]), rate[..., 3:]), rate)
 
     def bracket(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         turn = so3.cross(x[..., 3:], y[..., 3:])
