@@ -35,10 +35,11 @@ class Method(ABC):
     along ``v`` is ``exp(a, s v)``. ``right_jacobian(v)`` maps the rate of a moving tangent
     ``p(t)`` to the velocity of ``exp(a, p(t))`` (the identity in a flat space).
 
-    Every method's space is a Lie group with ``exp(a, v) = a Exp(v)`` (SE(3); SO(3) x R^3; R^16
+    Every method's space is a Lie group with ``exp(a, v) = a Exp(v)`` (SE(3); R^3 x SO(3); R^16
     under addition), so its jets (:meth:`geodesic_jet`, :meth:`between_jet`, :meth:`exp_jet`) are
-    one set of formulas in its :meth:`transport`, :meth:`bracket`, :meth:`right_jacobian` and
-    :meth:`right_jacobian_derivative`, all flat (identity, zero) by default.
+    one set of formulas in its :meth:`transport`, :meth:`bracket`, :meth:`right_jacobian_times`
+    (and inverse) and :meth:`right_jacobian_derivative`, all flat (identity, zero) by default;
+    :meth:`body_twist` reads a jet as the pose's body twist.
     """
 
     name: str
