@@ -199,22 +199,14 @@ def segment_samples(knots: np.ndarray, per_segment: int = 3) -> tuple[np.ndarray
 @given(keys=generic_key_sets(3, 5))
 @settings(max_examples=12, deadline=None)
 def test_de_casteljau_composes_to_catmull_rom(name, keys):
-    """Three geodesic jets along the control legs, then two levels of ``between_jet``, are the jet of
-    ``curves.catmull_rom`` on every segment (the natural ends' control points included), in time
-    (``d/dt = d/ds / h``)."""
+    """Three geodesic jets along the control legs, then two levels of ``between_jet``
+    (``CatmullRom.jet``), are the jet of the curve's points on every segment (the natural ends'
+    control points included), in time (``d/dt = d/ds / h``)."""
     method = METHOD_CLASSES[name]()
     poses_, knots = keys
-    points = method.encode(poses_)
-    c1, c2_ = catmull_rom.control_points(method, points, knots, UP, SHAPE)
-    starts = (points[:-1], c1, c2_)
-    legs = [method.log(x, y) for x, y in zip(starts, (c1, c2_, points[1:]))]
-    segment, s, times = segment_samples(knots)
-    level = [method.geodesic_jet(x, leg, s, segment) for x, leg in zip(starts, legs)]
-    while len(level) > 1:
-        level = [method.between_jet(x, y, s) for x, y in zip(level[:-1], level[1:])]
-    h = np.diff(knots)[segment][:, None]
-    jet = Jet(level[0].point, level[0].rate / h, level[0].accel / h**2)
-    assert_jet(method, jet, lambda t: quiet(catmull_rom.evaluate, method, points, knots, t, UP, SHAPE), times)
+    curve = quiet(catmull_rom.CatmullRom, method, method.encode(poses_), knots, UP, SHAPE)
+    _, _, times = segment_samples(knots)
+    assert_jet(method, curve.jet(times), curve, times)
 
 
 @pytest.mark.parametrize("ends", ENDS)
@@ -223,24 +215,12 @@ def test_de_casteljau_composes_to_catmull_rom(name, keys):
 @settings(max_examples=12, deadline=None)
 def test_exp_jet_composes_to_c2(name, ends, keys):
     """``exp_jet`` of each segment's Hermite cubic ``p(tau)`` (``p' = w + 2 q tau + 3 c tau^2``,
-    ``p'' = 2 q + 6 c tau``) is the jet of ``curves.c2`` in time, for both end conditions."""
+    ``p'' = 2 q + 6 c tau``; ``C2.jet``) is the jet of ``curves.c2`` in time, for both end conditions."""
     method = METHOD_CLASSES[name]()
     poses_, knots = keys
-    points = method.encode(poses_)
-    shape = Shape(ends=ends)
-    chords = quiet(method.tangents, points, UP)
-    h = np.diff(knots)[:, None]
-    w = quiet(c2.rates, method, chords, h[:, 0], shape)
-    start = w[:-1]
-    end = np.einsum("kij,kj->ki", method.right_jacobian_inverse(chords), w[1:])
-    quadratic = (3 * chords - h * (2 * start + end)) / h**2
-    cubic = (h * (start + end) - 2 * chords) / h**3
-    segment, s, times = segment_samples(knots)
-    tau = (s * h[segment, 0])[:, None]
-    w0, q, c = start[segment], quadratic[segment], cubic[segment]
-    p = tau * (w0 + tau * (q + tau * c))
-    jet = method.exp_jet(points[:-1], p, w0 + tau * (2 * q + 3 * tau * c), 2 * q + 6 * tau * c, segment)
-    assert_jet(method, jet, lambda t: quiet(c2.evaluate, method, points, knots, t, UP, shape), times)
+    curve = quiet(c2.C2, method, method.encode(poses_), knots, UP, Shape(ends=ends))
+    _, _, times = segment_samples(knots)
+    assert_jet(method, curve.jet(times), curve, times)
 
 
 @pytest.mark.parametrize("angle_", [0.0, 1e-9, 1e-4, 0.5, 2.0, PI - 1e-6, PI, PI + 1e-9, 4.0])

@@ -303,7 +303,7 @@ def screw_weights(theta: np.ndarray, s: np.ndarray, segment: np.ndarray | None =
 
 
 # Samples per chunk where a blend gathers per-segment terms (bounds its memory to ~50 MB), and
-# per matrix product along one segment.
+# per sum along one segment.
 _CHUNK = 1 << 16
 _BLOCK = 4096
 
@@ -311,9 +311,11 @@ _BLOCK = 4096
 def blend(weights: np.ndarray, terms: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
     """``sum_k weights[n, k] * terms[segment[n], k]``, reshaped to ``(N, 4, 4)``.
 
-    Samples come in runs on one segment (they are ordered in time): a long run is a few matrix
-    products with that segment's terms; short runs (many keys, few frames each) gather the terms a
-    chunk of samples at a time.
+    Samples come in runs on one segment (they are ordered in time): a long run is summed against
+    that segment's terms directly; short runs (many keys, few frames each) gather the terms a chunk
+    of samples at a time. Both are ``einsum`` sums over ``k`` in order, one sample at a time, so a
+    sample's bits do not depend on which other samples come with it (a BLAS product's do: a lone
+    row or a block's tail takes another kernel), and any chunking of the frames gives the same path.
     """
     n = len(weights)
     out = np.empty((n, terms.shape[-1]))
@@ -325,9 +327,9 @@ def blend(weights: np.ndarray, terms: np.ndarray, segment: np.ndarray | None = N
     if n >= 32 * len(bounds):
         for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
             k = segment[lo]
-            for a in range(lo, hi, _BLOCK):  # small blocks stay in cache and off BLAS threads
+            for a in range(lo, hi, _BLOCK):  # small blocks stay in cache
                 b = min(a + _BLOCK, hi)
-                np.matmul(weights[a:b], terms[k], out=out[a:b])
+                np.einsum("nk,kj->nj", weights[a:b], terms[k], out=out[a:b])
     else:
         for lo in range(0, n, _CHUNK):
             hi = min(lo + _CHUNK, n)

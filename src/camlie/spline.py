@@ -38,6 +38,9 @@ ARC_SAMPLES = 1 << 18
 """Curve samples behind ``speed="constant"``'s length-to-time table: 4096 per segment up to this
 many in all (at least 16 per segment). Dense enough that the table's own structure stays below
 what ``camlie compare`` resolves at the keys, so a re-timed path keeps its continuity class."""
+RIGIDITY_PROBES = 33
+"""Points a segment (ends included, so the midpoint too) at which a non-rigid path's worst
+orthonormality error is measured when it is fitted."""
 PATH_STEP = 1e-6
 """``orient="path"`` looks along the chord from ``tau - step`` to ``tau + step`` of the curve,
 ``step`` this fraction of the motion time (within ~1e-12 of the tangent's direction)."""
@@ -154,6 +157,25 @@ class CameraSpline:
             at_keys[:, :3, :3] = self._orientations(plan.knots[:count], at_keys[:, :3, 3], plan.arrivals[:count])
             keys = replace(keys, poses=axes_mod.convert_poses(at_keys, "opengl", keys.axes), oriented=None)
         self.keys = keys
+        if not solver.rigid and orient == "keys":  # otherwise the orientation is replaced: rigid frames
+            self._warn_not_rigid()
+
+    def _warn_not_rigid(self) -> None:
+        """Say once, when fitted, how far from rigid the path gets: the largest ``|R^T R - I|`` over
+        ``RIGIDITY_PROBES`` points a segment (the same whatever frames are asked for later)."""
+        from camlie import so3
+
+        knots = self.schedule.knots
+        probes = (knots[:-1, None] + np.diff(knots)[:, None] * np.linspace(0, 1, RIGIDITY_PROBES)).ravel()
+        error = so3.orthonormality_error(self._fitted(probes)[:, :3, :3])
+        worst = int(np.argmax(error))
+        if error[worst] > 1e-9:
+            k = min(worst // RIGIDITY_PROBES, len(self._input) - 1)
+            following = (k + 1) % len(self._input)
+            warnings.warn(
+                f"method '{self.method}' is not rigid: the largest orthonormality error |R^T R - I| is {error[worst]:.3g} "
+                f"(between keyframes {k} and {following}); the camera shrinks and shears between keys. CSV and TUM give "
+                "the nearest rotation", NotRigidWarning, stacklevel=3)
 
     @property
     def start(self) -> float:
@@ -281,10 +303,7 @@ class CameraSpline:
         at = np.minimum(np.searchsorted(plan.knots, taus), len(plan.knots) - 1)
         on_key = plan.knots[at] == taus
         out[on_key] = self._fitted.points[at[on_key]]
-        with warnings.catch_warnings():
-            if self.orient != "keys":  # the orientation is replaced below, so the frames end up rigid
-                warnings.simplefilter("ignore", NotRigidWarning)
-            poses, raw = solver.decode(out)
+        poses, raw = solver.decode(out, times)
         poses[on_key] = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")[at[on_key] % len(keys)]
         if self.orient != "keys":
             poses[:, :3, :3] = self._orientations(taus, poses[:, :3, 3], times)

@@ -50,9 +50,9 @@ class Method(ABC):
         """The method's points for camera-to-world poses ``(K, 4, 4)``."""
         return np.asarray(poses, dtype=float)
 
-    def decode(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    def decode(self, points: np.ndarray, times: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
         """Camera-to-world poses of points, and the raw world-to-camera matrices when the method
-        has them (``linear``), else ``None``."""
+        has them (``linear``), else ``None``. ``times`` name the points in a refusal."""
         return points, None
 
     @abstractmethod

@@ -7,12 +7,10 @@ passes through a singular matrix. Poses are the matrix inverses of ``E(s)``.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from camlie import se3, so3
-from camlie.errors import InputError, NotRigidWarning, option
+from camlie.errors import InputError, option, shown_time
 from camlie.methods.base import Jet, Method
 
 
@@ -30,22 +28,17 @@ class Linear(Method):
     def encode(self, poses: np.ndarray) -> np.ndarray:
         return se3.inverse(poses)
 
-    def decode(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """Poses ``E^-1``, with a warning giving the largest orthonormality error."""
+    def decode(self, points: np.ndarray, times: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+        """Poses ``E^-1``; a singular ``E`` (keys half a turn apart) has none and is refused, naming
+        its time when ``times`` are given."""
         singular = np.abs(np.linalg.det(points[:, :3, :3])) < 1e-12
         if np.any(singular):
             frame = int(np.flatnonzero(singular)[0])
+            where = f"frame {frame}" if times is None else f"t = {shown_time(times[frame])} s"
             raise InputError(
-                f"method 'linear' lerps the matrices through a singular one at frame {frame} (keys half a turn apart), "
+                f"method 'linear' lerps the matrices through a singular one at {where} (keys half a turn apart), "
                 f"so that frame has no camera pose; use {option('method', 'lie')} or {option('method', 'quaternion')}, "
                 "or add a key in between")
-        error = so3.orthonormality_error(points[:, :3, :3])
-        worst = int(np.argmax(error))
-        if error[worst] > 1e-9:
-            warnings.warn(
-                f"method 'linear' is not rigid: the largest orthonormality error |R^T R - I| is {error[worst]:.3g} "
-                f"(frame {worst}); the camera shrinks and shears between keys. CSV and TUM give the nearest rotation",
-                NotRigidWarning, stacklevel=3)
         return np.linalg.inv(points), points
 
     def body_twist(self, jet: Jet) -> tuple[np.ndarray, np.ndarray]:
