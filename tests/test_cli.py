@@ -158,7 +158,7 @@ def test_schema_is_the_json_schema_of_the_models(cli):
     assert result.exit_code == 0
     schema = json.loads(result.stdout)
     assert schema["title"] == "camlie keyframe file"
-    assert schema == camlie.schema.KeyframeFile.model_json_schema(by_alias=True)
+    assert schema == camlie.keyfile.schema.KeyframeFile.model_json_schema(by_alias=True)
     keyframe = schema["$defs"]["Keyframe"]
     assert {"extrinsic", "pose", "position", "quaternion", "euler", "rotvec", "rotation", "look_at", "up", "fov", "time", "hold"} == set(keyframe["properties"])
     assert keyframe["additionalProperties"] is False

@@ -44,10 +44,8 @@ LAYER_OF = {
     "camlie.solver": "interpolation",
     "camlie.path": "interpolation",
     "camlie.formats": "io",  # the format registry: what the readers, the writers and the CLI share
-    "camlie.schema": "io",
-    "camlie.plain": "io",
-    "camlie.mistakes": "io",
-    "camlie.load": "io",
+    "camlie.sources": "io",  # an input file's text within a size limit, and its JSON: for every reader
+    "camlie.keyfile": "io",  # camlie's keyframe files: parsing, the schema and its fast path, to Keyframes
     "camlie.readers": "io",
     "camlie.export": "io",
     "camlie.steps": "analysis",  # a dense path's checked poses and frame steps, shared by metrics and jumps
@@ -67,8 +65,8 @@ SIBLINGS = (("camlie.readers", "camlie.export"),)
 """Packages in one layer that must not import each other: the readers and the writers."""
 
 EXEMPT = {
-    ("camlie.keyframes", "camlie.load"):
-        "Keyframes.from_document, deprecated for camlie.load.keyframes_from_document; 0.4 removes it",
+    ("camlie.keyframes", "camlie.keyfile.document"):
+        "Keyframes.from_document, deprecated for camlie.keyfile.document.keyframes_from_document; 0.4 removes it",
 }
 """Known edges that break the rules, each with the change that removes it. An exemption whose edge
 is gone fails the test too, so that the list only shrinks."""

@@ -10,7 +10,7 @@ import pytest
 
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.load import keyframes_from_document
+from camlie.keyfile.document import keyframes_from_document
 from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 
@@ -120,14 +120,14 @@ def test_coordinates_past_the_limit_are_input_errors(sh, write_keys, field, keys
 def test_keyframes_from_document_takes_a_dict_or_a_validated_file_and_the_old_name_still_works():
     """The document becomes keys in the I/O layer; ``Keyframes.from_document`` (deprecated, 0.4
     removes it) warns and gives the very same keys."""
-    from camlie.load import validate_document
+    from camlie.keyfile.validate import validate_document
 
     document = {"keyframes": [{"position": [0, 0, 5], "look_at": [0, 0, 0], "time": 0.0},
                               {"position": [5, 0, 0], "quaternion": {"x": 0, "y": 0.38268343, "z": 0, "w": 0.92387953}, "time": 2.5}]}
     keys = keyframes_from_document(document)
     assert np.array_equal(keyframes_from_document(validate_document(document)).poses, keys.poses)
     assert np.array_equal(keys.times, [0.0, 2.5])
-    with pytest.warns(DeprecationWarning, match="camlie.load.keyframes_from_document"):
+    with pytest.warns(DeprecationWarning, match="camlie.keyfile.document.keyframes_from_document"):
         old = Keyframes.from_document(document)
     assert np.array_equal(old.poses, keys.poses) and np.array_equal(old.times, keys.times)
     with pytest.raises(InputError, match="keyframe 1, field 'time'"):

@@ -16,7 +16,7 @@ import pytest
 from camlie import readers
 from camlie.errors import CamlieWarning, InputError, option, spelled_as_flags, warnings_named
 from camlie.export import write
-from camlie.load import keyframes_from_document
+from camlie.keyfile.document import keyframes_from_document
 from camlie.readers import read_keyframes
 from camlie.solver import interpolate
 from tests.conftest import EXAMPLES, ROOT

@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from camlie.errors import CamlieWarning, InputError
 from camlie.keyframes import Keyframes
-from camlie.load import keyframes_from_document
+from camlie.keyfile.document import keyframes_from_document
 from camlie.readers import read_keyframes
 from camlie.metrics import classify_jumps
 from camlie.solver import interpolate

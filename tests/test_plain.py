@@ -1,4 +1,4 @@
-"""The pydantic-free fast path (camlie.plain) agrees with the pydantic models it stands in for."""
+"""The pydantic-free fast path (camlie.keyfile.plain) agrees with the pydantic models it stands in for."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import pytest
 import yaml
 from hypothesis import given, settings
 
-from camlie import plain
+from camlie.keyfile import plain
 from camlie.errors import InputError
-from camlie.load import keyframes_from_document
-from camlie.schema import KeyframeFile
+from camlie.keyfile.document import keyframes_from_document
+from camlie.keyfile.schema import KeyframeFile
 from tests.strategies import documents, valid_documents
 
 ROOT = Path(__file__).resolve().parent.parent

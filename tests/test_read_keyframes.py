@@ -13,7 +13,6 @@ import pytest
 
 import camlie
 from camlie import keyframes as keyframes_module
-from camlie import load as load_module
 from camlie.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,27 +64,65 @@ def test_the_old_names_are_deprecated_aliases():
     assert not [w for w in caught if issubclass(w.category, DeprecationWarning)]
 
 
-@pytest.mark.parametrize("every", [None, 2])
-def test_each_key_is_checked_once(monkeypatch, every):
-    """Counted: check_poses sees each matrix key once (it saw them twice before, three times through
-    Keyframes.select), and keys given by position and orientation once too."""
+MIXED = ("keyframes:\n  - {pose: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}\n"
+         "  - {extrinsic: [1, 0, 0, -1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}\n"
+         "  - {position: [2, 0, 0], rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n"
+         "  - {position: [3, 0, 0], euler: {angles: [0, 10, 0], order: xyz}}\n"
+         "  - {position: [4, 0, 0], quaternion: {x: 0, y: 0, z: 0, w: 1}}\n"
+         "  - {position: [5, 0, 0], rotvec: [0, 0.1, 0]}\n"
+         "  - {position: [6, 0, 0], look_at: [6, 0, -1]}\n")
+"""A key given each way a keyframe file can give a pose."""
+
+
+@pytest.fixture
+def checked(monkeypatch):
+    """The keys whose rotation parts were checked, one entry per key per check: every check of a
+    pose or a rotation matrix (check_poses, orientations, the Keyframes constructor) goes through
+    :func:`camlie.keyframes.check_rotations`."""
     seen: list[int] = []
-    real = keyframes_module.check_poses
+    real = keyframes_module.check_rotations
 
-    def counting(matrices, *args, **kwargs):
-        seen.append(len(matrices))
-        return real(matrices, *args, **kwargs)
+    def counting(rotations, name, keys, repair):
+        seen.extend(int(k) for k in keys)
+        return real(rotations, name, keys, repair)
 
-    monkeypatch.setattr(keyframes_module, "check_poses", counting)
-    monkeypatch.setattr(load_module, "check_poses", counting)
+    monkeypatch.setattr(keyframes_module, "check_rotations", counting)
+    return seen
+
+
+@pytest.mark.parametrize("every", [None, 2])
+def test_each_key_is_checked_once(checked, every):
+    """Counted: each matrix key once (twice before, three times with ``every`` through
+    Keyframes.select), each key given by position and orientation once, and Keyframes.select
+    checks nothing again."""
     keys = camlie.read_keyframes(text=MATRICES, name="k.yaml", every=every)
-    assert sum(seen) == len(keys) == (6 if every is None else 4)
-    seen.clear()
+    assert sorted(checked) == list(range(len(keys))) and len(keys) == (6 if every is None else 4)
+    checked.clear()
     keys.select([0, 1])
-    assert seen == []
-    seen.clear()
-    orbit = camlie.read_keyframes(ORBIT)
-    assert sum(seen) == len(orbit)
+    assert checked == []
+    camlie.read_keyframes(ORBIT)
+    assert sorted(checked) == [0, 1, 2, 3]
+
+
+@pytest.mark.parametrize("every", [None, 3])
+def test_a_key_given_any_way_is_checked_once(checked, every):
+    """The rotation and Euler keys too: their rotation matrices are checked as they are converted,
+    and the pose composed from them is not checked again (it was, before)."""
+    keys = camlie.read_keyframes(text=MIXED, name="k.yaml", every=every)
+    assert sorted(checked) == list(range(len(keys))) and len(keys) == (7 if every is None else 3)
+
+
+@pytest.mark.parametrize("fmt, path", [
+    ("kitti", "tests/data/odometry_00.kitti"), ("tum", "tests/data/freiburg1_xyz.tum"),
+    ("colmap", "tests/data/colmap/images.txt"), ("nerf", "tests/data/nerf/transforms.json"),
+    ("nerfstudio", "tests/data/nerfstudio/camera_path.json"),
+])
+@pytest.mark.parametrize("every", [None, 2])
+def test_a_trajectory_readers_keys_are_checked_once(checked, fmt, path, every):
+    """Each pose a reader keeps is checked once (the readers of matrices checked them, then the
+    Keyframes constructor again), and the poses it does not keep not at all."""
+    keys = camlie.read_keyframes(ROOT / path, fmt, every=every)
+    assert sorted(checked) == list(range(len(keys)))
 
 
 def test_a_pose_composed_from_a_bad_orientation_is_still_refused():

@@ -427,7 +427,7 @@ def _format_of(keys: str, from_: str | None, max_bytes: int | None) -> str | Non
     """The input's format (``None`` for standard input, already read)."""
     if from_ is not None or keys == "-":
         return from_
-    from camlie.load import read_text
+    from camlie.sources import read_text
     from camlie.readers import detect
 
     return detect(*read_text(keys, max_bytes))
@@ -557,7 +557,7 @@ def _recorded_length_scale(path: str, from_: str | None, max_bytes: int | None) 
     """The length scale camlie's JSON output records (the one ``interp`` timed the path with)."""
     import json
 
-    from camlie.load import read_text
+    from camlie.sources import read_text
     from camlie.readers import detect
 
     if path == "-":
@@ -653,7 +653,7 @@ def schema() -> None:
     """Print the JSON Schema of the keyframe file format (for editors that check YAML/JSON)."""
     import json
 
-    from camlie.schema import KeyframeFile
+    from camlie.keyfile.schema import KeyframeFile
 
     typer.echo(json.dumps(KeyframeFile.model_json_schema(by_alias=True), indent=2))
 

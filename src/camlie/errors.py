@@ -11,7 +11,7 @@ from __future__ import annotations
 import errno
 import math
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
@@ -188,3 +188,9 @@ def shown_value(value: object, most: int = 40) -> str:
             return f"an integer of {digits} digits, too large for a floating-point number"
     text = repr(value)
     return text if len(text) <= most else text[: most - 3] + "..."
+
+
+def shown_names(names: Iterable[str], conj: str = "and") -> str:
+    """Field names quoted and joined for a message: ``'a'``, ``'a' and 'b'``, ``'a', 'b' or 'c'``."""
+    quoted = [f"'{n}'" for n in names]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + f" {conj} " + quoted[-1]

@@ -9,10 +9,7 @@ field of view on every key or none.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
-from contextvars import ContextVar
-from dataclasses import dataclass, field, replace
+from dataclasses import InitVar, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -82,8 +79,10 @@ class Keyframes:
     loop: bool = False
     loop_seconds: float | None = None
     fps: float | None = None
+    _poses_checked: InitVar[bool] = False
+    """Private: the poses were checked already (see :meth:`_trusted`)."""
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, _poses_checked: bool) -> None:
         poses = floats(self.poses, "poses")
         if poses.ndim != 3 or poses.shape[1:] != (4, 4):
             raise InputError(f"poses must have shape (K, 4, 4), not {poses.shape}")
@@ -92,7 +91,7 @@ class Keyframes:
         if self.axes not in axes_mod.AXES:
             raise InputError(f"axes must be one of {', '.join(axes_mod.AXES)}, not {self.axes!r}")
         n = len(poses)
-        problems, poses = ([], poses) if _POSES_CHECKED.get() else check_poses(poses, "pose")
+        problems, poses = ([], poses) if _poses_checked else check_poses(poses, "pose")
         far = np.abs(poses[:, :3, 3]).max(axis=1)
         problems += [Problem(
             f"the camera centre is {far[k]:.3g} from the origin along an axis, past camlie's limit of {MAX_COORDINATE:g} "
@@ -162,10 +161,19 @@ class Keyframes:
         index = np.arange(len(self))[keys]
         pick = lambda a: None if a is None else a[index]  # noqa: E731
         ends = len(index) > 0 and index[0] == 0 and index[-1] == len(self) - 1
-        with poses_checked():  # these keys' poses were checked when they were built
-            return replace(self, poses=self.poses[index], times=pick(self.times), fov=pick(self.fov),
-                           targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented),
-                           loop_seconds=self.loop_seconds if ends else None)
+        return replace(self, poses=self.poses[index], times=pick(self.times), fov=pick(self.fov),
+                       targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented),
+                       loop_seconds=self.loop_seconds if ends else None,
+                       _poses_checked=True)  # these keys' poses were checked when they were built
+
+    @classmethod
+    def _trusted(cls, **kwargs: Any) -> "Keyframes":
+        """Keys whose ``poses`` the caller has checked with :func:`check_poses` (or built from
+        rotations that :func:`orientations` checked), so that they are not checked again: for
+        :meth:`from_poses`, the readers and the keyframe-file path, which check each key once, where
+        they can name its line and field. Everything else (shape, coordinates' size, times, fov,
+        ...) is still checked."""
+        return cls(**kwargs, _poses_checked=True)
 
     @classmethod
     def from_poses(cls, poses: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
@@ -175,7 +183,7 @@ class Keyframes:
         problems, poses = check_poses(floats(poses, "poses"), "pose", repair=repair)
         if problems:
             raise InputError(problems)
-        return cls(poses=poses, **kwargs)
+        return cls._trusted(poses=poses, **kwargs)
 
     @classmethod
     def from_extrinsics(cls, extrinsics: Any, *, repair: bool = False, **kwargs: Any) -> "Keyframes":
@@ -183,7 +191,7 @@ class Keyframes:
         problems, extrinsics = check_poses(floats(extrinsics, "extrinsics"), "extrinsic", repair=repair)
         if problems:
             raise InputError(problems)
-        return cls(poses=se3.inverse(extrinsics), **kwargs)
+        return cls._trusted(poses=se3.inverse(extrinsics), **kwargs)
 
     @classmethod
     def from_positions(
@@ -227,11 +235,11 @@ class Keyframes:
 
     @classmethod
     def from_document(cls, document: Any, *, repair: bool = False) -> "Keyframes":
-        """Deprecated (0.4 removes it): use :func:`camlie.load.keyframes_from_document`.
+        """Deprecated (0.4 removes it): use :func:`camlie.keyfile.document.keyframes_from_document`.
         The value type does not know the keyframe file's document; the I/O layer does."""
-        warnings.warn("Keyframes.from_document is deprecated; use camlie.load.keyframes_from_document",
+        warnings.warn("Keyframes.from_document is deprecated; use camlie.keyfile.document.keyframes_from_document",
                       DeprecationWarning, stacklevel=2)
-        from camlie.load import keyframes_from_document  # the one import upwards, until 0.4 removes this
+        from camlie.keyfile.document import keyframes_from_document  # the one import upwards, until 0.4 removes this
 
         return keyframes_from_document(document, repair=repair)
 
@@ -284,22 +292,6 @@ def orientations(
         rotations = np.tile(np.eye(3), (m, 1, 1))
         rotations[fine] = look_at_rotations(positions[fine], value[fine], ups[fine], axes)
     return rotations, problems
-
-
-_POSES_CHECKED: ContextVar[bool] = ContextVar("camlie_poses_checked", default=False)
-
-
-@contextmanager
-def poses_checked() -> Iterator[None]:
-    """Within it, :class:`Keyframes` takes its ``poses`` as already checked by :func:`check_poses`
-    (or built from rotations :func:`orientations` checked): for the readers and the keyframe-file
-    path, which check each key once, where they can name its line and field, and for
-    :meth:`Keyframes.select`. Everything else (shape, coordinates' size, times, fov, ...) is still checked."""
-    token = _POSES_CHECKED.set(True)
-    try:
-        yield
-    finally:
-        _POSES_CHECKED.reset(token)
 
 
 def check_poses(

@@ -30,7 +30,7 @@ import numpy as np
 from camlie import formats
 from camlie.errors import CamlieWarning, InputError, option, warnings_named
 from camlie.keyframes import Keyframes
-from camlie.load import Source, read_text
+from camlie.sources import Source, read_text
 from camlie.readers._common import Pick
 
 READERS = formats.READERS
@@ -120,7 +120,7 @@ def read_keyframes(
 
     A COLMAP ``images.txt`` read from a path takes the field of view from the ``cameras.txt``
     beside it, if there is one. ``repair`` projects near-rotations onto SO(3) with a warning;
-    ``max_bytes`` limits the size of the file (default :data:`camlie.load.MAX_BYTES`); ``axes``
+    ``max_bytes`` limits the size of the file (default :data:`camlie.sources.MAX_BYTES`); ``axes``
     and ``order`` are as in :func:`parse`. ``dataparser`` (a nerfstudio ``dataparser_transforms.json``,
     or its ``(4x4 transform, scale)``) moves the keys into the world nerfstudio trained and renders
     in, or with ``dataparser_inverse`` back out of it (:mod:`camlie.readers.dataparser`). Every problem is an :class:`InputError` naming the file, and the line

@@ -19,7 +19,7 @@ import numpy as np
 from camlie import formats
 from camlie.errors import CamlieWarning, InputError, KeyWarning, Problem, option, shown_value
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses
-from camlie.plain import finite
+from camlie.sources import finite
 
 
 Pick = Callable[[int], np.ndarray]

@@ -25,7 +25,7 @@ import numpy as np
 from camlie import se3
 from camlie.errors import InputError, Problem
 from camlie.keyframes import ORTHONORMAL_TOL, Keyframes
-from camlie.load import parse_json, read_text
+from camlie.sources import parse_json, read_text
 from camlie.readers._common import is_number, mapping, number
 from camlie.so3 import orthonormality_error, project
 

@@ -18,7 +18,7 @@ import numpy as np
 from camlie import axes as axes_mod
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
-from camlie.load import parse_json
+from camlie.sources import parse_json
 from camlie.readers._common import Pick, check_axes, keyed_by_lines, mapping, matrix, number, picked, plain_array, rigid, unit_quaternions
 
 
@@ -56,7 +56,7 @@ def _from_frames(top: dict[str, Any], frames: list[Any], own: str, repair: bool,
         has_fov = ["fov" in frame for frame in frames]
         fovs = plain_array([frame["fov"] for frame in frames], ()) if all(has_fov) else None
         if poses is not None and times is not None and (fovs is not None or not any(has_fov)):
-            return Keyframes(poses=rigid(poses, "pose", repair), times=times, fov=fovs, axes=own)
+            return Keyframes._trusted(poses=rigid(poses, "pose", repair), times=times, fov=fovs, axes=own)
     n = len(frames)
     poses = np.tile(np.eye(4), (n, 1, 1))
     times = np.zeros(n)
@@ -88,7 +88,7 @@ def _from_frames(top: dict[str, Any], frames: list[Any], own: str, repair: bool,
 
         poses[:, :3, :3] = so3.matrix_from_quat(unit_quaternions(q, "quaternion", lambda k: f"frame {k}", name))
     fovs = np.array(fov, dtype=float) if all(v is not None for v in fov) else None
-    return Keyframes(poses=poses, times=times, fov=fovs, axes=own)
+    return Keyframes._trusted(poses=poses, times=times, fov=fovs, axes=own)  # checked by rigid, or made of unit quaternions
 
 
 def _three(value: Any, k: int) -> list[Any]:

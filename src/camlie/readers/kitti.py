@@ -43,5 +43,5 @@ def parse(
     poses[:, :3, :] = values.reshape(-1, 3, 4)
     poses[:, 3, 3] = 1.0
     with keyed_by_lines(name, numbers, index):
-        return Keyframes(poses=rigid(poses, "pose", repair), axes=AXES, up=np.array(UP))
+        return Keyframes._trusted(poses=rigid(poses, "pose", repair), axes=AXES, up=np.array(UP))
 

@@ -38,7 +38,7 @@ import numpy as np
 from camlie import formats
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, Problem, option
 from camlie.keyframes import Keyframes
-from camlie.load import parse_json
+from camlie.sources import parse_json
 from camlie.readers._common import (Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, natural_key, number,
                                     picked, plain_array, rigid)
 
@@ -100,8 +100,8 @@ def _from_frames(top: dict[str, Any], frames: list[Any], times: np.ndarray | Non
     if 0 < len(have) < len(fov):
         warnings.warn(f"{name}: only some frames have intrinsics (frame {have[0]} does, frame {fov.index(None)} does not); the keys get no field of view", CamlieWarning, stacklevel=3)
     fovs = np.array(fov, dtype=float) if len(have) == len(fov) else None
-    return Keyframes(poses=poses, times=times, fov=fovs, axes=AXES, up=np.array(UP), size=_size(frames, top, name),
-                     dropped=_dropped(frames, top, name))
+    return Keyframes._trusted(poses=poses, times=times, fov=fovs, axes=AXES, up=np.array(UP), size=_size(frames, top, name),
+                              dropped=_dropped(frames, top, name))
 
 
 def _name_order(frames: list[Any], name: str) -> np.ndarray | None:

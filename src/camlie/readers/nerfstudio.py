@@ -43,7 +43,7 @@ import numpy as np
 from camlie import formats
 from camlie.errors import InputError, Problem, option
 from camlie.keyframes import Keyframes
-from camlie.load import parse_json
+from camlie.sources import parse_json
 from camlie.readers._common import Pick, check_axes, is_number, keyed_by_lines, mapping, matrix, number, picked, plain_array, rigid
 
 AXES = formats.assumed_axes("nerfstudio")
@@ -97,11 +97,11 @@ def from_document(
         size = _size(top)
         if dense:
             times = _path_times(top, len(items))
-            return Keyframes(poses=poses, times=None if times is None else times[index], fov=fov, axes=AXES, up=np.array(UP), size=size)
+            return Keyframes._trusted(poses=poses, times=None if times is None else times[index], fov=fov, axes=AXES, up=np.array(UP), size=size)
     times, loop_seconds = _key_times(top, items)
     fps = number(top["fps"], "", None, "fps", positive=True) if top.get("fps") is not None else None
-    keys = Keyframes(poses=poses, times=times, fov=fov, axes=AXES, up=np.array(UP), size=size,
-                     loop=top.get("is_cycle") is True, loop_seconds=loop_seconds, fps=fps)
+    keys = Keyframes._trusted(poses=poses, times=times, fov=fov, axes=AXES, up=np.array(UP), size=size,
+                              loop=top.get("is_cycle") is True, loop_seconds=loop_seconds, fps=fps)
     return keys if len(index) == len(keys) else keys.select(index)
 
 

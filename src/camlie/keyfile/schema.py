@@ -2,7 +2,7 @@
 
 The models are the format's one definition: ``camlie schema`` prints their JSON Schema
 (``KeyframeFile.model_json_schema()``), and every message about a malformed file comes from them.
-(:mod:`camlie.plain` reads plainly valid files without building them, for start-up time, and
+(:mod:`camlie.keyfile.plain` reads plainly valid files without building them, for start-up time, and
 defers everything else to them.) They check structure: known fields, shapes, finite numbers, at
 most one orientation per key. The numeric checks that need the whole matrix (orthonormality,
 bottom row, a look-at target on the camera) run vectorised over all keys in :mod:`camlie.keyframes`.
@@ -15,11 +15,9 @@ from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
-from camlie.errors import shown_value
-from camlie.plain import EULER_ORDER, euler_problem, finite
-
-ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
-"""The ways a key with a ``position`` gives its orientation; exactly one per key."""
+from camlie.errors import shown_names, shown_value
+from camlie.keyfile.plain import EULER_ORDER, ORIENTATIONS, euler_problem
+from camlie.sources import finite
 
 
 def _number(value: Any, where: str) -> float:
@@ -156,19 +154,14 @@ class Keyframe(BaseModel):
         if matrices:
             extra = given + (["position"] if self.position is not None else [])
             if extra:
-                raise ValueError(f"has '{matrices[0]}' and also {_names(extra)}; a 4x4 matrix already holds the whole pose")
+                raise ValueError(f"has '{matrices[0]}' and also {shown_names(extra)}; a 4x4 matrix already holds the whole pose")
         elif self.position is None:
-            raise ValueError("has no pose: give 'extrinsic', 'pose', or 'position' with one of " + _names(ORIENTATIONS, "or"))
+            raise ValueError("has no pose: give 'extrinsic', 'pose', or 'position' with one of " + shown_names(ORIENTATIONS, "or"))
         elif len(given) > 1:
-            raise ValueError(f"has two orientations, {_names(given)}; keep exactly one")
+            raise ValueError(f"has two orientations, {shown_names(given)}; keep exactly one")
         if self.up is not None and self.look_at is None:
             raise ValueError("has 'up', which only goes with 'look_at' (the file's 'up' is the world up)")
         return self
-
-
-def _names(names: list[str] | tuple[str, ...], conj: str = "and") -> str:
-    quoted = [f"'{n}'" for n in names]
-    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + f" {conj} " + quoted[-1]
 
 
 class KeyframeFile(BaseModel):

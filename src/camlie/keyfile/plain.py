@@ -3,7 +3,7 @@
 Building pydantic's models costs about 80 ms at every start of the CLI, more than the rest of
 ``camlie interp`` on a small file. Most files are plainly valid, so :func:`read` accepts exactly
 the documents whose every field has the plain, expected form (numbers as JSON numbers, matrices
-as lists, no nulls) and that pass the rules of :mod:`camlie.schema`; it returns ``None`` for
+as lists, no nulls) and that pass the rules of :mod:`camlie.keyfile.schema`; it returns ``None`` for
 anything else, and the caller validates that with the pydantic models, which give the messages.
 
 So this module never decides that a document is wrong, and what it accepts the models accept
@@ -13,17 +13,19 @@ the schema and not here only makes documents that use it take the pydantic path.
 
 from __future__ import annotations
 
-import math
 import re
 from types import SimpleNamespace
 from typing import Any
+
+from camlie.sources import finite
 
 _TOP = {"$schema", "axes", "up", "keyframes"}
 _VECTORS = ("position", "rotvec", "look_at", "up")
 _MATRICES = {"extrinsic": 4, "pose": 4, "rotation": 3}
 _KEY_FIELDS = {"time", "fov", "hold", "quaternion", "euler", *_VECTORS, *_MATRICES}
-_ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
-"""As ``camlie.schema.ORIENTATIONS``, repeated so that this module never imports pydantic."""
+ORIENTATIONS = ("quaternion", "euler", "rotvec", "rotation", "look_at")
+"""The ways a key with a ``position`` gives its orientation; exactly one per key (here, where both
+this fast path and the pydantic models of :mod:`camlie.keyfile.schema` read it)."""
 
 
 EULER_ORDER = r"^([xyz]{1,3}|[XYZ]{1,3})$"
@@ -36,7 +38,7 @@ EULER_ORDER_RULE = ("give 1 to 3 of the axes x, y, z, all lower case (extrinsic)
 def euler_problem(order: str, angles: int) -> str | None:
     """What is wrong with Euler angles given as ``angles`` numbers about the axes of ``order``
     (already matching :data:`EULER_ORDER`), or ``None``: the one statement of the Euler-order
-    rule, used by this fast path and by :class:`camlie.schema.Euler`."""
+    rule, used by this fast path and by :class:`camlie.keyfile.schema.Euler`."""
     if len(order) != angles:
         return f"order '{order}' has {len(order)} axes but {angles} angles are given"
     if re.search(r"(.)\1", order.lower()):
@@ -89,28 +91,13 @@ def _key(key: Any) -> SimpleNamespace:
             out[name] = _number(value)
     if (out["fov"] is not None and not 0.0 < out["fov"] < 180.0) or (out["hold"] is not None and out["hold"] < 0.0):
         raise _Defer
-    orientations = sum(out[name] is not None for name in _ORIENTATIONS)
+    orientations = sum(out[name] is not None for name in ORIENTATIONS)
     matrices = (out["extrinsic"] is not None) + (out["pose"] is not None)
     plain_pose = matrices == 1 and orientations == 0 and out["position"] is None
     plain_position = matrices == 0 and orientations <= 1 and out["position"] is not None
     if not (plain_pose or plain_position) or (out["up"] is not None and out["look_at"] is None):
         raise _Defer
     return SimpleNamespace(**out)
-
-
-def finite(value: Any) -> float | None:
-    """``value`` as a float when it is a finite number (an int or float, not a bool), else ``None``;
-    also ``None`` for an integer too large for a float (JSON and YAML read 400 digits as an int,
-    which ``float()`` and ``math.isfinite`` cannot take)."""
-    if type(value) is float:
-        return value if math.isfinite(value) else None
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        try:
-            number = float(value)
-        except OverflowError:
-            return None
-        return number if math.isfinite(number) else None
-    return None
 
 
 def _number(value: Any) -> float:
