@@ -27,7 +27,7 @@ import pytest
 
 import camlie
 from camlie.errors import CamlieWarning, InputError
-from camlie.export import gltf as gltf_writer
+from camlie.export.gltf import camera as gltf_camera
 from camlie.readers import read_keyframes
 from camlie import so3
 from camlie.path import CameraPath
@@ -338,7 +338,7 @@ def assert_only_pointer_infos(report: dict, pointer: bool, animation: int = 0) -
 
 def test_validator_catches_a_broken_file(tmp_path, validator):
     """The harness really reports problems: a time max one float32 step off."""
-    document, binary = gltf_writer.build(two_key_path(fov=None))
+    document, binary = gltf_camera.build(two_key_path(fov=None))
     document["accessors"][0]["max"] = [2.5000003]  # a float32 step above the last time
     document["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(binary).decode()
     file = tmp_path / "broken.gltf"
@@ -1111,7 +1111,7 @@ ORIGINS = {  # name: (camera centres, origin)
 def test_the_origin_is_the_roundest_offset_within_the_path_size(name):
     centres, expected = ORIGINS[name]
     positions = np.array(centres, dtype=np.float64)
-    got = gltf_writer.origin_of(positions)
+    got = gltf_camera.origin_of(positions)
     assert got.tolist() == [float(e) for e in expected]
     bound = max(float(np.max(positions.max(axis=0) - positions.min(axis=0))), 1.0)
     assert np.abs(positions - got).max() <= bound
@@ -1124,6 +1124,6 @@ def test_the_origin_keeps_every_centre_within_the_path_size():
         size = 10.0 ** rng.uniform(-3, 7)
         centre = rng.choice([-1, 1], 3) * 10.0 ** rng.uniform(-2, 8, 3)
         positions = centre + size * rng.uniform(-0.5, 0.5, (5, 3))
-        origin = gltf_writer.origin_of(positions)
+        origin = gltf_camera.origin_of(positions)
         bound = max(float(np.max(positions.max(axis=0) - positions.min(axis=0))), 1.0)
         assert np.abs(positions - origin).max() <= bound, (positions, origin)

@@ -105,9 +105,9 @@ RECORDS: tuple[Format, ...] = (
     Format("keys", reader=("camlie.readers.keys", "parse"), records_axes=True,
            read_suffixes=(".yaml", ".yml"), sniff="keys"),
     Format("npy", writer="camlie.export.npy", binary=True, write_suffixes=(".npy",)),
-    Format("gltf", writer="camlie.export.gltf", axes="opengl", fixed_axes=True, axes_of="glTF", gltf=True,
+    Format("gltf", writer="camlie.export.gltf.gltf", axes="opengl", fixed_axes=True, axes_of="glTF", gltf=True,
            write_suffixes=(".gltf",)),
-    Format("glb", writer="camlie.export.glb", binary=True, axes="opengl", fixed_axes=True,
+    Format("glb", writer="camlie.export.gltf.glb", binary=True, axes="opengl", fixed_axes=True,
            axes_of="glTF", gltf=True, write_suffixes=(".glb",)),
 )
 """Every format, in the order :func:`camlie.readers.detect` tries their content (:mod:`camlie.readers.sniff`):

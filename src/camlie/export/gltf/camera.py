@@ -1,11 +1,12 @@
-"""``gltf``: a glTF 2.0 scene with one animated perspective camera, buffers embedded as base64.
+"""camlie's glTF 2.0 document: one scene with one animated perspective camera, for both containers.
 
 One scene whose root is node 1, ``camera origin`` (a ``translation`` only: the path's origin,
 below), the parent of node 0, ``camera``, which holds camera 0; and one animation ``camera path``
 with LINEAR channels on node 0, ``translation`` (camera centres relative to the origin) and
 ``rotation`` (camera-to-world quaternions, ``x, y, z, w``), sharing one time accessor.
-:func:`build` makes the JSON document and its binary buffer; this module embeds the buffer as a
-``data:`` URI, :mod:`camlie.export.glb` puts the same two in a GLB container.
+:func:`build` makes the JSON document and its binary buffer (:func:`assemble` with the user's
+scene, if any); :mod:`camlie.export.gltf.gltf` writes them as ``.gltf``, the buffer embedded as a
+base64 ``data:`` URI, :mod:`camlie.export.gltf.glb` in a GLB container.
 
 - Camera axes are glTF's own (OpenGL: the camera looks down its -Z, +Y up), whatever the path's
   axes: the writer converts with ``path.to_axes("opengl")``.
@@ -54,23 +55,22 @@ with LINEAR channels on node 0, ``translation`` (camera centres relative to the 
 - ``znear`` is 0.01; there is no ``zfar`` (an infinite projection) and no ``aspectRatio`` (the
   viewport's is used).
 - ``scene=`` (see :class:`~camlie.export.Options`): the camera, its node and its animation are
-  added to an existing glTF 2.0 asset instead; see :mod:`camlie.export.gltf_scene`.
+  added to an existing glTF 2.0 asset instead; see :mod:`camlie.export.gltf.scene`.
 """
 
 from __future__ import annotations
 
-import base64
 import json
 import math
 from fractions import Fraction
-from typing import Any, BinaryIO
+from typing import Any
 
 import numpy as np
 
 from camlie._version import __version__
 from camlie.errors import InputError
 from camlie.export import Options
-from camlie.export.gltf_spec import FLOAT, POINTER, fov_pointer
+from camlie.export.gltf.spec import FLOAT, POINTER, fov_pointer
 from camlie.path import CameraPath
 from camlie.pinhole import DEFAULT_FOV
 
@@ -206,41 +206,21 @@ def z_up_to_y_up(positions: np.ndarray, quats: np.ndarray) -> tuple[np.ndarray, 
 
 def assemble(path: CameraPath, options: Options, container: str) -> tuple[dict[str, Any], dict[int, bytes]]:
     """The document to write and the buffers to embed in it, ``{buffer index: bytes}``: camlie's
-    camera alone (buffer 0), or added to ``options.scene`` (see :mod:`camlie.export.gltf_scene`).
+    camera alone (buffer 0), or added to ``options.scene`` (see :mod:`camlie.export.gltf.scene`).
     For ``container="glb"`` only buffer 0 is embedded (the BIN chunk, without a ``uri``); for
     ``"gltf"`` each embedded buffer gets a base64 ``data:`` URI."""
     document, binary = build(path, world_up=options.world_up)
     if options.scene is None:
         return document, {0: binary}
-    from camlie.export import gltf_scene
+    from camlie.export.gltf import scene as scenes
 
-    scene = gltf_scene.read(options.scene)
-    return gltf_scene.add_camera(scene, document, binary, container=container, target=options.target)
+    scene = scenes.read(options.scene)
+    return scenes.add_camera(scene, document, binary, container=container, target=options.target)
 
 
 def dumps(document: dict[str, Any], **kwargs: Any) -> bytes:
     """The document as UTF-8 JSON (no NaN or infinity)."""
     return json.dumps(document, allow_nan=False, **kwargs).encode("utf-8")
-
-
-DATA_URI = b"data:application/octet-stream;base64,"
-
-
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
-    document, embedded = assemble(path, options, "gltf")
-    marks = {index: f"@@camlie-buffer-{index}-uri@@" for index in sorted(embedded)}  # in the JSON's order
-    for index, mark in marks.items():
-        document["buffers"][index]["uri"] = mark
-    text = dumps(document, indent=1)
-    # The base64 text goes straight to the stream: no JSON-escaped copy of a large buffer.
-    for index, mark in marks.items():
-        head, text = text.split(mark.encode(), 1)
-        stream.write(head)
-        stream.write(DATA_URI)
-        stream.write(base64.b64encode(embedded[index]))
-    stream.write(text)
-    stream.write(b"\n")
-    options.advance(len(path))
 
 
 def _accessor(view: int, count: int, kind: str, values: np.ndarray) -> dict[str, Any]:

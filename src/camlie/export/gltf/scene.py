@@ -10,7 +10,7 @@ beside it. Anything else (glTF 1.0, a file that is not glTF, a missing ``.bin`` 
 :func:`add_camera` appends camlie's node, camera, animation, accessors and buffer views to the
 scene's arrays, so every index the scene already uses keeps its meaning (and its content: the
 scene's buffers are copied byte for byte). camlie's root node (``camera origin``, the parent of
-the camera's node, holding the path's origin: see :mod:`camlie.export.gltf`) becomes a root node
+the camera's node, holding the path's origin: see :mod:`camlie.export.gltf.camera`) becomes a root node
 of the default scene (``scene``; scene 0, made the default, when the asset names none; a new scene
 when it has none), so the camera keeps its world positions in the user's scene. ``KHR_animation_pointer`` joins ``extensionsUsed`` when the field of view is animated;
 the scene's own ``extensionsUsed`` and ``extensionsRequired`` are kept as they are, and so is its
@@ -43,14 +43,13 @@ import copy
 import json
 import os
 import re
-import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 from urllib.parse import quote, unquote, unquote_to_bytes
 
 from camlie.errors import InputError
-from camlie.export.gltf_spec import BIN_CHUNK, GLB_MAGIC, JSON_CHUNK, POINTER, fov_pointer
+from camlie.export.gltf.spec import BIN_CHUNK, CHUNK_HEADER, GLB_MAGIC, HEADER, JSON_CHUNK, POINTER, VERSION, fov_pointer
 
 ARRAYS = ("scenes", "nodes", "cameras", "animations", "accessors", "bufferViews", "buffers", "images",
           "materials", "meshes", "samplers", "skins", "textures")
@@ -88,9 +87,9 @@ def read(source: str | Path) -> Scene:
 def add_camera(scene: Scene, camera: dict[str, Any], binary: bytes, *, container: str,
                target: Path | None) -> tuple[dict[str, Any], dict[int, bytes]]:
     """``scene`` with the camera of camlie's own document ``camera`` (from
-    :func:`camlie.export.gltf.build`, whose buffer 0 is ``binary``) added, for writing as
+    :func:`camlie.export.gltf.camera.build`, whose buffer 0 is ``binary``) added, for writing as
     ``container`` (``"glb"`` or ``"gltf"``) to ``target``. Returns the document and the buffers to
-    embed, ``{index: bytes}``, as :func:`camlie.export.gltf.assemble` does."""
+    embed, ``{index: bytes}``, as :func:`camlie.export.gltf.camera.assemble` does."""
     document = copy.deepcopy(scene.document)
     buffers = document.setdefault("buffers", [])
     embedded: dict[int, bytes] = {}
@@ -224,26 +223,27 @@ def _error(source: Path, message: str) -> InputError:
 
 
 def _glb_chunks(source: Path, data: bytes) -> tuple[bytes, bytes | None]:
-    if len(data) < 12:
+    if len(data) < HEADER.size:
         raise _error(source, "not a glTF file: a GLB header is 12 bytes, and the file is shorter")
-    _, version, length = struct.unpack_from("<III", data, 0)
+    _, version, length = HEADER.unpack_from(data, 0)
     if version == 1:
         raise _error(source, "this is a glTF 1.0 binary file; camlie adds cameras to glTF 2.0 scenes only: "
                              "export or convert the scene as glTF 2.0 first")
-    if version != 2:
+    if version != VERSION:
         raise _error(source, f"unsupported GLB version {version}; camlie reads glTF 2.0 (GLB version 2)")
     if length != len(data):
         raise _error(source, f"damaged GLB file: its header gives a length of {length} bytes, but the file "
                              f"has {len(data)}" + (" (truncated?)" if length > len(data) else ""))
-    offset, chunks = 12, []
+    offset, chunks = HEADER.size, []
     while offset < len(data):
-        if offset + 8 > len(data):
+        if offset + CHUNK_HEADER.size > len(data):
             raise _error(source, f"damaged GLB file: a chunk header at byte {offset} is cut off")
-        size, kind = struct.unpack_from("<II", data, offset)
-        if offset + 8 + size > len(data):
+        size, kind = CHUNK_HEADER.unpack_from(data, offset)
+        start = offset + CHUNK_HEADER.size
+        if start + size > len(data):
             raise _error(source, f"damaged GLB file: the chunk at byte {offset} runs past the end of the file")
-        chunks.append((kind, data[offset + 8:offset + 8 + size]))
-        offset += 8 + size
+        chunks.append((kind, data[start:start + size]))
+        offset = start + size
     if not chunks or chunks[0][0] != JSON_CHUNK:
         raise _error(source, "damaged GLB file: its first chunk is not the JSON chunk")
     binary = chunks[1][1] if len(chunks) > 1 and chunks[1][0] == BIN_CHUNK else None

@@ -1,21 +1,20 @@
-"""``glb``: the glTF 2.0 camera of :mod:`camlie.export.gltf` in the binary GLB container.
+"""``glb``: the glTF 2.0 camera of :mod:`camlie.export.gltf.camera` in the binary GLB container.
 
-The same document and buffer as ``gltf`` (see there for the content, the origin node that keeps
+The same document and buffer as ``gltf`` (see :mod:`camlie.export.gltf.camera` for the content, the origin node that keeps
 georeferenced paths exact, float32 precision, the animated field of view and ``world_up``), laid
 out as a 12-byte header (``glTF``, version 2, total length), a JSON chunk padded with spaces to a
 multiple of 4 bytes, and a BIN chunk padded with zeros. With ``scene=``, the BIN chunk is the
-scene's first buffer with camlie's data appended (see :mod:`camlie.export.gltf_scene`).
+scene's first buffer with camlie's data appended (see :mod:`camlie.export.gltf.scene`).
 """
 
 from __future__ import annotations
 
-import struct
 from typing import BinaryIO
 
 from camlie.errors import InputError
 from camlie.export import Options
-from camlie.export.gltf import assemble, dumps
-from camlie.export.gltf_spec import BIN_CHUNK, JSON_CHUNK, MAGIC, VERSION
+from camlie.export.gltf.camera import assemble, dumps
+from camlie.export.gltf.spec import BIN_CHUNK, CHUNK_HEADER, HEADER, JSON_CHUNK, MAGIC, VERSION
 from camlie.path import CameraPath
 
 
@@ -25,18 +24,18 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     binary = embedded.get(0)
     text = dumps(document, separators=(",", ":"))
     text += b" " * (-len(text) % 4)
-    total = 12 + 8 + len(text)
+    total = HEADER.size + CHUNK_HEADER.size + len(text)
     if binary is not None:
         pad = b"\0" * (-len(binary) % 4)
-        total += 8 + len(binary) + len(pad)
+        total += CHUNK_HEADER.size + len(binary) + len(pad)
     if total > 0xFFFFFFFF:
         raise InputError(f"cannot write GLB: {len(path)} frames make a file over the format's 4 GiB limit; "
                          "use fewer frames, or write .gltf or npy")
-    stream.write(struct.pack("<III", MAGIC, VERSION, total))
-    stream.write(struct.pack("<II", len(text), JSON_CHUNK))
+    stream.write(HEADER.pack(MAGIC, VERSION, total))
+    stream.write(CHUNK_HEADER.pack(len(text), JSON_CHUNK))
     stream.write(text)
     if binary is not None:
-        stream.write(struct.pack("<II", len(binary) + len(pad), BIN_CHUNK))
+        stream.write(CHUNK_HEADER.pack(len(binary) + len(pad), BIN_CHUNK))
         stream.write(binary)
         stream.write(pad)
     options.advance(len(path))

@@ -1,20 +1,26 @@
 """Numbers and names from the glTF 2.0 specification that camlie's glTF modules share (a leaf:
-it imports nothing of camlie).
+it imports nothing of camlie; the camera, the scene and the GLB container read their numbers here).
 
-The GLB container (section 4.4): a 12-byte header (``MAGIC`` ``glTF``, ``VERSION`` 2, the total
-length), then chunks of ``(length, type)`` and their data, the first the ``JSON_CHUNK`` and an
-optional second the ``BIN_CHUNK``; all little-endian ``uint32``. ``FLOAT`` is the
+The GLB container (section 4.4): a 12-byte ``HEADER`` (``MAGIC`` ``glTF``, ``VERSION`` 2, the total
+length), then chunks, each a ``CHUNK_HEADER`` ``(length, type)`` and its data, the first the
+``JSON_CHUNK`` and an optional second the ``BIN_CHUNK``; all little-endian ``uint32``. ``FLOAT`` is the
 ``componentType`` of float32 accessors. ``POINTER`` is the ``KHR_animation_pointer`` extension
 that animates a camera's ``yfov`` (:func:`fov_pointer`).
 """
 
 from __future__ import annotations
 
+import struct
+
 MAGIC = 0x46546C67
 """b"glTF" read as a little-endian uint32."""
 GLB_MAGIC = b"glTF"
 """The first four bytes of every GLB file."""
 VERSION = 2
+HEADER = struct.Struct("<III")
+"""A GLB file's header: magic, version, total length in bytes."""
+CHUNK_HEADER = struct.Struct("<II")
+"""A GLB chunk's header: its data's length in bytes, its type."""
 JSON_CHUNK = 0x4E4F534A
 """b"JSON" as a little-endian uint32."""
 BIN_CHUNK = 0x004E4942
