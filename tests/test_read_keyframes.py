@@ -13,7 +13,7 @@ import pytest
 
 import camlie
 from camlie import keyframes as keyframes_module
-from camlie.errors import InputError
+from camlie.errors import InputError, ProjectedWarning
 
 ROOT = Path(__file__).resolve().parents[1]
 ORBIT = ROOT / "examples" / "orbit.yaml"
@@ -131,3 +131,24 @@ def test_a_pose_composed_from_a_bad_orientation_is_still_refused():
         warnings.simplefilter("ignore")
         with pytest.raises(InputError, match="k.yaml: keyframe 0, field 'pose': has a non-finite entry"):
             camlie.read_keyframes(text=text, name="k.yaml")
+
+
+@pytest.mark.parametrize("fmt, text", [
+    ("kitti", "1 0 0 0 0 1 0 0 0 0 1 0\n0.866 -0.5 0 1 0.5 0.866 0 0 0 0 1 0\n"),
+    ("keys", "keyframes:\n  - {position: [0, 0, 0], rotvec: [0, 0, 0]}\n"
+             "  - {position: [1, 0, 0], rotation: [[0.866, -0.5, 0], [0.5, 0.866, 0], [0, 0, 1]]}\n"),
+])
+def test_a_projected_rotation_warns_by_its_class(fmt, text):
+    """A rotation written with 3 decimals (cos 30 degrees as 0.866: off orthonormal by 6e-5, more
+    than rounding to float32 or 7 digits explains) is projected with a ProjectedWarning, which a
+    caller filters by class; it keeps that class through the readers' re-labelling with the file
+    and the line."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        warnings.simplefilter("error", ProjectedWarning)
+        with pytest.raises(ProjectedWarning, match=r"^k\.txt: (line 2|keyframe 1).*projected onto the nearest rotation"):
+            camlie.read_keyframes(text=text, name="k.txt", format=fmt)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        camlie.read_keyframes(text=text, name="k.txt", format=fmt)
+    assert [type(w.message) for w in caught] == [ProjectedWarning]

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 
 from camlie import readers, so3
 from camlie.readers._common import natural_key
-from camlie.errors import CamlieWarning, InputError
+from camlie.errors import CamlieWarning, InputError, ProjectedWarning
 from camlie.keyframes import ORTHONORMAL_TOL, ROUNDING_TOL, Keyframes
 from camlie.readers import read_keyframes
 
@@ -63,8 +63,8 @@ def test_every_real_file_reads_quietly_within_the_rounding_tolerance(realworld, 
     rigid to 1e-12 and within the file's own error of what it holds."""
     path = realworld(relative)
     with warnings.catch_warnings():
-        warnings.filterwarnings("error", message=".*orthonormal.*", category=CamlieWarning)
         warnings.filterwarnings("ignore", category=CamlieWarning)
+        warnings.filterwarnings("error", category=ProjectedWarning)
         keys = readers.load(path, fmt)
     assert so3.orthonormality_error(keys.poses[:, :3, :3]).max() < 1e-12
     raw = _raw_rotations(path, fmt)

@@ -153,6 +153,12 @@ class KeyWarning(CamlieWarning):
         super().__init__(f"{source}: {problem}" if source else str(problem))
 
 
+class ProjectedWarning(KeyWarning):
+    """A key's rotation was off orthonormal by more than rounding explains and was projected onto
+    the nearest rotation (within :data:`camlie.keyframes.ORTHONORMAL_TOL`, or by ``repair``):
+    filter it by this class, e.g. to make it an error where a file must hold rotations as written."""
+
+
 def shown_time(seconds: float) -> str:
     """A time in seconds as its shortest exact decimal (``repr``), so that two different times never
     print alike (``1403715572.2121432``, where ``:g`` gives ``1.40372e+09`` for every key of a TUM file)."""

@@ -16,7 +16,7 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
-from camlie.errors import InputError, KeyWarning, Problem, option, shown_span, shown_tags, shown_time
+from camlie.errors import InputError, KeyWarning, Problem, ProjectedWarning, option, shown_span, shown_tags, shown_time
 
 RIGID_TOL = se3.RIGID_TOL
 """Rotations off orthonormal (``|R^T R - I|_F``) by at most this are kept as they are."""
@@ -333,7 +333,7 @@ def check_rotations(
     if len(rounded):
         worst = rounded[np.argmax(error[rounded])]
         more = f" (and {len(rounded) - 1} more key(s), from {error[rounded].min():.2g})" if len(rounded) > 1 else ""
-        warnings.warn(KeyWarning(Problem(
+        warnings.warn(ProjectedWarning(Problem(
             f"rotation part is off orthonormal by {error[worst]:.2g} (|R^T R - I|){more}, more than the "
             f"{ROUNDING_TOL:g} that rounding explains; projected onto the nearest rotation", int(keys[worst]), name)), stacklevel=3)
     for i in bad:
@@ -344,7 +344,7 @@ def check_rotations(
                 f"(a flipped axis? check the file's camera 'axes'); {option('repair', True)} cannot fix this", k, name))
         elif repair:
             fixed[i] = so3.project(rotations[i])
-            warnings.warn(KeyWarning(Problem(
+            warnings.warn(ProjectedWarning(Problem(
                 f"rotation part was off orthonormal by {error[i]:.2g} (|R^T R - I|); projected onto the "
                 f"nearest rotation ({option('repair', True)})", k, name)), stacklevel=3)
         else:

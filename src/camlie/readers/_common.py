@@ -145,7 +145,7 @@ def _reissue(caught: list[warnings.WarningMessage], name: str, lines: np.ndarray
     for w in caught:
         message = w.message
         if isinstance(message, KeyWarning) and message.source is None:
-            message = KeyWarning(_relabel(message.problem, lines, keys), name)
+            message = type(message)(_relabel(message.problem, lines, keys), name)
         warnings.warn_explicit(message, w.category, w.filename, w.lineno, source=w.source)
 
 
