@@ -18,13 +18,9 @@ import numpy as np
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from camlie.curves import CURVE_NAMES, Shape, smoothness
+from camlie import choices
+from camlie.curves import Shape, smoothness
 from camlie.methods import METHODS as METHOD_CLASSES
-from camlie.orient import ORIENTS as ORIENT_MODES
-from camlie.solver import ENDS as END_CONDITIONS
-from camlie.solver import SPEEDS as SPEED_MODES
-from camlie.timing import EASES as EASE_KINDS
-from camlie.timing import TIMINGS as TIMING_RULES
 
 PI = float(np.pi)
 
@@ -34,14 +30,14 @@ PI = float(np.pi)
 METHODS = list(METHOD_CLASSES)
 RIGID = [name for name, method in METHOD_CLASSES.items() if method.rigid]
 NOT_RIGID = [name for name in METHODS if name not in RIGID]
-CURVES = list(CURVE_NAMES)
+CURVES = list(choices.CURVE_NAMES)
 SMOOTH = [curve for curve in CURVES if smoothness(curve, Shape()) >= 1]
 """The curves with a continuous velocity at the keys (C1 or better, with the default shape)."""
-ORIENTS = list(ORIENT_MODES)
-ENDS = list(END_CONDITIONS)
-SPEEDS = list(SPEED_MODES)
-EASES = list(EASE_KINDS)
-TIMINGS = list(TIMING_RULES)
+ORIENTS = list(choices.ORIENTS)
+ENDS = list(choices.ENDS)
+SPEEDS = list(choices.SPEEDS)
+EASES = list(choices.EASES)
+TIMINGS = list(choices.TIMINGS)
 
 # ---------------------------------------------------------------------------------------------
 # Scalars

@@ -133,20 +133,36 @@ def test_plot_through_the_cli(cli, tmp_path):
     assert cli("plot", str(FLY), "-o", str(tmp_path / "f.png"), "-m", "cubic").exit_code == 2
 
 
-def test_cli_choices_match_the_library():
-    from typing import get_args
+def test_the_cli_choices_are_the_librarys():
+    """Every closed choice the CLI offers (each option typer turns into a choice) is a Literal of
+    camlie.choices or the format registry's names, value for value and in the same order, and the
+    library's functions take those same Literals: one definition for both."""
+    import typing
 
-    from camlie import cli, curves, formats, methods, orient, solver, timing
+    import typer.main
 
-    assert set(get_args(cli.Method)) == set(methods.METHODS)
-    assert set(get_args(cli.CurveName)) == set(curves.CURVE_NAMES)
-    assert set(get_args(cli.Format)) == {f.name for f in formats.RECORDS if f.writer}
-    assert set(get_args(cli.Source)) == {f.name for f in formats.RECORDS if f.reader}
-    assert set(get_args(cli.Timing)) == set(timing.TIMINGS)
-    assert set(get_args(cli.Ease)) == set(timing.EASES)
-    assert set(get_args(cli.Speed)) == set(solver.SPEEDS)
-    assert set(get_args(cli.Orient)) == set(orient.ORIENTS)
-    assert set(get_args(cli.Ends)) == set(solver.ENDS)
+    from camlie import choices, cli, formats, methods, timing
+    from camlie.export.gltf import camera
+    from camlie.solver import interpolate
+
+    library = {"method": choices.MethodName, "curve": choices.CurveName, "timing": choices.Timing,
+               "speed": choices.Speed, "ease": choices.Ease, "orient": choices.Orient, "ends": choices.Ends,
+               "in_axes": choices.Axes, "out_axes": choices.Axes, "world_up": choices.WorldUp}
+    registry = {"format": formats.WRITERS, "from_": formats.READERS}
+    offered = {(command, param.name): tuple(param.type.choices)
+               for command, click in typer.main.get_command(cli.app).commands.items()
+               for param in click.params if getattr(param.type, "choices", None)}
+    assert {name for _, name in offered} == set(library) | set(registry)
+    for (command, name), values in offered.items():
+        expected = registry[name] if name in registry else typing.get_args(library[name])
+        assert values == tuple(expected), (command, name)
+    hints = typing.get_type_hints(interpolate)
+    for name in ("method", "curve", "timing", "speed", "ease", "orient", "ends"):
+        assert hints[name] is library[name], name
+    assert hints["axes"] == choices.Axes | None
+    assert typing.get_type_hints(camera.build)["world_up"] is choices.WorldUp
+    assert typing.get_type_hints(timing.ease)["kind"] is choices.Ease
+    assert tuple(methods.METHODS) == choices.METHOD_NAMES  # the method classes, one per name
 
 
 @pytest.mark.parametrize("length_scale", ["0.3", "0.5", "1", "2", "3"])

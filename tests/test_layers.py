@@ -31,6 +31,7 @@ plotting, the validate report; entry: the package's public names and the CLI."""
 
 LAYER_OF = {
     "camlie._version": "geometry",  # a leaf: the version string, wanted by writers and the CLI
+    "camlie.choices": "geometry",  # a leaf: the closed choices (Literal types and their values), for every layer
     "camlie.so3": "geometry",
     "camlie.se3": "geometry",
     "camlie.axes": "geometry",

@@ -10,12 +10,10 @@ interpolation method, so camlie converts once at the edges and interpolates in `
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
 
-Axes = Literal["opengl", "opencv"]
-AXES: tuple[str, ...] = ("opengl", "opencv")
+from camlie.choices import AXES as AXES  # the choice and its values, defined in camlie.choices
+from camlie.choices import Axes as Axes
 
 FLIP = np.array([1.0, -1.0, -1.0, 1.0])
 

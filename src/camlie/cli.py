@@ -13,13 +13,14 @@ import sys
 import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional, cast
 
 import typer
 from typer._click.types import FloatRange  # typer's own click (camlie needs typer < 0.29)
 
 from camlie import formats
 from camlie._version import __version__
+from camlie.choices import Axes, CurveName, Ease, Ends, MethodName, Orient, Speed, Timing, WorldUp
 from camlie.errors import FULL_DISK
 
 # Pydantic scans every installed package's entry points for plugins on first use (~15 ms of
@@ -27,23 +28,14 @@ from camlie.errors import FULL_DISK
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 
-# The choices, as the library names them (tests/test_cli.py checks that they agree); spelled out
-# here so that the CLI module imports nothing heavy before a command runs.
-Method = Literal["lie", "quaternion", "linear"]
-CurveName = Literal["catmull-rom", "c2", "piecewise"]
+# The closed choices are the library's own Literals (camlie.choices, a leaf that imports nothing
+# heavy); the formats are the registry's, known only when it is read.
 if TYPE_CHECKING:  # the choices are the registry's, known only when it is read
     Format = str
     Source = str
 else:
     Format = Literal[formats.WRITERS]
     Source = Literal[formats.READERS]
-WorldUp = Literal["y", "z"]
-Axes = Literal["opengl", "opencv"]
-Timing = Literal["given", "uniform", "chord", "centripetal"]
-Speed = Literal["natural", "constant"]
-Ease = Literal["none", "smooth", "smoother"]
-Orient = Literal["keys", "target", "path"]
-Ends = Literal["natural", "chord"]
 
 
 def _writers(**having: bool) -> str:
@@ -322,7 +314,7 @@ def interp(
     length_scale: LengthScaleOpt = None,
     speed: SpeedOpt = "natural",
     ease: EaseOpt = "none",
-    method: Annotated[Method, typer.Option("-m", "--method", rich_help_panel=SHAPE,
+    method: Annotated[MethodName, typer.Option("-m", "--method", rich_help_panel=SHAPE,
         help="lie: screw motions in SE(3) (the paper's); quaternion: slerp + lerp; linear: matrix lerp (not rigid).")] = "lie",
     curve: Annotated[CurveName, typer.Option("-c", "--curve", rich_help_panel=SHAPE,
         help="catmull-rom: C1 through every key, local; c2: C2, global; piecewise: the paper's key-to-key chaining (kinks).")] = "catmull-rom",
@@ -637,13 +629,13 @@ def plot(
     from camlie.plot import format_for, plot_paths
     from camlie.solver import interpolate
 
-    curves = [c.strip() for c in curve.split(",")]
+    curves = [cast(CurveName, c.strip()) for c in curve.split(",")]  # interpolate checks each name
     options = _path_keywords(locals(), curves)
     format_for(output)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     with _naming("<stdin>" if keys == "-" else keys), warnings.catch_warnings():
         warnings.simplefilter("ignore", NotRigidWarning)
-        paths = [interpolate(keyframes, frames, method=m.strip(), curve=c, **options) for m in method.split(",") for c in curves]
+        paths = [interpolate(keyframes, frames, method=cast(MethodName, m.strip()), curve=c, **options) for m in method.split(",") for c in curves]
     plot_paths(paths, output, keys=keyframes, views=views, frustum_every=frustum_every, title=title)
 
 

@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from camlie.choices import ORIENTS as ORIENTS  # the modes' names, defined in camlie.choices
 from camlie.errors import InputError, shown_time
 from camlie.keyframes import look_at_rotations
-
-ORIENTS = ("keys", "target", "path")
 
 
 def aim(centres: np.ndarray, targets: np.ndarray, up: np.ndarray, times: np.ndarray, what: str) -> np.ndarray:

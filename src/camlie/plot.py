@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO, cast
 
 import numpy as np
 
+from camlie.choices import CurveName, MethodName
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
 from camlie.path import CameraPath
@@ -281,10 +282,10 @@ def frustum_corners(path: CameraPath, frames: np.ndarray, depth: float, nonrigid
 def render_demo(
     output: str | Path = "docs/orbit_methods.png",
     keys: str | Path = "examples/orbit.yaml",
-    methods: Sequence[str] = ("linear", "quaternion", "lie"),
+    methods: Sequence[MethodName] = ("linear", "quaternion", "lie"),
     *,
     frames: int = 241,
-    curve: str = "piecewise",
+    curve: CurveName = "piecewise",
     frustum_every: int = 15,
     **options: Any,
 ) -> Plot:

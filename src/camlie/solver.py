@@ -17,6 +17,9 @@ import numpy as np
 from camlie import axes as axes_mod
 from camlie import se3
 from camlie import timing as clock
+from camlie.choices import ENDS as ENDS  # the choices' values, defined in camlie.choices
+from camlie.choices import SPEEDS as SPEEDS
+from camlie.choices import Axes, CurveName, Ease, Ends, MethodName, Orient, Speed, Timing
 from camlie.curves import CURVE_NAMES, Shape, get_curve, smoothness
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, option
 from camlie.keyframes import Keyframes, look_at_rotations
@@ -24,8 +27,6 @@ from camlie.methods import Method, get_method
 from camlie.orient import ORIENTS, aim
 from camlie.path import CameraPath
 
-SPEEDS = ("natural", "constant")
-ENDS = ("natural", "chord")
 ARC_SAMPLES = 1 << 18
 """Curve samples behind ``--speed constant``'s length-to-time table: 4096 per segment up to this
 many in all (at least 16 per segment). Dense enough that the table's own structure stays below
@@ -39,21 +40,21 @@ def interpolate(
     fps: float | None = None,
     times: np.ndarray | None = None,
     duration: float | None = None,
-    method: str = "lie",
-    curve: str = "catmull-rom",
-    timing: str = "given",
+    method: MethodName = "lie",
+    curve: CurveName = "catmull-rom",
+    timing: Timing = "given",
     length_scale: float | None = None,
-    speed: str = "natural",
-    ease: str = "none",
+    speed: Speed = "natural",
+    ease: Ease = "none",
     loop: bool | None = None,
     loop_seconds: float | None = None,
     open_seam: bool = False,
-    orient: str = "keys",
+    orient: Orient = "keys",
     tension: float = 0.0,
     continuity: float = 0.0,
     bias: float = 0.0,
-    ends: str = "natural",
-    axes: str | None = None,
+    ends: Ends = "natural",
+    axes: Axes | None = None,
 ) -> CameraPath:
     """Interpolate ``keys`` into a dense path.
 

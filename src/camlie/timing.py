@@ -24,17 +24,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from camlie import se3, so3
+from camlie.choices import EASES as EASES  # the choices' values, defined in camlie.choices
+from camlie.choices import TIMINGS as TIMINGS
+from camlie.choices import Ease, Timing
 from camlie.errors import InputError, option, shown_time
 
 DEFAULT_FPS = 30.0
 MAX_FRAMES = 20_000_000
 """More frames than this are refused (the poses alone take 2.6 GB, and the work about three times
 that) rather than exhausting memory."""
-TIMINGS = ("given", "uniform", "chord", "centripetal")
 _TIME_TOL = 1e3 * np.finfo(float).eps
 """A leg shorter than this, relative to the times (their rounding), is no leg: a hold that ends
 at the next key, written in decimals."""
-EASES = ("none", "smooth", "smoother")
 
 
 TURN_TOL = 1e-6
@@ -127,7 +128,7 @@ def schedule(
     count: int,
     *,
     duration: float | None = None,
-    timing: str = "given",
+    timing: Timing = "given",
     distances: np.ndarray | None = None,
     loop_seconds: float | None = None,
     closed: bool = False,
@@ -189,7 +190,7 @@ def schedule(
     return Schedule(arrivals=arrivals, holds=holds, knots=knots)
 
 
-def ease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.ndarray:
+def ease(times: np.ndarray, start: float, end: float, kind: Ease = "none") -> np.ndarray:
     """The clock bent by an ease over ``[start, end]``: ``smooth`` (3u^2 - 2u^3) or ``smoother``
     (6u^5 - 15u^4 + 10u^3), which keep both ends and start and stop with zero speed."""
     if kind not in EASES:
@@ -201,7 +202,7 @@ def ease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.
     return start + (end - start) * bent
 
 
-def unease(times: np.ndarray, start: float, end: float, kind: str = "none") -> np.ndarray:
+def unease(times: np.ndarray, start: float, end: float, kind: Ease = "none") -> np.ndarray:
     """The clock times at which the eased clock (:func:`ease`) reads ``times``."""
     if kind == "none":
         return np.asarray(times, dtype=float)

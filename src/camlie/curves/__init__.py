@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from camlie.choices import CURVE_NAMES as CURVE_NAMES  # the curves' names, defined in camlie.choices
 from camlie.errors import InputError
 from camlie.methods import Method
 
@@ -51,7 +52,6 @@ class Shape:
 
 Curve = Callable[[Method, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Shape], np.ndarray]
 
-CURVE_NAMES = ("piecewise", "catmull-rom", "c2")
 
 
 def smoothness(curve: str, shape: Shape) -> int:

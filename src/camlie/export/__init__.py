@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import BinaryIO
 
 from camlie import formats
+from camlie.choices import WorldUp
 from camlie.errors import FULL_DISK, InputError, Problem, option
 from camlie.path import CameraPath
 
@@ -51,7 +52,7 @@ class Options:
     progress: Progress | None = None
     target: Path | None = None
     size: tuple[int, int] | None = None
-    world_up: str = "y"
+    world_up: WorldUp = "y"
     scene: Path | None = None
     side: Callable[[str], BinaryIO] | None = None
 
@@ -139,7 +140,7 @@ def write(
     axes: str | None = None,
     progress: Progress | None = None,
     size: tuple[int, int] | None = None,
-    world_up: str = "y",
+    world_up: WorldUp = "y",
     scene: str | Path | None = None,
     force: bool = False,
 ) -> str:

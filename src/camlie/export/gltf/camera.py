@@ -68,6 +68,7 @@ from typing import Any
 import numpy as np
 
 from camlie._version import __version__
+from camlie.choices import WORLD_UPS, WorldUp
 from camlie.errors import InputError
 from camlie.export import Options
 from camlie.export.gltf.spec import FLOAT, POINTER, fov_pointer
@@ -75,11 +76,10 @@ from camlie.path import CameraPath
 from camlie.pinhole import DEFAULT_FOV
 
 ZNEAR = 0.01
-WORLD_UPS = ("y", "z")
 _HALF = math.sqrt(0.5)
 
 
-def build(path: CameraPath, *, world_up: str = "y") -> tuple[dict[str, Any], bytes]:
+def build(path: CameraPath, *, world_up: WorldUp = "y") -> tuple[dict[str, Any], bytes]:
     """The glTF JSON document (buffer 0 without a ``uri``) and the bytes of its binary buffer."""
     n = len(path)
     if n == 0:

@@ -1,0 +1,48 @@
+"""camlie's closed choices, each defined once: a ``Literal`` type and the tuple of its values.
+
+The library's signatures take the ``Literal`` types (``interpolate(method: MethodName = "lie", ...)``)
+and check values against the tuples (``typing.get_args`` of the type, in the order shown in
+messages and ``--help``); the CLI's options are typed with the same ``Literal`` s, so its
+choices are the library's. A leaf: it imports nothing of camlie, so every layer can use it. (The
+format names are the records of :mod:`camlie.formats`, not a closed choice.)
+"""
+
+from __future__ import annotations
+
+from typing import Literal, get_args
+
+MethodName = Literal["lie", "quaternion", "linear"]
+"""An interpolation method (:mod:`camlie.methods`): SE(3), slerp + lerp, matrix lerp."""
+METHOD_NAMES: tuple[MethodName, ...] = get_args(MethodName)
+
+CurveName = Literal["piecewise", "catmull-rom", "c2"]
+"""A curve through the keys (:mod:`camlie.curves`), by the derivatives it keeps: C0, C1, C2."""
+CURVE_NAMES: tuple[CurveName, ...] = get_args(CurveName)
+
+Axes = Literal["opengl", "opencv"]
+"""Camera axes (:mod:`camlie.axes`): x right, y up, looks down -z; or x right, y down, looks down +z."""
+AXES: tuple[Axes, ...] = get_args(Axes)
+
+WorldUp = Literal["y", "z"]
+"""The world's up axis of a glTF output (:mod:`camlie.export.gltf.camera`)."""
+WORLD_UPS: tuple[WorldUp, ...] = get_args(WorldUp)
+
+Timing = Literal["given", "uniform", "chord", "centripetal"]
+"""How keys are spread in time (:func:`camlie.timing.schedule`)."""
+TIMINGS: tuple[Timing, ...] = get_args(Timing)
+
+Speed = Literal["natural", "constant"]
+"""The curve's own speed, or re-timed to constant speed along its length."""
+SPEEDS: tuple[Speed, ...] = get_args(Speed)
+
+Ease = Literal["none", "smooth", "smoother"]
+"""Easing in and out of the path's ends (:func:`camlie.timing.ease`)."""
+EASES: tuple[Ease, ...] = get_args(Ease)
+
+Orient = Literal["keys", "target", "path"]
+"""Where the camera looks (:mod:`camlie.orient`): the keys' orientations, their targets, along the motion."""
+ORIENTS: tuple[Orient, ...] = get_args(Orient)
+
+Ends = Literal["natural", "chord"]
+"""The end conditions of the ``c2`` curve."""
+ENDS: tuple[Ends, ...] = get_args(Ends)
