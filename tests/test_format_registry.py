@@ -101,7 +101,7 @@ def test_the_cli_choices_are_the_registry_and_start_light():
     assert get_args(cli.Format) == formats.WRITERS and get_args(cli.Source) == formats.READERS
     code = "import sys, camlie.cli; print(sorted(m for m in sys.modules if m.startswith('camlie')))"
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert eval(loaded) == ["camlie", "camlie._version", "camlie.cli", "camlie.errors", "camlie.formats"]
+    assert eval(loaded) == ["camlie", "camlie._version", "camlie.choices", "camlie.cli", "camlie.errors", "camlie.formats"]
 
 
 @pytest.mark.parametrize("record", [f for f in formats.RECORDS if f.writer], ids=lambda f: f.name)

@@ -93,12 +93,13 @@ def checked(monkeypatch):
 @pytest.mark.parametrize("every", [None, 2])
 def test_each_key_is_checked_once(checked, every):
     """Counted: each matrix key once (twice before, three times with ``every`` through
-    Keyframes.select), each key given by position and orientation once, and Keyframes.select
-    checks nothing again."""
+    Keyframes.select), each key given by position and orientation once, and Keyframes.select and
+    Keyframes.to_axes check nothing again."""
     keys = camlie.read_keyframes(text=MATRICES, name="k.yaml", every=every)
     assert sorted(checked) == list(range(len(keys))) and len(keys) == (6 if every is None else 4)
     checked.clear()
     keys.select([0, 1])
+    keys.to_axes("opencv")
     assert checked == []
     camlie.read_keyframes(ORBIT)
     assert sorted(checked) == [0, 1, 2, 3]

@@ -153,7 +153,8 @@ class Keyframes:
 
     def to_axes(self, axes: str) -> "Keyframes":
         """The same cameras in other camera axes (see :mod:`camlie.axes`)."""
-        return replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes)
+        return replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes,
+                       _poses_checked=True)  # a sign flip of checked poses: as rigid as they were
 
     def select(self, keys: Any) -> "Keyframes":
         """The keys at ``keys`` (a slice, or indices), with their times, fov, targets and holds; a
