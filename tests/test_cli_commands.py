@@ -11,7 +11,7 @@ import pytest
 
 from camlie.readers import read_keyframes
 from camlie.readers import load
-from camlie.solver import interpolate
+from camlie.spline import interpolate
 from tests.strategies import CURVES, METHODS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -141,9 +141,9 @@ def test_the_cli_choices_are_the_librarys():
 
     import typer.main
 
-    from camlie import choices, cli, formats, methods, timing
+    from camlie import choices, cli, curves, formats, methods, timing
     from camlie.export.gltf import camera
-    from camlie.solver import interpolate
+    from camlie.spline import CameraSpline
 
     library = {"method": choices.MethodName, "curve": choices.CurveName, "timing": choices.Timing,
                "speed": choices.Speed, "ease": choices.Ease, "orient": choices.Orient, "ends": choices.Ends,
@@ -156,13 +156,14 @@ def test_the_cli_choices_are_the_librarys():
     for (command, name), values in offered.items():
         expected = registry[name] if name in registry else typing.get_args(library[name])
         assert values == tuple(expected), (command, name)
-    hints = typing.get_type_hints(interpolate)
+    hints = typing.get_type_hints(CameraSpline.__init__)
     for name in ("method", "curve", "timing", "speed", "ease", "orient", "ends"):
         assert hints[name] is library[name], name
     assert hints["axes"] == choices.Axes | None
     assert typing.get_type_hints(camera.build)["world_up"] is choices.WorldUp
     assert typing.get_type_hints(timing.ease)["kind"] is choices.Ease
     assert tuple(methods.METHODS) == choices.METHOD_NAMES  # the method classes, one per name
+    assert tuple(curves.CURVES) == choices.CURVE_NAMES  # the curve classes, one per name
 
 
 @pytest.mark.parametrize("length_scale", ["0.3", "0.5", "1", "2", "3"])

@@ -13,7 +13,7 @@ import sys
 import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional, cast
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional
 
 import typer
 from typer._click.types import FloatRange  # typer's own click (camlie needs typer < 0.29)
@@ -28,8 +28,7 @@ from camlie.errors import FULL_DISK
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 
-# The closed choices are the library's own Literals (camlie.choices, a leaf that imports nothing
-# heavy); the formats are the registry's, known only when it is read.
+# The closed choices are the library's own Literals (camlie.choices, a leaf that imports nothing).
 if TYPE_CHECKING:  # the choices are the registry's, known only when it is read
     Format = str
     Source = str
@@ -355,7 +354,7 @@ def interp(
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.export import format_for, write
-    from camlie.solver import interpolate
+    from camlie.spline import interpolate
 
     options = _path_keywords(locals(), [curve])
     fmt = format_for(output, format)
@@ -419,8 +418,8 @@ def _format_of(keys: str, from_: str | None, max_bytes: int | None) -> str | Non
     """The input's format (``None`` for standard input, already read)."""
     if from_ is not None or keys == "-":
         return from_
-    from camlie.sources import read_text
     from camlie.readers import detect
+    from camlie.sources import read_text
 
     return detect(*read_text(keys, max_bytes))
 
@@ -549,8 +548,8 @@ def _recorded_length_scale(path: str, from_: str | None, max_bytes: int | None) 
     """The length scale camlie's JSON output records (the one ``interp`` timed the path with)."""
     import json
 
-    from camlie.sources import read_text
     from camlie.readers import detect
+    from camlie.sources import read_text
 
     if path == "-":
         return None
@@ -627,15 +626,15 @@ def plot(
     """Draw camera paths in 3D, side by side for several methods or curves (needs camlie\\[plot])."""
     from camlie.errors import NotRigidWarning
     from camlie.plot import format_for, plot_paths
-    from camlie.solver import interpolate
+    from camlie.spline import interpolate
 
-    curves = [cast(CurveName, c.strip()) for c in curve.split(",")]  # interpolate checks each name
+    curves = [c.strip() for c in curve.split(",")]
     options = _path_keywords(locals(), curves)
     format_for(output)
     keyframes = _keys(keys, from_, every, select, in_axes, repair, max_bytes, file_order, dataparser, dataparser_inverse)
     with _naming("<stdin>" if keys == "-" else keys), warnings.catch_warnings():
         warnings.simplefilter("ignore", NotRigidWarning)
-        paths = [interpolate(keyframes, frames, method=cast(MethodName, m.strip()), curve=c, **options) for m in method.split(",") for c in curves]
+        paths = [interpolate(keyframes, frames, method=m.strip(), curve=c, **options) for m in method.split(",") for c in curves]
     plot_paths(paths, output, keys=keyframes, views=views, frustum_every=frustum_every, title=title)
 
 
