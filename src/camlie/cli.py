@@ -20,6 +20,7 @@ from typer._click.types import FloatRange  # typer's own click (camlie needs typ
 
 from camlie import formats
 from camlie._version import __version__
+from camlie.choices import Axes, CurveName, Ease, Ends, MethodName, Orient, Speed, Timing, WorldUp
 from camlie.errors import FULL_DISK
 
 # Pydantic scans every installed package's entry points for plugins on first use (~15 ms of
@@ -27,23 +28,13 @@ from camlie.errors import FULL_DISK
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 
-# The choices, as the library names them (tests/test_cli.py checks that they agree); spelled out
-# here so that the CLI module imports nothing heavy before a command runs.
-Method = Literal["lie", "quaternion", "linear"]
-CurveName = Literal["catmull-rom", "c2", "piecewise"]
+# The closed choices are the library's own Literals (camlie.choices, a leaf that imports nothing).
 if TYPE_CHECKING:  # the choices are the registry's, known only when it is read
     Format = str
     Source = str
 else:
     Format = Literal[formats.WRITERS]
     Source = Literal[formats.READERS]
-WorldUp = Literal["y", "z"]
-Axes = Literal["opengl", "opencv"]
-Timing = Literal["given", "uniform", "chord", "centripetal"]
-Speed = Literal["natural", "constant"]
-Ease = Literal["none", "smooth", "smoother"]
-Orient = Literal["keys", "target", "path"]
-Ends = Literal["natural", "chord"]
 
 
 def _writers(**having: bool) -> str:
@@ -322,7 +313,7 @@ def interp(
     length_scale: LengthScaleOpt = None,
     speed: SpeedOpt = "natural",
     ease: EaseOpt = "none",
-    method: Annotated[Method, typer.Option("-m", "--method", rich_help_panel=SHAPE,
+    method: Annotated[MethodName, typer.Option("-m", "--method", rich_help_panel=SHAPE,
         help="lie: screw motions in SE(3) (the paper's); quaternion: slerp + lerp; linear: matrix lerp (not rigid).")] = "lie",
     curve: Annotated[CurveName, typer.Option("-c", "--curve", rich_help_panel=SHAPE,
         help="catmull-rom: C1 through every key, local; c2: C2, global; piecewise: the paper's key-to-key chaining (kinks).")] = "catmull-rom",
@@ -427,8 +418,8 @@ def _format_of(keys: str, from_: str | None, max_bytes: int | None) -> str | Non
     """The input's format (``None`` for standard input, already read)."""
     if from_ is not None or keys == "-":
         return from_
-    from camlie.load import read_text
     from camlie.readers import detect
+    from camlie.sources import read_text
 
     return detect(*read_text(keys, max_bytes))
 
@@ -557,8 +548,8 @@ def _recorded_length_scale(path: str, from_: str | None, max_bytes: int | None) 
     """The length scale camlie's JSON output records (the one ``interp`` timed the path with)."""
     import json
 
-    from camlie.load import read_text
     from camlie.readers import detect
+    from camlie.sources import read_text
 
     if path == "-":
         return None
@@ -653,7 +644,7 @@ def schema() -> None:
     """Print the JSON Schema of the keyframe file format (for editors that check YAML/JSON)."""
     import json
 
-    from camlie.schema import KeyframeFile
+    from camlie.keyfile.schema import KeyframeFile
 
     typer.echo(json.dumps(KeyframeFile.model_json_schema(by_alias=True), indent=2))
 

@@ -10,7 +10,8 @@
 A curve is a :class:`Curve`, fitted once to the method's points at the keys, their knot times, the
 world up (for 180-degree ties) and the :class:`Shape`, then evaluated at any motion times:
 ``fit_curve(name, method, points, knots, up, shape)(taus) -> points``. Adding a curve means adding
-one module here with a :class:`Curve` subclass and its name in ``CURVE_NAMES``.
+one module here with a :class:`Curve` subclass, its name in :data:`camlie.choices.CurveName` and its
+line in ``CURVES``.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from camlie.choices import CURVE_NAMES as CURVE_NAMES  # the curves' names, defined in camlie.choices
 from camlie.errors import InputError
 from camlie.methods import Method
 from camlie.methods.base import Jet
@@ -77,7 +79,6 @@ def rescaled(jet: Jet, rate: np.ndarray, accel: np.ndarray) -> Jet:
 
 CURVES = {"piecewise": "piecewise:Piecewise", "catmull-rom": "catmull_rom:CatmullRom", "c2": "c2:C2"}
 """Each curve's module in this package and its class, imported on first use."""
-CURVE_NAMES = tuple(CURVES)
 
 
 def smoothness(curve: str, shape: Shape) -> int:
