@@ -19,14 +19,17 @@ def test_submodules_after_a_plain_import_camlie():
         "light = sorted(m for m in sys.modules if m.split('.')[0] in ('numpy', 'scipy', 'matplotlib', 'pydantic', 'camlie'))\n"
         "print(light)\n"
         "print(callable(camlie.metrics.path_metrics), callable(camlie.plot.plot_paths), callable(camlie.compare))\n"
+        "import camlie.comparison, camlie.spline\n"
+        "print(callable(camlie.compare), camlie.CameraSpline is camlie.spline.CameraSpline)\n"
         "print('matplotlib' in sys.modules, 'metrics' in dir(camlie))\n"
         "try:\n    camlie.no_such_thing\nexcept AttributeError as error:\n    print(error)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
     assert out[0] == "['camlie', 'camlie._version']"
     assert out[1] == "True True True"  # camlie.compare stays the function
-    assert out[2] == "False True"  # plot_paths imports matplotlib only when it draws
-    assert out[3] == "module 'camlie' has no attribute 'no_such_thing'"
+    assert out[2] == "True True"  # and after its module (camlie.comparison) is imported too
+    assert out[3] == "False True"  # plot_paths imports matplotlib only when it draws
+    assert out[4] == "module 'camlie' has no attribute 'no_such_thing'"
 
 
 def test_default_fov_is_documented(cli):

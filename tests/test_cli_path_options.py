@@ -6,15 +6,14 @@ from __future__ import annotations
 import inspect
 
 import json
-import sys
 
 import numpy as np
 import pytest
 import typer.main
 
-import camlie.compare  # noqa: F401  (the module, for monkeypatching)
+import camlie.comparison  # noqa: F401  (the module, for monkeypatching)
 from camlie import cli as cli_module
-from camlie.compare import Comparison
+from camlie.comparison import Comparison
 from camlie.readers import read_keyframes
 from camlie.spline import CameraSpline, interpolate
 from tests.conftest import EXAMPLES
@@ -79,7 +78,7 @@ def test_compare_takes_interps_path_options(cli, monkeypatch):
         seen.update(options, frames=frames)
         return Comparison({}, frames, 1.0)
 
-    monkeypatch.setattr(sys.modules["camlie.compare"], "compare", fake)  # camlie.compare is also the function
+    monkeypatch.setattr(camlie.comparison, "compare", fake)
     assert cli("compare", str(ORBIT), "-n", "50", "--json", *FLAGS, "--duration", "1").exit_code == 0
     assert seen == dict(KEYWORDS, frames=50, duration=1.0, ends="natural")
 

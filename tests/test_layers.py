@@ -53,7 +53,7 @@ LAYER_OF = {
     "camlie.metrics": "analysis",
     "camlie.jumps": "analysis",
     "camlie.tables": "analysis",
-    "camlie.compare": "analysis",
+    "camlie.comparison": "analysis",
     "camlie.plot": "analysis",
     "camlie.report": "analysis",
     "camlie": "entry",  # the package itself: its public names, imported on first use

@@ -441,7 +441,7 @@ def test_the_split_modules_and_the_old_names():
 def test_compare_is_keyed_by_method_and_curve():
     """compare() returns a Comparison keyed by (method, curve) tuples, grouped per method in order,
     whose JSON is keyed by "method curve" as camlie compare --json prints it."""
-    from camlie.compare import Comparison, Measured, compare
+    from camlie.comparison import Comparison, Measured, compare
     from camlie.readers import read_keyframes
     from tests.conftest import EXAMPLES
 

@@ -23,7 +23,7 @@ from camlie._version import __version__
 
 _EXPORTS = {
     "read_keyframes": "camlie.readers",
-    "compare": "camlie.compare",
+    "compare": "camlie.comparison",
     "Keyframes": "camlie.keyframes",
     "interpolate": "camlie.spline",
     "CameraSpline": "camlie.spline",
@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from camlie.export import write
     from camlie.formats import FORMATS
     from camlie.keyframes import Keyframes
-    from camlie.compare import compare
+    from camlie.comparison import compare
     from camlie.readers import load_keyframes, parse_keyframes, read_keyframes
     from camlie.methods import METHODS
     from camlie.path import CameraPath

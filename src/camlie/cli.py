@@ -491,7 +491,7 @@ def compare(
     file_order: FileOrderOpt = False,
 ) -> None:
     """Measure every method and curve on the same keys, side by side (rigidity, length, speed, jerk, jumps at keys)."""
-    from camlie.compare import compare as run
+    from camlie.comparison import compare as run
     from camlie.curves import CURVE_NAMES
 
     options = _path_keywords(locals(), CURVE_NAMES, measured=True)

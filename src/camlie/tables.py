@@ -85,7 +85,7 @@ def table_rows(results: Mapping[str, Mapping[str, Any]],
     """Text rows for a side-by-side table: a header ``["metric", *results]``, then one row per field
     present in some result, ``[label (unit), cell per result]``. ``results`` maps a column name
     (say a curve's name) to flat numbers such as ``dict(path_metrics(...)) | jump_summary(...)``
-    (:meth:`camlie.compare.Measured.summary`)."""
+    (:meth:`camlie.comparison.Measured.summary`)."""
     rows = [["metric", *results]]
     for key, label, unit in fields:
         if any(key in r for r in results.values()):
