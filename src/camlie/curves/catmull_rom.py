@@ -78,10 +78,17 @@ class CatmullRom(Curve):
         self.starts = (points[:-1], c1, c2)
         self.legs = [method.log(x, y) for x, y in zip(self.starts, (c1, c2, points[1:]))]
         _check_legs(method, self.legs, len(points) - 1 if shape.closed else 0)
+        self._construction = None
+        if method.name in ("lie", "quaternion"):
+            from camlie.curves.casteljau import Construction
+
+            self._construction = Construction(self.starts, self.legs, screw=method.name == "lie")
 
     def __call__(self, taus: np.ndarray) -> np.ndarray:
         method = self.method
         segment, s = locate(self.knots, taus)
+        if self._construction is not None:
+            return self._construction(segment, s)
         out = np.empty((len(taus),) + self.points.shape[1:])
         for lo in range(0, len(taus), CHUNK):  # a chunk's intermediate points stay in cache
             part = slice(lo, lo + CHUNK)
