@@ -34,6 +34,7 @@ LAYER_OF = {
     "camlie.choices": "geometry",  # a leaf: the closed choices (Literal types and their values), for every layer
     "camlie.so3": "geometry",
     "camlie.se3": "geometry",
+    "camlie.soa": "geometry",  # rotations and poses as structures of arrays (quaternions), for the curves' kernels
     "camlie.axes": "geometry",
     "camlie.pinhole": "geometry",
     "camlie.errors": "keys",

@@ -224,52 +224,28 @@ def right_jacobian_derivative(xi: np.ndarray, eta: np.ndarray, z: np.ndarray) ->
     return np.concatenate([move, turn], -1)
 
 
-def _exp_basis() -> np.ndarray:
-    basis = np.zeros((14, 4, 4))
-    basis[0, :3, :3] = np.eye(3)
-    basis[1:4, :3, :3] = so3.hat(np.eye(3))
-    for n, (i, j) in enumerate([(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]):
-        basis[4 + n, i, j] = basis[4 + n, j, i] = 1.0
-    basis[10:13, :3, 3] = np.eye(3)
-    basis[13, 3, 3] = 1.0
-    return basis
-
-
-EXP_BASIS = _exp_basis()
-"""The 14 matrices whose weighted sum is ``exp(xi)``: ``I`` (weight ``cos t``), ``hat(e_i)``
-(``A phi_i``), the symmetric ``e_i e_j^T + e_j e_i^T`` (``B phi_i phi_j``), the translation ``e_a``
-(``(V rho)_a``) and the corner 1."""
-
-
 def exp_at(start: np.ndarray, xi: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
     """``start[segment] @ exp(xi)`` for per-sample twists ``xi`` ``(N, 6)`` and per-segment poses
-    ``start`` ``(K, 4, 4)``: a weighted sum of ``start @ EXP_BASIS``, so a sample costs its 14
-    weights and no 4x4 product (see :func:`blend`); a chunk of samples at a time, in cache."""
+    ``start`` ``(K, 4, 4)``, in quaternion form (:mod:`camlie.soa`: :func:`camlie.soa.exp`, then
+    the product with the start's quaternion and translation), a chunk of samples at a time, in
+    cache; elementwise, so a sample's bits do not depend on the samples computed with it."""
+    from camlie import soa
+
     xi = np.asarray(xi, dtype=float)
-    terms = np.einsum("sij,kjl->skil", np.asarray(start, dtype=float).reshape(-1, 4, 4), EXP_BASIS).reshape(-1, 14, 16)
-    out = np.empty((len(xi), 4, 4))
-    for lo in range(0, len(xi), _CHUNK):
-        part = xi[lo : lo + _CHUNK]
-        out[lo : lo + _CHUNK] = blend(_exp_weights(part), terms, None if segment is None else segment[lo : lo + _CHUNK])
+    v0, w0, t0 = soa.from_matrices(np.asarray(start, dtype=float).reshape(-1, 4, 4))
+    n = len(xi)
+    out = np.empty((n, 4, 4))
+    out[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
+    for lo in range(0, n, _EXP_CHUNK):
+        hi = min(lo + _EXP_CHUNK, n)
+        k = np.zeros(hi - lo, dtype=int) if segment is None else segment[lo:hi]
+        v, w, t = soa.compose((v0[:, k], w0[:, k], t0[:, k]), soa.exp(np.ascontiguousarray(xi[lo:hi].T)))
+        soa.write_matrices(v, w, t, out[lo:hi])
     return out
 
 
-def _exp_weights(xi: np.ndarray) -> np.ndarray:
-    """The weights of :data:`EXP_BASIS` in ``exp(xi)``, ``(N, 14)``."""
-    phi = xi[:, 3:]
-    theta = np.linalg.norm(phi, axis=-1)
-    a, b, _ = so3.coefficients(theta)
-    weights = np.empty((len(xi), 14))
-    weights[:, 0] = np.cos(theta)
-    weights[:, 1:4] = a[:, None] * phi
-    bphi = b[:, None] * phi
-    weights[:, 4:7] = bphi * phi
-    weights[:, 7] = bphi[:, 0] * phi[:, 1]
-    weights[:, 8] = bphi[:, 0] * phi[:, 2]
-    weights[:, 9] = bphi[:, 1] * phi[:, 2]
-    weights[:, 10:13] = exp_translation(xi)
-    weights[:, 13] = 1.0
-    return weights
+_EXP_CHUNK = 1 << 13
+"""Samples per chunk of :func:`exp_at`: its temporaries stay in cache."""
 
 
 def geodesic(

@@ -30,72 +30,45 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie import so3
+from camlie import soa
 
 CHUNK = 1 << 13
 """Frames evaluated together: the construction's temporaries for them stay in cache."""
-RUN = 256
-"""A segment with at least this many frames in a chunk uses its constants as scalars, not gathered."""
-_TINY = 1e-100
-"""Below this ``|v|`` (half-angle sine) the cross terms, of size ``|v| |t|``, are dropped."""
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    np.subtract(a[1] * b[2], a[2] * b[1], out=out[0])
-    np.subtract(a[2] * b[0], a[0] * b[2], out=out[1])
-    np.subtract(a[0] * b[1], a[1] * b[0], out=out[2])
-    return out
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _qmul(v1: np.ndarray, w1: np.ndarray, v2: np.ndarray, w2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The quaternion product ``(v1, w1) (v2, w2)``."""
-    return w1 * v2 + w2 * v1 + _cross(v1, v2), w1 * w2 - _dot(v1, v2)
-
-
-def _rotate(v: np.ndarray, w: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``R(v, w) t = t + w u + v x u`` with ``u = 2 v x t``."""
-    u = _cross(v, t)
-    u += u
-    return t + w * u + _cross(v, u)
-
-
-def _compose(a: tuple, b: tuple) -> tuple:
-    """The pose product ``a b`` of poses ``(v, w, t)`` (``t`` is ``None`` for rotations alone)."""
-    v, w = _qmul(a[0], a[1], b[0], b[1])
-    return v, w, None if a[2] is None else a[2] + _rotate(a[0], a[1], b[2])
+RUN = 512
+"""A segment with at least this many frames in a row uses its constants as scalars, not gathered."""
+LEG = {"axis": slice(0, 3), "half": slice(3, 4), "sinh": slice(4, 5), "cosh": slice(5, 6),
+       "rho": slice(6, 9), "w1": slice(9, 12), "w2": slice(12, 15)}
+"""Rows of a control leg's constants: its unit axis, half angle and its sine and cosine; for
+``lie``, the translation ``rho`` and ``phi x rho / theta^2``, ``phi x (phi x rho) / theta^3``."""
 
 
 class _Power:
     """A pose ``X`` prepared for its powers ``X^u``: the sign making ``w >= 0``, ``|v|``, the half
-    angle and (with a translation) ``v x t``, ``v x (v x t)``."""
+    angle ``alpha`` and (with a translation) ``v x t``, ``v x (v x t)``."""
 
     def __init__(self, x: tuple) -> None:
         v, w, t = x
         sign = np.copysign(1.0, w)
         self.v, self.w, self.t = v * sign, np.abs(w), t
-        self.norm = np.sqrt(_dot(self.v, self.v))
+        self.norm = np.sqrt(soa.dot(self.v, self.v))
         self.alpha = np.arctan2(self.norm, self.w)
-        self.inv = 1.0 / np.maximum(self.norm, _TINY)
-        self.big = self.norm > _TINY
+        self.inv = (self.norm > soa.TINY) / np.maximum(self.norm, soa.TINY)
         if t is not None:
-            self.vt = _cross(self.v, t)
-            self.vvt = _cross(self.v, self.vt)
+            self.vt = soa.cross(self.v, t)
+            self.vvt = soa.cross(self.v, self.vt)
 
-    def at(self, u: np.ndarray | float, sin: np.ndarray, cos: np.ndarray) -> tuple:
-        """``X^u`` from ``sin(u alpha)``, ``cos(u alpha)``."""
-        r = sin * self.inv
+    def at(self, u: np.ndarray, sin: np.ndarray, cos: np.ndarray, part: slice = slice(None)) -> tuple:
+        """``X^u`` (of the batch's ``part``) from ``sin(u alpha)``, ``cos(u alpha)``."""
+        inv, v = self.inv[part], self.v[part]
+        r = sin * inv
         if self.t is None:
-            return r * self.v, cos, None
-        late = sin * self.w - cos * self.norm  # sin((u - 1) alpha)
-        back = cos * self.w + sin * self.norm  # cos((u - 1) alpha)
-        g1 = np.where(self.big, r * late * self.inv, 0.0)
-        g2 = np.where(self.big, (r * back - u) * self.inv * self.inv, 0.0)
-        return r * self.v, cos, u * self.t + g1 * self.vt - g2 * self.vvt
+            return r * v, cos, None
+        w, norm = self.w[part], self.norm[part]
+        late = sin * w - cos * norm  # sin((u - 1) alpha)
+        back = cos * w + sin * norm  # cos((u - 1) alpha)
+        g1 = r * late * inv
+        g2 = (r * back - u) * (inv * inv)
+        return r * v, cos, u * self.t[part] + g1 * self.vt[part] - g2 * self.vvt[part]
 
     def power(self, u: np.ndarray) -> tuple:
         angle = u * self.alpha
@@ -114,121 +87,85 @@ class Construction:
     def __init__(self, starts: tuple[np.ndarray, ...], legs: list[np.ndarray], screw: bool) -> None:
         self.screw = screw
         rows: list[np.ndarray] = []
-        q0 = so3.quat_from_matrix(starts[0][:, :3, :3])  # (S, 4), (x, y, z, w)
-        v0, w0 = q0[:, :3].T, q0[:, 3]
         for leg in legs:
             phi = leg[:, 3:]
             theta = np.linalg.norm(phi, axis=-1)
-            safe = np.where(theta > _TINY, theta, 1.0)
-            axis = np.where(theta > _TINY, 1.0, 0.0)[:, None] * phi / safe[:, None]
+            big = theta > soa.TINY
+            inv = np.where(big, 1.0, 0.0) / np.where(big, theta, 1.0)
             half = 0.5 * theta
-            rows += [axis.T, half[None], np.sin(half)[None], np.cos(half)[None]]
+            rows += [(inv[:, None] * phi).T, half[None], np.sin(half)[None], np.cos(half)[None]]
             if screw:
                 rho = leg[:, :3]
                 phi_rho = np.cross(phi, rho)
-                rows += [rho.T, (phi_rho / safe[:, None] ** 2).T, (np.cross(phi, phi_rho) / safe[:, None] ** 3).T]
-        rows += [v0, w0[None], starts[0][:, :3, 3].T]
+                rows += [rho.T, (phi_rho * (inv * inv)[:, None]).T, (np.cross(phi, phi_rho) * (inv * inv * inv)[:, None]).T]
+        self.leg_rows = sum(len(r) for r in rows) // 3
+        rows += list(soa.from_matrices(starts[0]))
         if not screw:
-            rows += [s[:, :3, 3].T for s in starts[1:]] + [leg[:, :3].T for leg in legs]
+            rows += [x[:, :3, 3].T for x in starts[1:]] + [leg[:, :3].T for leg in legs]
         self.table = np.ascontiguousarray(np.vstack(rows))
-        self._layout()
-
-    def _layout(self) -> None:
-        """Row slices of :attr:`table` for each constant."""
-        names: list[tuple[str, int]] = []
-        for j in range(3):
-            names += [(f"axis{j}", 3), (f"half{j}", 1), (f"sinh{j}", 1), (f"cosh{j}", 1)]
-            if self.screw:
-                names += [(f"rho{j}", 3), (f"w1_{j}", 3), (f"w2_{j}", 3)]
-        names += [("v0", 3), ("w0", 1), ("t0", 3)]
-        if not self.screw:
-            names += [("c1", 3), ("c2", 3), ("d0", 3), ("d1", 3), ("d2", 3)]
-        self.rows: dict[str, slice | int] = {}
-        at = 0
-        for name, size in names:
-            self.rows[name] = slice(at, at + size) if size == 3 else at
-            at += size
 
     def __call__(self, segment: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """The poses ``(N, 4, 4)`` at local parameters ``s`` of segments ``segment``."""
+        """The poses ``(N, 4, 4)`` at local parameters ``s`` of segments ``segment``: a run of
+        frames on one segment with its constants as scalars, short runs together with their
+        constants gathered, at most :data:`CHUNK` frames at a time."""
         n = len(s)
         out = np.empty((n, 4, 4))
         out[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
-        for lo in range(0, n, CHUNK):
-            hi = min(lo + CHUNK, n)
-            seg = segment[lo:hi]
-            bounds = np.concatenate([[0], np.flatnonzero(np.diff(seg)) + 1, [hi - lo]])
-            if (hi - lo) >= RUN * (len(bounds) - 1):  # long runs: one segment's constants as scalars
-                for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
-                    k = int(seg[a])
-                    self._evaluate(self.table[:, k : k + 1], s[lo + a : lo + b], out[lo + a : lo + b])
+        ends = np.append(np.flatnonzero(np.diff(segment)) + 1, n)  # where each run ends
+        lo = 0
+        while lo < n:
+            end = int(ends[np.searchsorted(ends, lo, side="right")])
+            if end - lo >= RUN:
+                hi = min(end, lo + CHUNK)
+                k = int(segment[lo])
+                self._evaluate(self.table[:, k : k + 1], s[lo:hi], out[lo:hi])
             else:
-                self._evaluate(self.table[:, seg], s[lo:hi], out[lo:hi])
+                hi = min(lo + CHUNK, n)
+                self._evaluate(self.table[:, segment[lo:hi]], s[lo:hi], out[lo:hi])
+            lo = hi
         return out
 
-    def _leg(self, c: np.ndarray, j: int, u: np.ndarray, sin: np.ndarray, cos: np.ndarray) -> tuple:
-        """``E_j(u)`` from ``sin(u theta_j / 2)``, ``cos(u theta_j / 2)``."""
-        r = self.rows
-        v = sin * c[r[f"axis{j}"]]
+    def _legs(self, c: np.ndarray, u: np.ndarray, sin: np.ndarray, cos: np.ndarray) -> tuple:
+        """``E_j(u)`` for the legs ``c`` (a batch) from ``sin(u theta_j / 2)``, ``cos(u theta_j / 2)``."""
+        v = sin * c[:, LEG["axis"]]
         if not self.screw:
             return v, cos, None
-        sin2 = 2.0 * sin
-        t = u * c[r[f"rho{j}"]] + (sin2 * sin) * c[r[f"w1_{j}"]] + (2.0 * u * c[r[f"half{j}"]] - sin2 * cos) * c[r[f"w2_{j}"]]
+        sin2 = sin + sin
+        t = u * c[:, LEG["rho"]] + (sin2 * sin) * c[:, LEG["w1"]] + (2.0 * u * c[:, LEG["half"]] - sin2 * cos) * c[:, LEG["w2"]]
         return v, cos, t
 
     def _evaluate(self, c: np.ndarray, s: np.ndarray, out: np.ndarray) -> None:
-        r = self.rows
+        s = s[None]
         late = 1.0 - s
-        legs = []
-        for j in range(3):
-            angle = s * c[r[f"half{j}"]]
-            legs.append((np.sin(angle), np.cos(angle)))
-        e0 = self._leg(c, 0, s, *legs[0])
-        e1 = self._leg(c, 1, s, *legs[1])
-        e2 = self._leg(c, 2, s, *legs[2])
-        f = []
-        for j in range(2):  # E_j(1 - s) from E_j(s): sin and cos of half_j - s half_j
-            sin, cos = legs[j]
-            sh, ch = c[r[f"sinh{j}"]], c[r[f"cosh{j}"]]
-            f.append(self._leg(c, j, late, sh * cos - ch * sin, ch * cos + sh * sin))
-        x0 = _Power(_compose(f[0], e1))
-        x1 = _Power(_compose(f[1], e2))
-        angle = s * x0.alpha
+        rows = 3 * self.leg_rows
+        legs = c[:rows].reshape(3, self.leg_rows, -1)
+        angle = s * legs[:, LEG["half"]]
         sin, cos = np.sin(angle), np.cos(angle)
-        x0s = x0.at(s, sin, cos)
-        x0late = x0.at(late, x0.norm * cos - x0.w * sin, x0.w * cos + x0.norm * sin)
-        y = _Power(_compose(x0late, x1.power(s)))
-        local = _compose(_compose(e0, x0s), y.power(s))
-        v0, w0 = c[r["v0"]], c[r["w0"]]
-        v, w = _qmul(v0, w0, local[0], local[1])
-        _write_rotation(v, w, out)
-        if self.screw:
-            out[:, :3, 3] = (c[r["t0"]] + _rotate(v0, w0, local[2])).T
-        else:
-            out[:, :3, 3] = _centres(c, r, s, late).T
+        e = self._legs(legs, s, sin, cos)
+        sh, ch = legs[:2, LEG["sinh"]], legs[:2, LEG["cosh"]]  # E_j(1 - s): sin, cos of half_j - s half_j
+        f = self._legs(legs[:2], late, sh * cos[:2] - ch * sin[:2], ch * cos[:2] + sh * sin[:2])
+        x = _Power(soa.compose(f, tuple(None if p is None else p[1:] for p in e)))
+        angle = s * x.alpha
+        sin, cos = np.sin(angle), np.cos(angle)
+        xs = x.at(s, sin, cos)
+        first = slice(0, 1)
+        x0late = x.at(late, x.norm[first] * cos[first] - x.w[first] * sin[first],
+                      x.w[first] * cos[first] + x.norm[first] * sin[first], first)
+        y = _Power(soa.compose(x0late, tuple(None if p is None else p[1] for p in xs)))
+        local = soa.compose(soa.compose(tuple(None if p is None else p[0] for p in e),
+                                        tuple(None if p is None else p[0] for p in xs)), y.power(s))
+        start = c[rows : rows + 3], c[rows + 3 : rows + 4], c[rows + 4 : rows + 7]
+        v, w, t = soa.compose(start if self.screw else (start[0], start[1], None), local)
+        v, w = v.reshape(3, -1), w.reshape(1, -1)
+        soa.write_matrices(v, w, None if t is None else t.reshape(3, -1), out)
+        if not self.screw:
+            out[:, :3, 3] = _centres(c[rows + 4 :], s).T
 
 
-def _centres(c: np.ndarray, r: dict, s: np.ndarray, late: np.ndarray) -> np.ndarray:
-    """De Casteljau on the control centres, lerps as ``quaternion``'s ``between`` makes them."""
-    level = [c[r[p]] + s * c[r[d]] for p, d in (("t0", "d0"), ("c1", "d1"), ("c2", "d2"))]
+def _centres(c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """De Casteljau on the control centres ``c`` (rows: ``c_0, c_1, c_2`` and the legs), lerps as
+    ``quaternion``'s ``between`` makes them."""
+    level = [c[3 * j : 3 * j + 3] + s * c[9 + 3 * j : 12 + 3 * j] for j in range(3)]
     while len(level) > 1:
         level = [a + s * (b - a) for a, b in zip(level[:-1], level[1:])]
     return level[0]
-
-
-def _write_rotation(v: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
-    """The rotation matrices of unit quaternions ``(v, w)`` into ``out[:, :3, :3]``."""
-    x, y, z = v
-    x2, y2, z2 = x + x, y + y, z + z
-    xx, yy, zz = x * x2, y * y2, z * z2
-    xy, xz, yz = x * y2, x * z2, y * z2
-    wx, wy, wz = w * x2, w * y2, w * z2
-    out[:, 0, 0] = 1.0 - (yy + zz)
-    out[:, 0, 1] = xy - wz
-    out[:, 0, 2] = xz + wy
-    out[:, 1, 0] = xy + wz
-    out[:, 1, 1] = 1.0 - (xx + zz)
-    out[:, 1, 2] = yz - wx
-    out[:, 2, 0] = xz - wy
-    out[:, 2, 1] = yz + wx
-    out[:, 2, 2] = 1.0 - (xx + yy)

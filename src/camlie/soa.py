@@ -1,0 +1,96 @@
+"""Rotations and rigid motions as structures of arrays, for kernels over many frames.
+
+A rotation is a unit quaternion ``(v, w)``: ``v`` its vector part ``(..., 3, n)``, ``w`` its
+scalar part ``(..., 1, n)`` (scalars keep a vector axis of 1, so they broadcast against vectors;
+``n`` may be 1, a constant broadcast over the frames; ``...`` a batch of several at once); a pose
+``[[R, t], [0, 1]]`` is ``(v, w, t)`` with ``t`` ``(..., 3, n)``. Every function is elementwise over the frames (no
+reduction, no matrix product), so a frame's bits do not depend on the frames computed with it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TINY = 1e-100
+"""Below this angle (or half-angle sine) terms of size ``angle * |t|`` are dropped."""
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` along the vector axis."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    a0, a1, a2 = a[..., 0:1, :], a[..., 1:2, :], a[..., 2:3, :]
+    b0, b1, b2 = b[..., 0:1, :], b[..., 1:2, :], b[..., 2:3, :]
+    np.subtract(a1 * b2, a2 * b1, out=out[..., 0:1, :])
+    np.subtract(a2 * b0, a0 * b2, out=out[..., 1:2, :])
+    np.subtract(a0 * b1, a1 * b0, out=out[..., 2:3, :])
+    return out
+
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a . b`` along the vector axis, summed in order (a scalar, ``(..., 1, n)``)."""
+    return a[..., 0:1, :] * b[..., 0:1, :] + a[..., 1:2, :] * b[..., 1:2, :] + a[..., 2:3, :] * b[..., 2:3, :]
+
+
+def multiply(v1: np.ndarray, w1: np.ndarray, v2: np.ndarray, w2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The quaternion product ``(v1, w1) (v2, w2)`` (Hamilton)."""
+    return w1 * v2 + w2 * v1 + cross(v1, v2), w1 * w2 - dot(v1, v2)
+
+
+def rotate(v: np.ndarray, w: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``R(v, w) t = t + w u + v x u`` with ``u = 2 v x t``."""
+    u = cross(v, t)
+    u += u
+    return t + w * u + cross(v, u)
+
+
+def compose(a: tuple, b: tuple) -> tuple:
+    """The product ``a b`` of poses ``(v, w, t)``; with ``t`` ``None``, of rotations alone."""
+    v, w = multiply(a[0], a[1], b[0], b[1])
+    return v, w, None if a[2] is None else a[2] + rotate(a[0], a[1], b[2])
+
+
+def exp(xi: np.ndarray) -> tuple:
+    """The pose ``exp(xi)`` of twists ``xi = (rho, phi)`` ``(6, n)``: ``(sin(th/2) phi/th,
+    cos(th/2))`` and ``V rho = rho + B phi x rho + C phi x (phi x rho)`` with ``B = 2 sin^2(th/2)/th^2``,
+    ``C = (th - sin th)/th^3`` (their cancellation at small angles is matched by the size of the
+    vectors they scale, so the translation's error stays at the rounding of ``rho``)."""
+    rho, phi = xi[..., :3, :], xi[..., 3:, :]
+    theta = np.sqrt(dot(phi, phi))
+    half = 0.5 * theta
+    sin, cos = np.sin(half), np.cos(half)
+    inv = (theta > TINY) / np.maximum(theta, TINY)
+    scaled = sin * inv
+    phi_rho = cross(phi, rho)
+    b = 2.0 * scaled * scaled
+    c = (theta - 2.0 * sin * cos) * (inv * inv * inv)
+    return phi * scaled, cos, rho + b * phi_rho + c * cross(phi, phi_rho)
+
+
+def from_matrices(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(v, w, t)`` of poses ``(K, 4, 4)``: ``v`` ``(3, K)``, ``w`` ``(1, K)``, ``t`` ``(3, K)``."""
+    from camlie import so3
+
+    q = so3.quat_from_matrix(poses[:, :3, :3])
+    return np.ascontiguousarray(q[:, :3].T), np.ascontiguousarray(q[:, 3:].T), np.ascontiguousarray(poses[:, :3, 3].T)
+
+
+def write_matrices(v: np.ndarray, w: np.ndarray, t: np.ndarray | None, out: np.ndarray) -> None:
+    """The rotation matrices of unit quaternions ``(v, w)`` (``(3, n)``, ``(1, n)``) into
+    ``out[:, :3, :3]`` and the translations ``t`` (when given) into ``out[:, :3, 3]``."""
+    x, y, z = v
+    w = w[0]
+    x2, y2, z2 = x + x, y + y, z + z
+    xx, yy, zz = x * x2, y * y2, z * z2
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    out[:, 0, 0] = 1.0 - (yy + zz)
+    out[:, 0, 1] = xy - wz
+    out[:, 0, 2] = xz + wy
+    out[:, 1, 0] = xy + wz
+    out[:, 1, 1] = 1.0 - (xx + zz)
+    out[:, 1, 2] = yz - wx
+    out[:, 2, 0] = xz - wy
+    out[:, 2, 1] = yz + wx
+    out[:, 2, 2] = 1.0 - (xx + yy)
+    if t is not None:
+        out[:, :3, 3] = t.T
