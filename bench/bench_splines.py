@@ -48,7 +48,7 @@ from camlie.spline import interpolate  # noqa: E402
 
 TOLERANCE = 1e-9  # keys hit: max abs difference of the 4x4 poses
 ANGLE_LIMIT = 1e-6  # rad: camlie quaternion c2 (chord ends) vs scipy RotationSpline, beyond this it is a bug
-TARGET_EVAL = 1.0  # camlie frames/s >= scipy's decoupled route's
+TARGET_EVAL = 1.5  # camlie frames/s >= 1.5x scipy's decoupled route's (issue 9)
 TARGET_SOLVE = 1.0  # s: the c2 solve through 10,000 keys
 SOLVE_KEYS = (10, 100, 1_000, 10_000)
 UP = np.array([0.0, 1.0, 0.0])
@@ -188,27 +188,27 @@ def figure_evaluation(args: argparse.Namespace, table: Table) -> tuple[bool, lis
           f"{args.frames:,} frames evenly spaced from the first key time to the last, both included.\n")
     n = args.frames
     frame_times = np.linspace(key_times[0], key_times[-1], n)
-    runs = {  # label: (method, curve, ends)
-        "lie catmull-rom": ("lie", "catmull-rom", "natural"),
-        "lie c2": ("lie", "c2", "natural"),
-        "quaternion c2 ends=chord (ref)": ("quaternion", "c2", "chord"),
+    runs = {  # label: (method, curve, ends, target)
+        "lie catmull-rom": ("lie", "catmull-rom", "natural", TARGET_EVAL),
+        "quaternion catmull-rom": ("quaternion", "catmull-rom", "natural", TARGET_EVAL),
+        "lie c2": ("lie", "c2", "natural", TARGET_EVAL),
+        "quaternion c2 ends=chord (ref)": ("quaternion", "c2", "chord", None),
     }
     warned: dict[str, list[str]] = {label: [] for label in runs}
     jobs = [quiet(lambda m=m, c=c, e=e: interpolate(keys, frames=n, method=m, curve=c, ends=e), warned[label])
-            for label, (m, c, e) in runs.items()]
+            for label, (m, c, e, _) in runs.items()]
     timings, results = best_of(args.repeat, *jobs, lambda: scipy_decoupled(key_times, poses, frame_times))
     *t_camlie, t_scipy = timings
     *paths, reference = results
 
     correct = True
     notes = []
-    for (label, (m, c, e)), t, path in zip(runs.items(), t_camlie, paths):
+    for (label, (m, c, e, target)), t, path in zip(runs.items(), t_camlie, paths):
         same_times = np.array_equal(path.times, frame_times)
         error = key_errors(keys, m, c, e)
         ok = error < TOLERANCE and same_times
         correct &= ok
         ratio = t_scipy / t
-        target = TARGET_EVAL if m == "lie" else None
         table.add(
             f"1 {label} vs scipy RotationSpline + CubicSpline", fmt_s(t), f"{n / t / 1e6:.2f} M/s", fmt_s(t_scipy),
             f"{n / t_scipy / 1e6:.2f} M/s", f"{ratio:.2f}x",
@@ -218,7 +218,7 @@ def figure_evaluation(args: argparse.Namespace, table: Table) -> tuple[bool, lis
             notes.append(f"{label}: camlie warned ({len(warned[label])} warnings in {args.repeat} runs): {warned[label][0]}")
 
     # camlie's decoupled c2 with scipy's end condition is scipy's RotationSpline + clamped CubicSpline
-    quaternion_path = paths[2].poses
+    quaternion_path = paths[list(runs).index("quaternion c2 ends=chord (ref)")].poses
     angle_diff = angles_between(quaternion_path[:, :3, :3], reference[:, :3, :3])
     clamped = scipy_decoupled(key_times, poses, frame_times, clamped=True)
     centre_diff = float(np.max(np.abs(quaternion_path[:, :3, 3] - clamped[:, :3, 3])))

@@ -70,7 +70,9 @@ def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np
 
 class CatmullRom(Curve):
     """De Casteljau on each segment: three geodesics along fixed control legs (fitted once), then
-    two levels of geodesics between the moving points."""
+    two levels of geodesics between the moving points. For the rigid methods the construction is
+    evaluated by :class:`~camlie.curves.casteljau.Construction` (quaternions, per-segment
+    constants made here); ``linear`` and the jets use the methods' own geodesics."""
 
     def __init__(self, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> None:
         super().__init__(method, points, knots, up, shape)
