@@ -35,6 +35,8 @@ TOLERANCE = 1e-10
 """The rates are settled when no component changes by more than this times (1 + its size). The
 central difference behind ``delta`` is good to about 1e-11, so a tighter tolerance is not reached."""
 MAX_ITERATIONS = 100
+CHUNK = 1 << 13
+"""Samples evaluated together: their cubics stay in cache."""
 _STEP = 1e-5
 """Step of the central difference for ``delta`` (its error is about _STEP^2)."""
 
@@ -140,9 +142,15 @@ class C2(Curve):
         self.h = h
 
     def __call__(self, taus: np.ndarray) -> np.ndarray:
+        """``exp_at`` of the cubics, made :data:`CHUNK` samples at a time (elementwise, so a
+        sample's bits do not depend on the samples evaluated with it)."""
         segment, s = locate(self.knots, taus)
-        tau = (s * self.h[segment])[:, None]
-        p = tau * (self.start[segment] + tau * (self.quadratic[segment] + tau * self.cubic[segment]))
+        p = np.empty((len(taus), self.start.shape[1]))
+        for lo in range(0, len(taus), CHUNK):
+            part = slice(lo, lo + CHUNK)
+            k = segment[part]
+            tau = (s[part] * self.h[k])[:, None]
+            p[part] = tau * (self.start[k] + tau * (self.quadratic[k] + tau * self.cubic[k]))
         return self.method.exp_at(self.points[:-1], p, segment)
 
     def jet(self, taus: np.ndarray) -> Jet:

@@ -11,7 +11,8 @@ per segment, and every point in world coordinates, so a ``between`` needs no rot
   + (s th - sin(s th)) R_j w_2)``, with ``n_j`` the leg's unit axis, ``w_1 = phi x rho / th^2`` and
   ``w_2 = phi x (phi x rho) / th^3`` (``lie``; ``quaternion`` moves the centre by ``s dC``);
 - ``between(A, B, u)``: with ``Z = q_B q_A^*`` (the relative rotation in world axes, sign
-  making ``w >= 0``: the log's angle in ``[0, pi]``), ``alpha = atan2(|v|, w)`` its half angle and
+  making ``w >= 0``: the log's angle in ``[0, pi]``), ``alpha = atan2(|v|, w) = 2 atan(|v| / (1 + w))``
+  its half angle and
   ``d = t_B - t_A``, the rotation is ``Z^u q_A``, ``Z^u = (sin(u alpha) v/|v|, cos(u alpha))``,
   and (``lie``, the screw ``V(u phi) u V(phi)^-1`` being ``u`` along the axis and
   ``(e^(i u theta) - 1)/(e^(i theta) - 1) = e^(i (u-1) alpha) sin(u alpha)/sin(alpha)`` across it)
@@ -118,7 +119,7 @@ class Construction:
         v *= sign
         w = np.abs(w)
         norm = np.sqrt(soa.dot(v, v))
-        alpha = np.arctan2(norm, w)
+        alpha = 2.0 * np.arctan(norm / (1.0 + w))  # atan2(|v|, w), w >= 0: half of it, by its tangent
         angle = u * alpha
         sin, cos = np.sin(angle), np.cos(angle)
         inv = (norm > soa.TINY) / np.maximum(norm, soa.TINY)
