@@ -22,7 +22,7 @@ from typing import Literal, overload
 import numpy as np
 
 from camlie import axes as axes_mod
-from camlie import se3
+from camlie import se3, so3
 from camlie import timing as clock
 from camlie.choices import ENDS as ENDS  # the choices' values, defined in camlie.choices
 from camlie.choices import SPEEDS as SPEEDS
@@ -164,8 +164,6 @@ class CameraSpline:
     def _warn_not_rigid(self) -> None:
         """Say once, when fitted, how far from rigid the path gets: the largest ``|R^T R - I|`` over
         ``RIGIDITY_PROBES`` points a segment (the same whatever frames are asked for later)."""
-        from camlie import so3
-
         knots = self.schedule.knots
         probes = (knots[:-1, None] + np.diff(knots)[:, None] * np.linspace(0, 1, RIGIDITY_PROBES)).ravel()
         error = so3.orthonormality_error(self._fitted(probes)[:, :3, :3])
