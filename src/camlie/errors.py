@@ -57,6 +57,27 @@ def spelled_as_flags(flags: Mapping[str, str]) -> Iterator[None]:
         _FLAGS.reset(token)
 
 
+_FIRST_FRAME: ContextVar[int] = ContextVar("camlie_first_frame", default=0)
+"""The number, in the whole path, of the first frame being evaluated (a chunk's start)."""
+
+
+def frame_number(index: int) -> int:
+    """Frame ``index`` of the times being evaluated as the whole path numbers it, for a message:
+    the index itself, or under :func:`frames_from` counted from that chunk's first frame."""
+    return _FIRST_FRAME.get() + int(index)
+
+
+@contextmanager
+def frames_from(first: int) -> Iterator[None]:
+    """Within this block the frames evaluated are the path's frames ``first``, ``first + 1``, ...
+    (a chunk of a long path, :class:`camlie.path.PathFrames`): messages number them so."""
+    token = _FIRST_FRAME.set(first)
+    try:
+        yield
+    finally:
+        _FIRST_FRAME.reset(token)
+
+
 @contextmanager
 def warnings_named(source: str, *others: str) -> Iterator[None]:
     """Within this block, a :class:`CamlieWarning` that does not start with the name of ``source``

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from camlie.errors import InputError, shown_time
+from camlie.errors import InputError, frame_number, shown_time
 from camlie.keyframes import look_at_rotations
 
 ORIENTS = ("keys", "target", "path")
@@ -29,10 +29,10 @@ def aim(centres: np.ndarray, targets: np.ndarray, up: np.ndarray, times: np.ndar
     stopped = size <= 1e-9 * max(float(np.median(size)), 1e-300)
     if np.any(stopped):
         i = int(np.flatnonzero(stopped)[0])
-        raise InputError(f"at t = {shown_time(times[i])} s (frame {i}) {what} is zero, so the camera has no direction to look along")
+        raise InputError(f"at t = {shown_time(times[i])} s (frame {frame_number(i)}) {what} is zero, so the camera has no direction to look along")
     up = np.asarray(up, dtype=float) / np.linalg.norm(up)
     vertical = np.linalg.norm(np.cross(forward / size[:, None], up), axis=-1) < 1e-9
     if np.any(vertical):
         i = int(np.flatnonzero(vertical)[0])
-        raise InputError(f"at t = {shown_time(times[i])} s (frame {i}) {what} is straight along the world up, so the camera cannot be kept level")
+        raise InputError(f"at t = {shown_time(times[i])} s (frame {frame_number(i)}) {what} is straight along the world up, so the camera cannot be kept level")
     return look_at_rotations(centres, targets, up, "opengl")

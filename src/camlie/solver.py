@@ -114,19 +114,8 @@ def interpolate(
         distances = step_lengths(solver, points[:-1], points[1:], length_scale)
     plan = clock.schedule(keys.times, holds, count, duration=duration, timing=timing, distances=distances,
                            loop_seconds=loop_seconds, closed=loop)
-    if times is None and frames is None and fps is None and keys.fps is not None:  # the file's own frames
-        steps = max(2, int(np.ceil((plan.end - plan.start) * keys.fps * (1 - 1e-12))))
-        times = clock.sample_times(np.array([plan.start, plan.end]), fps=keys.fps)[:steps]
-        warnings.warn(f"frames at the keys' file's {keys.fps:g} fps, as nerfstudio renders them: {steps} over "
-                      f"{plan.end - plan.start:g} s, the end one step after the last ({option('frames')} or "
-                      f"{option('fps')} for others)", CamlieNotice, stacklevel=2)
-    elif times is None:
-        if loop and open_seam and frames is not None:  # n frames, the seam's step after the last
-            times = clock.sample_times(np.array([plan.start, plan.end]), frames + 1, None)[:-1]
-        else:
-            times = clock.sample_times(np.array([plan.start, plan.end]), frames, fps)
-            if loop and open_seam:
-                times = times[:-1]
+    if times is None:
+        times = frame_times(keys, plan.start, plan.end, frames, fps, open_seam=loop and open_seam).between(0)
     else:
         times = np.asarray(times, dtype=float)
     motion = plan.motion_time(clock.ease(times, plan.start, plan.end, ease))
@@ -167,6 +156,26 @@ def interpolate(
                       raw_extrinsics=raw, key_times=clock.unease(passed, plan.start, plan.end, ease),
                       length_scale=length_scale, size=keys.size, keys=keys)
     return path.to_axes(axes or keys.axes)
+
+
+def frame_times(keys: Keyframes, start: float, end: float, frames: int | None = None, fps: float | None = None, *,
+                open_seam: bool = False) -> clock.FrameTimes:
+    """The frame times of :func:`interpolate` over ``[start, end]``, made a piece at a time: ``frames``
+    evenly, or ``fps`` per second; with neither, the keys' file's own frames where it has a frame
+    rate (``keys.fps``, with a notice), else 30 per second. ``open_seam`` (a loop's) leaves out
+    the last frame; with ``frames``, the ``frames`` are then evenly spaced up to one step before the end."""
+    span = np.array([start, end])
+    if frames is None and fps is None and keys.fps is not None:  # the file's own frames
+        steps = max(2, int(np.ceil((end - start) * keys.fps * (1 - 1e-12))))
+        own = clock.frame_grid(span, fps=keys.fps).head(steps)
+        warnings.warn(f"frames at the keys' file's {keys.fps:g} fps, as nerfstudio renders them: {steps} over "
+                      f"{end - start:g} s, the end one step after the last ({option('frames')} or "
+                      f"{option('fps')} for others)", CamlieNotice, stacklevel=3)
+        return own
+    if open_seam and frames is not None:  # n frames, the seam's step after the last
+        return clock.frame_grid(span, frames + 1, None).head(frames)
+    grid = clock.frame_grid(span, frames, fps)
+    return grid.head(len(grid) - 1) if open_seam else grid
 
 
 def step_lengths(method: Method, a: np.ndarray, b: np.ndarray, length_scale: float) -> np.ndarray:

@@ -19,7 +19,7 @@ the keys themselves.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -62,6 +62,11 @@ def key_times(times: np.ndarray | None, count: int, duration: float | None = Non
 
 def sample_times(keys: np.ndarray, frames: int | None = None, fps: float | None = None) -> np.ndarray:
     """The frame times over ``[keys[0], keys[-1]]``: ``frames`` evenly, else ``fps`` per second (default 30)."""
+    return frame_grid(keys, frames, fps).between(0)
+
+
+def frame_grid(keys: np.ndarray, frames: int | None = None, fps: float | None = None) -> FrameTimes:
+    """:func:`sample_times`, as a :class:`FrameTimes` that makes them a piece at a time."""
     start, end = float(keys[0]), float(keys[-1])
     if frames is not None and fps is not None:
         raise InputError(f"give either {option('frames')} or {option('fps')}, not both")
@@ -70,9 +75,7 @@ def sample_times(keys: np.ndarray, frames: int | None = None, fps: float | None 
             raise InputError(f"{option('frames')} must be at least 2 (the first and the last key), not {frames}")
         if frames > MAX_FRAMES:
             raise InputError(f"{option('frames', frames)} is more than the {MAX_FRAMES:,} frames camlie makes at once")
-        times = np.linspace(start, end, frames)
-        times[-1] = end
-        return times
+        return FrameTimes(start, frames, step=float(np.subtract(end, start) / (frames - 1)), end=end)
     fps = DEFAULT_FPS if fps is None else fps
     if not np.isfinite(fps) or fps <= 0:
         raise InputError(f"{option('fps')} must be a positive number, not {fps:g}")
@@ -80,11 +83,38 @@ def sample_times(keys: np.ndarray, frames: int | None = None, fps: float | None 
     if steps > MAX_FRAMES:
         raise InputError(f"{option('fps', float(fps))} over {end - start:g} s is {steps:,.0f} frames, more than the {MAX_FRAMES:,} camlie makes at once")
     count = int(np.floor(steps * (1 + 1e-12))) + 1
-    times = start + np.arange(count) / fps
-    if end - times[-1] > 1e-9 * max(1.0, abs(end)):
-        times = np.append(times, end)
-    times[-1] = end
-    return times
+    on_grid = end - (start + (count - 1) / fps) <= 1e-9 * max(1.0, abs(end))
+    return FrameTimes(start, count if on_grid else count + 1, rate=float(fps), end=end)
+
+
+@dataclass(frozen=True)
+class FrameTimes:
+    """Frame times made a piece at a time, so that a long path never holds them all: ``count``
+    frames, frame ``i`` at ``i * step + start`` (as ``np.linspace`` makes them, bit for bit), or at
+    ``start + i / rate`` with a frame ``rate``; the last frame exactly at ``end`` where it is set."""
+
+    start: float
+    count: int
+    step: float = 0.0
+    rate: float | None = None
+    end: float | None = None
+
+    def __len__(self) -> int:
+        return self.count
+
+    def between(self, lo: int, hi: int | None = None) -> np.ndarray:
+        """The times of frames ``lo`` to ``hi`` (excluded; default: to the last)."""
+        hi = self.count if hi is None else min(hi, self.count)
+        index = np.arange(lo, max(lo, hi), dtype=float)
+        times = self.start + index / self.rate if self.rate is not None else index * self.step + self.start
+        if self.end is not None and hi == self.count and len(times):
+            times[-1] = self.end
+        return times
+
+    def head(self, count: int) -> FrameTimes:
+        """The first ``count`` frames (the last of them no longer pinned to ``end`` unless it is the last)."""
+        count = min(count, self.count)
+        return replace(self, count=count, end=self.end if count == self.count else None)
 
 
 def locate(keys: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

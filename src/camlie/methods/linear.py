@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 
 from camlie import se3, so3
-from camlie.errors import InputError, NotRigidWarning, option
+from camlie.errors import InputError, NotRigidWarning, frame_number, option
 from camlie.methods.base import Method
 
 
@@ -36,7 +36,7 @@ class Linear(Method):
         if np.any(singular):
             frame = int(np.flatnonzero(singular)[0])
             raise InputError(
-                f"method 'linear' lerps the matrices through a singular one at frame {frame} (keys half a turn apart), "
+                f"method 'linear' lerps the matrices through a singular one at frame {frame_number(frame)} (keys half a turn apart), "
                 f"so that frame has no camera pose; use {option('method', 'lie')} or {option('method', 'quaternion')}, "
                 "or add a key in between")
         error = so3.orthonormality_error(points[:, :3, :3])
@@ -44,7 +44,7 @@ class Linear(Method):
         if error[worst] > 1e-9:
             warnings.warn(
                 f"method 'linear' is not rigid: the largest orthonormality error |R^T R - I| is {error[worst]:.3g} "
-                f"(frame {worst}); the camera shrinks and shears between keys. CSV and TUM give the nearest rotation",
+                f"(frame {frame_number(worst)}); the camera shrinks and shears between keys. CSV and TUM give the nearest rotation",
                 NotRigidWarning, stacklevel=3)
         return np.linalg.inv(points), points
 
