@@ -363,7 +363,6 @@ def interp(
 ) -> None:
     """Interpolate keyframes into a dense camera path (CSV, JSON, TUM, NumPy, glTF, KITTI, COLMAP, NeRF, nerfstudio)."""
     from camlie.export import format_for, write
-    from camlie.solver import interpolate
 
     options = _path_keywords(locals(), [curve])
     fmt = format_for(output, format)
@@ -380,12 +379,36 @@ def interp(
         _say("warning", f"{keys} is a dataset's transforms.json, but nerfstudio renders a camera_path.json in the world of "
                         "its dataparser (re-oriented, centred and scaled); pass the model's --dataparser-transforms "
                         "dataparser_transforms.json, or the path lands off the scene")
-    with _naming(source):
-        path = interpolate(keyframes, frames, fps=fps, method=method, curve=curve, open_seam=open_seam, **options)
+    path = _path_frames(keyframes, source, frames, fps, method=method, curve=curve, open_seam=open_seam, **options)
     with _progress(len(path), output, fmt) as advance:
         write(path, output, format=fmt, axes=out_axes, progress=advance, size=dimensions, world_up=world_up, scene=scene, force=force)
     if output not in (None, "-") and sys.stderr.isatty():
         _say("note", f"wrote {len(path):,} frames ({method}, {curve}, {fmt}) to {output}")
+
+
+def _path_frames(keyframes: Any, source: str, frames: int | None, fps: float | None, *, open_seam: bool,
+                 **shape: Any) -> Any:
+    """interp's path as :class:`camlie.path.PathFrames`: its frame times and its curve evaluated at
+    each chunk's, so that no more than a chunk of frames is ever in memory. Errors and warnings
+    name the keys' file ``source``."""
+    from camlie.errors import InputError
+    from camlie.path import PathFrames
+    from camlie.solver import frame_times, interpolate
+
+    def evaluate(times: Any = None) -> Any:
+        with _naming(source):
+            return interpolate(keyframes, times=times, **shape)
+
+    with _naming(source):
+        try:  # the curve at the path's start and end: its metadata, and where its frames go
+            probe = interpolate(keyframes, 2, **shape)
+        except InputError:  # a frame there has no pose: the whole path says which one, numbered as the path's
+            probe = None
+        if probe is None:
+            return PathFrames.of(interpolate(keyframes, frames, fps=fps, open_seam=open_seam, **shape))
+        loop = keyframes.loop if shape["loop"] is None else shape["loop"]
+        times = frame_times(keyframes, probe.times[0], probe.times[-1], frames, fps, open_seam=loop and open_seam)
+    return PathFrames.evaluated(times, evaluate, like=probe)
 
 
 def _not_for(record: formats.Format, *, out_axes: str | None, size: str | None, world_up: str, scene: str | None,

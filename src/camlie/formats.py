@@ -69,6 +69,9 @@ class Format:
     """The function of :mod:`camlie.readers.sniff` that tells this format from a file's content."""
     progress_frames: int | None = None
     """Outputs of at least this many frames (about a second of writing) show a progress bar."""
+    streams: bool = False
+    """Its writer writes a path a chunk of frames at a time (a :class:`camlie.path.PathFrames`), in
+    memory that does not grow with the frames; the others get the whole :class:`camlie.path.CameraPath`."""
 
     @property
     def axes_text(self) -> str:
@@ -80,31 +83,31 @@ class Format:
 RECORDS: tuple[Format, ...] = (
     Format("tum", reader=("camlie.readers.tum", "parse"),
            writer="camlie.export.tum", axes="opencv", records_axes=True, write_axes="opencv",
-           read_suffixes=(".tum",), write_suffixes=(".tum", ".txt"), sniff="tum", progress_frames=200_000),
+           read_suffixes=(".tum",), write_suffixes=(".tum", ".txt"), sniff="tum", progress_frames=200_000, streams=True),
     Format("kitti", reader=("camlie.readers.kitti", "parse"), writer="camlie.export.kitti",
            axes="opencv", fixed_axes=True, read_suffixes=(".kitti",), write_suffixes=(".kitti",), sniff="kitti",
-           progress_frames=200_000),
+           progress_frames=200_000, streams=True),
     Format("colmap", reader=("camlie.readers.colmap", "parse"),
            writer="camlie.export.colmap", axes="opencv", fixed_axes=True, intrinsics=True,
            side_files=("cameras.txt", "points3D.txt", "rigs.txt", "frames.txt"), reads_beside="cameras.txt", names=("images.txt",),
-           sniff="colmap", progress_frames=100_000),
+           sniff="colmap", progress_frames=100_000, streams=True),
     Format("nerfstudio", reader=("camlie.readers.nerfstudio", "parse"),
            writer="camlie.export.nerfstudio", axes="opengl", fixed_axes=True, intrinsics=True, names=("camera_path.json",),
-           sniff="nerfstudio", progress_frames=40_000),
+           sniff="nerfstudio", progress_frames=40_000, streams=True),
     Format("nerfstudio-keyframes", reader=("camlie.readers.nerfstudio", "parse_keyframes"), axes="opengl", fixed_axes=True),
     Format("nerf", reader=("camlie.readers.nerf", "parse"),
            writer="camlie.export.nerf", axes="opengl", fixed_axes=True, intrinsics=True, file_order=True,
-           names=("transforms.json", "transforms_*.json"), sniff="nerf", progress_frames=40_000),
+           names=("transforms.json", "transforms_*.json"), sniff="nerf", progress_frames=40_000, streams=True),
     Format("euroc", reader=("camlie.readers.euroc", "parse"), axes="opencv",
            read_suffixes=(".csv",), sniff="euroc"),
     Format("csv", reader=("camlie.readers.csv", "parse"),
            writer="camlie.export.csv", axes="opengl", records_axes=True, read_suffixes=(".csv",), write_suffixes=(".csv",),
-           sniff="csv", progress_frames=200_000),
+           sniff="csv", progress_frames=200_000, streams=True),
     Format("json", reader=("camlie.readers.json", "parse"), writer="camlie.export.json", records_axes=True,
-           write_suffixes=(".json",), sniff="json", progress_frames=40_000),
+           write_suffixes=(".json",), sniff="json", progress_frames=40_000, streams=True),
     Format("keys", reader=("camlie.readers.keys", "parse"), records_axes=True,
            read_suffixes=(".yaml", ".yml"), sniff="keys"),
-    Format("npy", writer="camlie.export.npy", binary=True, write_suffixes=(".npy",)),
+    Format("npy", writer="camlie.export.npy", binary=True, write_suffixes=(".npy",), streams=True),
     Format("gltf", writer="camlie.export.gltf", axes="opengl", fixed_axes=True, axes_of="glTF", gltf=True,
            write_suffixes=(".gltf",)),
     Format("glb", writer="camlie.export.glb", binary=True, axes="opengl", fixed_axes=True,

@@ -1,7 +1,15 @@
-"""A dense camera path: the frames that camlie computes and writes."""
+"""A dense camera path: the frames that camlie computes and writes.
+
+:class:`CameraPath` holds every frame's arrays; :class:`PathFrames` is the same path made a chunk
+at a time (from its frame times and a function that evaluates the curve at any times), so that
+writing 20 million frames takes the memory of one chunk. A curve evaluated pointwise gives the
+same numbers whatever the chunks, so a path written from its chunks is the path written whole.
+"""
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -10,7 +18,8 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
-from camlie.errors import shown_span, shown_tags
+from camlie.errors import frames_from, shown_span, shown_tags
+from camlie.timing import FrameTimes
 
 if TYPE_CHECKING:
     from camlie.keyframes import Keyframes
@@ -92,3 +101,156 @@ class CameraPath:
             x, y, z, w = self.quaternions.T
             converted.__dict__["quaternions"] = np.stack([w, z, -y, -x], -1)
         return converted
+
+
+Evaluate = Callable[[np.ndarray], CameraPath]
+"""A fitted curve: the :class:`CameraPath` of frames at the clock times given, each frame a
+function of its own time alone (``CameraSpline.__call__``, or ``interpolate`` with ``times=``)."""
+
+
+class PathFrames:
+    """A camera path made a chunk at a time: its frame count, what a writer needs to know of it
+    (``axes``, ``method``, ``curve``, ``rigid``, ``has_fov``, ``size``, ``key_times``, ``keys``,
+    ``length_scale``: all a :class:`CameraPath` carries but its per-frame arrays), and
+    :meth:`chunks`, its consecutive frames as :class:`CameraPath` pieces.
+
+    Made from a whole path (:meth:`of`, the chunks are slices) or from frame times and an
+    :data:`Evaluate` (:meth:`evaluated`; the times too are made per chunk). Frame numbers in the
+    messages of an evaluation are the whole path's (:func:`camlie.errors.frames_from`); a warning
+    is said once per path, by the first chunk that gives one of its kind (its class), not again
+    by every chunk.
+    """
+
+    def __init__(self, times: FrameTimes | np.ndarray, like: CameraPath, *, evaluate: Evaluate | None = None,
+                 whole: CameraPath | None = None, axes: str | None = None, said: set[type] | None = None) -> None:
+        self._times = times
+        self._like = like
+        self._evaluate = evaluate
+        self._whole = whole
+        self.axes: str = like.axes if axes is None else axes
+        self._said: set[type] = set() if said is None else said
+
+    @classmethod
+    def of(cls, path: CameraPath) -> PathFrames:
+        """The frames of a whole ``path``, a slice at a time."""
+        return cls(path.times, path, whole=path)
+
+    @classmethod
+    def evaluated(cls, times: FrameTimes | np.ndarray, evaluate: Evaluate, like: CameraPath | None = None) -> PathFrames:
+        """The frames at ``times`` (a :class:`~camlie.timing.FrameTimes`, or an array), each chunk
+        evaluated by ``evaluate`` when it is asked for. ``like``, a path of the same curve at any
+        times, gives the metadata (default: ``evaluate`` at the first frame)."""
+        frames = cls(times, CameraPath(np.empty(0), np.empty((0, 4, 4))), evaluate=evaluate)
+        frames._like = like if like is not None else frames._evaluated(0, 1)
+        frames.axes = frames._like.axes
+        return frames
+
+    def __len__(self) -> int:
+        return len(self._times)
+
+    def __repr__(self) -> str:
+        """``PathFrames(20000000 frames, 0 to 13.3 s, lie catmull-rom, axes opengl)``."""
+        n = len(self)
+        parts = [f"{n} frame{'' if n == 1 else 's'}"]
+        if n:
+            parts.append(shown_span(self.times_between(0, 1)[0], self.times_between(n - 1)[0]))
+        parts += [f"{self.method} {self.curve}", f"axes {self.axes}"]
+        return f"PathFrames({', '.join(parts + shown_tags(self._like.fov, self.size))})"
+
+    method = property(lambda self: self._like.method)
+    curve = property(lambda self: self._like.curve)
+    rigid = property(lambda self: self._like.rigid)
+    key_times = property(lambda self: self._like.key_times)
+    length_scale = property(lambda self: self._like.length_scale)
+    size = property(lambda self: self._like.size)
+    keys = property(lambda self: self._like.keys)
+
+    @property
+    def has_fov(self) -> bool:
+        """Whether the frames have a field of view (``fov``)."""
+        return self._like.fov is not None
+
+    @property
+    def single_fov(self) -> bool | None:
+        """Whether every frame has one fov (no fov at all counts), where known without evaluating
+        the frames: from a whole path's fovs, or from the keys', which the frames' interpolate
+        (``np.interp``, exactly the keys' value where they all have one); ``None`` when not known."""
+        if self._like.fov is None:
+            return True
+        if self._whole is not None:
+            fov = self._whole.fov
+            return bool(np.all(fov == fov[0])) if fov is not None and len(fov) else True
+        keys = self._like.keys
+        if keys is not None and keys.fov is not None and bool(np.all(np.asarray(keys.fov) == keys.fov[0])):
+            return True
+        return None
+
+    def times_between(self, lo: int, hi: int | None = None) -> np.ndarray:
+        """The times of frames ``lo`` to ``hi`` (excluded; default: to the last), evaluating nothing."""
+        if isinstance(self._times, FrameTimes):
+            return self._times.between(lo, hi)
+        return self._times[lo:hi]
+
+    def to_axes(self, axes: str) -> PathFrames:
+        """The same frames with poses in other camera axes (see :mod:`camlie.axes`)."""
+        if axes == self.axes:
+            return self
+        return PathFrames(self._times, self._like, evaluate=self._evaluate, whole=self._whole, axes=axes, said=self._said)
+
+    def chunks(self, size: int) -> Iterator[CameraPath]:
+        """The frames in consecutive pieces of ``size`` (the last may be shorter), in :attr:`axes`."""
+        if size < 1:
+            raise ValueError(f"chunks of at least one frame, not {size}")
+        for lo in range(0, len(self), size):
+            yield self.piece(lo, min(lo + size, len(self)))
+
+    def piece(self, lo: int, hi: int) -> CameraPath:
+        """Frames ``lo`` to ``hi`` (excluded), in :attr:`axes`."""
+        if self._whole is not None:
+            return _slice(self._whole, lo, hi).to_axes(self.axes)
+        return self._evaluated(lo, hi).to_axes(self.axes)
+
+    def whole(self) -> CameraPath:
+        """Every frame at once: the :class:`CameraPath` (for the writers that need it whole)."""
+        return self.piece(0, len(self)) if self._whole is None else self._whole.to_axes(self.axes)
+
+    def _evaluated(self, lo: int, hi: int) -> CameraPath:
+        """Frames ``lo`` to ``hi`` from the evaluator, numbered as the path's in messages, warning once per kind."""
+        assert self._evaluate is not None
+        with warnings.catch_warnings(record=True) as caught, frames_from(lo):
+            warnings.simplefilter("always")
+            path = self._evaluate(self.times_between(lo, hi))
+        fresh = [item for item in caught if item.category not in self._said]
+        self._said.update(item.category for item in fresh)
+        for item in fresh:
+            warnings.warn_explicit(item.message, item.category, item.filename, item.lineno, source=item.source)
+        if len(path) != hi - lo:
+            raise ValueError(f"the evaluator gave {len(path)} frames for {hi - lo} times")
+        return path
+
+
+def _slice(path: CameraPath, lo: int, hi: int) -> CameraPath:
+    """Frames ``lo`` to ``hi`` of ``path``, with its quaternions where it has worked them out."""
+    cut = slice(lo, hi)
+    piece = replace(path, times=path.times[cut], poses=path.poses[cut], fov=None if path.fov is None else path.fov[cut],
+                    raw_extrinsics=None if path.raw_extrinsics is None else path.raw_extrinsics[cut])
+    if "quaternions" in path.__dict__:
+        piece.__dict__["quaternions"] = path.quaternions[cut]
+    return piece
+
+
+class ContinuousQuaternions:
+    """The quaternions of consecutive chunks, sign-continuous across them as across a whole path
+    (:attr:`CameraPath.quaternions`, bit for bit): a chunk whose first quaternion is opposite to the
+    last one given (negative dot product) is negated whole."""
+
+    def __init__(self) -> None:
+        self.last: np.ndarray | None = None
+
+    def __call__(self, chunk: CameraPath) -> np.ndarray:
+        q = chunk.quaternions
+        if self.last is not None and len(q) and np.einsum("ij,ij->i", q[:1], self.last[None])[0] < 0.0:  # as so3.continuous_quats
+            q = -q
+        if len(q):
+            self.last = q[-1]
+        return q

@@ -6,6 +6,11 @@ else the path's), and writes atomically: into a temporary file beside the target
 only when complete, so a failure leaves no partial file and never clobbers an existing one. Adding
 a format means adding a module and its record in :mod:`camlie.formats`.
 
+Memory: the writers of the formats whose record ``streams`` (every format but glTF/GLB) take a
+:class:`~camlie.path.PathFrames` and write it ``options.chunk`` frames at a time, so a path made
+a chunk at a time (``PathFrames.evaluated``) is never whole in memory; a :class:`CameraPath` is
+written as its slices, by the same code. The glTF writers get the whole path.
+
 Side files: a format that writes companions beside its output (COLMAP's ``cameras.txt`` ...) names
 them in its record's ``side_files`` and opens each with ``options.side(name)``. The user named only
 the output, so before anything is written each side file that exists is checked: one that camlie
@@ -30,10 +35,13 @@ from typing import BinaryIO
 
 from camlie import formats
 from camlie.errors import FULL_DISK, InputError, Problem, option
-from camlie.path import CameraPath
+from camlie.path import CameraPath, PathFrames
 
 Progress = Callable[[int], None]
 """Called with the number of frames just written."""
+
+CHUNK = 50_000
+"""Frames evaluated, formatted and written at a time by the writers that stream (the unit of progress)."""
 
 
 @dataclass(frozen=True)
@@ -45,7 +53,8 @@ class Options:
     formats with intrinsics; ``world_up`` ``"y"`` or ``"z"``, the world's up axis, for glTF (whose
     world is Y-up); ``scene`` an existing glTF/GLB scene to add the camera to; ``side(name)``
     opens the side file ``name`` (one of the format's ``SIDE_FILES``) beside the target, written
-    and renamed together with it, or is ``None`` when the output is a stream.
+    and renamed together with it, or is ``None`` when the output is a stream; ``chunk`` the frames
+    a streaming writer takes at a time (:data:`CHUNK`).
     """
 
     progress: Progress | None = None
@@ -54,6 +63,7 @@ class Options:
     world_up: str = "y"
     scene: Path | None = None
     side: Callable[[str], BinaryIO] | None = None
+    chunk: int = CHUNK
 
     def advance(self, frames: int) -> None:
         if self.progress is not None:
@@ -132,7 +142,7 @@ def format_for(target: str | Path | None, format: str | None = None) -> str:
 
 
 def write(
-    path: CameraPath,
+    path: CameraPath | PathFrames,
     target: str | Path | BinaryIO | None = None,
     *,
     format: str | None = None,
@@ -143,8 +153,8 @@ def write(
     scene: str | Path | None = None,
     force: bool = False,
 ) -> str:
-    """Write ``path`` to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary
-    stream) in ``format``, with poses in camera ``axes`` (default: the format's
+    """Write ``path`` (a :class:`CameraPath`, or the :class:`PathFrames` of one made a chunk at a time)
+    to ``target`` (a file name, ``"-"``/``None`` for standard output, or a binary stream) in ``format``, with poses in camera ``axes`` (default: the format's
     record's ``write_axes``, else the path's). ``progress``, ``size``, ``world_up`` and ``scene`` are
     as in :class:`Options`; ``force`` replaces side files that camlie did not write (see the module
     docstring). Returns the format."""
@@ -159,21 +169,23 @@ def write(
         if axes not in AXES:
             raise InputError(f"unknown axes {axes!r}; choose one of {', '.join(AXES)}")
         path = path.to_axes(axes)
-    options = Options(progress=progress, size=size, world_up=world_up, scene=None if scene is None else Path(scene))
+    frames = path if isinstance(path, PathFrames) else PathFrames.of(path)
+    given = frames if record.streams else frames.whole()
+    options = Options(progress=progress, size=size, world_up=world_up, scene=None if scene is None else Path(scene), chunk=CHUNK)
     if target is None or (isinstance(target, (str, Path)) and str(target) == "-"):
         stream = sys.stdout.buffer
         if binary and stream.isatty():
             raise InputError(f"format '{fmt}' is binary; write it to a file ({option('target')}), or redirect standard output")
-        writer.write(path, stream, options)
+        writer.write(given, stream, options)
         stream.flush()
     elif isinstance(target, (str, Path)):
         names = side_file_names(fmt)
         check_side_files(Path(target), names, fmt, force=force)
         output = atomic_output(Path(target))
         with output as stream:
-            writer.write(path, stream, replace(options, target=Path(target), side=output.open_side if names else None))
+            writer.write(given, stream, replace(options, target=Path(target), side=output.open_side if names else None))
     else:
-        writer.write(path, target, options)
+        writer.write(given, target, options)
     return fmt
 
 

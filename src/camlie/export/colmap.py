@@ -41,9 +41,9 @@ import numpy as np
 from camlie import formats
 from camlie.errors import CamlieWarning, InputError, option
 from camlie.export import Options, mark
-from camlie.export.intrinsics import frame_names, render_size, vertical_fovs
-from camlie.export.text import CHUNK
-from camlie.path import CameraPath
+from camlie.export.intrinsics import focal_varies, frame_names, render_size, vertical_fovs
+from camlie.export.text import numbered
+from camlie.path import ContinuousQuaternions, PathFrames
 from camlie.pinhole import focal_lengths
 
 SIDE_FILES = formats.get("colmap").side_files
@@ -53,7 +53,7 @@ BINARY_MODEL = ("cameras.bin", "images.bin", "points3D.bin", "rigs.bin", "frames
 """A binary model's files: COLMAP and pycolmap read them before a text model in the same folder."""
 
 
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
+def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
     if options.target is not None:
         binary = [name for name in BINARY_MODEL if options.target.with_name(name).exists()]
         if binary:
@@ -65,45 +65,49 @@ def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
     cv = path.to_axes("opencv")
     n = len(cv)
     width, height = render_size(options, cv)
-    focal = focal_lengths(vertical_fovs(cv), height)
-    varying = bool(np.any(focal != focal[0]))
-    x, y, z, w = cv.quaternions.T  # camera-to-world; world-to-camera is the conjugate
-    q = np.stack([w, -x, -y, -z], -1)
-    t = -np.einsum("nji,nj->ni", cv.rotations, cv.positions)  # -R^T C
-    poses = np.hstack([q, t]) + 0.0  # -0.0 prints as 0.0
-    cameras = np.arange(1, n + 1) if varying else np.ones(n, dtype=int)
-    names = frame_names(n)
+    varying = focal_varies(cv, height, options.chunk)  # then one camera per image, else camera 1 for all
     stream.write((
         "# Image list with two lines of data per image:\n"
         "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
         "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
         f"# Number of images: {n}, mean observations per image: 0\n" + mark()).encode())
-    frames = None
+    cameras = rigs = frames = None
     if options.side is None:
         warnings.warn(f"COLMAP's {', '.join(SIDE_FILES)} are written beside images.txt only in a file ({option('target')}); "
                       "standard output gets images.txt alone", CamlieWarning, stacklevel=2)
     else:
-        used = np.unique(cameras).tolist()
-        _file(options.side(CAMERAS), "Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
-              f"# Number of cameras: {len(used)}", "".join(
-                  "%d PINHOLE %d %d %r %r %r %r\n" % (c, width, height, f, f, width / 2.0, height / 2.0)
-                  for c, f in zip(used, focal[np.array(used) - 1].tolist())))
+        used = n if varying else 1
+        cameras = options.side(CAMERAS)
+        _file(cameras, "Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+              f"# Number of cameras: {used}", "")
         _file(options.side(POINTS), "3D point list with one line of data per point:\n"
               "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n# Number of points: 0, mean track length: 0", "")
-        _file(options.side(RIGS), "Rig calib list with one line of data per calib:\n#   RIG_ID, NUM_SENSORS, REF_SENSOR_TYPE, REF_SENSOR_ID, "
-              f"SENSORS[] as (SENSOR_TYPE, SENSOR_ID, HAS_POSE, [QW, QX, QY, QZ, TX, TY, TZ])\n# Number of rigs: {len(used)}",
-              "".join("%d 1 CAMERA %d\n" % (c, c) for c in used))
+        rigs = options.side(RIGS)
+        _file(rigs, "Rig calib list with one line of data per calib:\n#   RIG_ID, NUM_SENSORS, REF_SENSOR_TYPE, REF_SENSOR_ID, "
+              f"SENSORS[] as (SENSOR_TYPE, SENSOR_ID, HAS_POSE, [QW, QX, QY, QZ, TX, TY, TZ])\n# Number of rigs: {used}", "")
         frames = options.side(FRAMES)
         _file(frames, "Frame list with one line of data per frame:\n#   FRAME_ID, RIG_ID, RIG_FROM_WORLD[QW, QX, QY, QZ, TX, TY, TZ], "
               f"NUM_DATA_IDS, DATA_IDS[] as (SENSOR_TYPE, SENSOR_ID, DATA_ID)\n# Number of frames: {n}", "")
-    for begin in range(0, n, CHUNK):  # each pose formatted once, for images.txt and frames.txt
-        stop = min(begin + CHUNK, n)
-        rows = list(zip(range(begin + 1, stop + 1), ["%r %r %r %r %r %r %r" % tuple(r) for r in poses[begin:stop].tolist()],
-                        cameras[begin:stop].tolist(), names[begin:stop]))
-        stream.write("".join(["%d %s %d %s\n\n" % row for row in rows]).encode())
+    quaternions = ContinuousQuaternions()
+    for begin, chunk in numbered(cv, options.chunk):
+        stop = begin + len(chunk)
+        x, y, z, w = quaternions(chunk).T  # camera-to-world; world-to-camera is the conjugate
+        q = np.stack([w, -x, -y, -z], -1)
+        t = -np.einsum("nji,nj->ni", chunk.rotations, chunk.positions)  # -R^T C
+        poses = np.hstack([q, t]) + 0.0  # -0.0 prints as 0.0
+        ids = np.arange(begin + 1, stop + 1) if varying else np.ones(len(chunk), dtype=int)
+        rows = list(zip(range(begin + 1, stop + 1), ["%r %r %r %r %r %r %r" % tuple(r) for r in poses.tolist()],
+                        ids.tolist(), frame_names(n, lo=begin, hi=stop)))
+        stream.write("".join(["%d %s %d %s\n\n" % row for row in rows]).encode())  # each pose formatted once, for both files
         if frames is not None:
             frames.write("".join(["%d %d %s 1 CAMERA %d %d\n" % (i, c, pose, c, i) for i, pose, c, _ in rows]).encode())
-        options.advance(stop - begin)
+        if cameras is not None and rigs is not None and (varying or begin == 0):
+            focal = focal_lengths(vertical_fovs(chunk), height)
+            used_ids = ids.tolist() if varying else [1]
+            cameras.write("".join("%d PINHOLE %d %d %r %r %r %r\n" % (c, width, height, f, f, width / 2.0, height / 2.0)
+                                  for c, f in zip(used_ids, focal.tolist())).encode())
+            rigs.write("".join("%d 1 CAMERA %d\n" % (c, c) for c in used_ids).encode())
+        options.advance(len(chunk))
 
 
 def _file(stream: BinaryIO, header: str, body: str) -> None:

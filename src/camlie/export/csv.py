@@ -15,16 +15,19 @@ from typing import BinaryIO
 import numpy as np
 
 from camlie.export import Options
-from camlie.export.text import header_comment, write_rows
-from camlie.path import CameraPath
+from camlie.export.text import header_comment, numbered, write_rows
+from camlie.path import ContinuousQuaternions, PathFrames
 
 HEADER = ["frame", "time", "x", "y", "z", "qx", "qy", "qz", "qw"]
 
 
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
-    header = HEADER + (["fov"] if path.fov is not None else [])
+def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
+    header = HEADER + (["fov"] if path.has_fov else [])
     stream.write(header_comment(path) + (",".join(header) + "\n").encode())
-    parts = [np.arange(len(path), dtype=float)[:, None], path.times[:, None], path.positions, path.quaternions]
-    if path.fov is not None:
-        parts.append(path.fov[:, None])
-    write_rows(stream, np.hstack(parts), ",", options.advance, int_columns=1)
+    quaternions = ContinuousQuaternions()
+    for first, chunk in numbered(path, options.chunk):
+        parts = [np.arange(first, first + len(chunk), dtype=float)[:, None], chunk.times[:, None], chunk.positions,
+                 quaternions(chunk)]
+        if chunk.fov is not None:
+            parts.append(chunk.fov[:, None])
+        write_rows(stream, np.hstack(parts), ",", options.advance, int_columns=1)

@@ -15,8 +15,8 @@ import numpy as np
 
 from camlie.errors import CamlieNotice, InputError, option
 from camlie.export import Options
-from camlie.path import CameraPath
-from camlie.pinhole import DEFAULT_FOV
+from camlie.path import CameraPath, PathFrames
+from camlie.pinhole import DEFAULT_FOV, focal_lengths
 
 DEFAULT_SIZE = (1920, 1080)
 """Render ``(width, height)`` in pixels without ``--size``."""
@@ -24,7 +24,7 @@ SHOWN_DROPPED = 3
 """Cameras named in the notice of what the output drops; more are counted."""
 
 
-def render_size(options: Options, path: CameraPath) -> tuple[int, int]:
+def render_size(options: Options, path: CameraPath | PathFrames) -> tuple[int, int]:
     """``(width, height)``: ``options.size``, else the size of the keys' images (``path.size``),
     else :data:`DEFAULT_SIZE`. Says what the output's ideal pinhole drops (:func:`note_dropped`)."""
     note_dropped(path)
@@ -36,7 +36,7 @@ def render_size(options: Options, path: CameraPath) -> tuple[int, int]:
     return int(width), int(height)
 
 
-def note_dropped(path: CameraPath) -> None:
+def note_dropped(path: CameraPath | PathFrames) -> None:
     """A :class:`~camlie.errors.CamlieNotice` listing ``path.keys.dropped``, if any: what the input's
     cameras had that the output's ideal pinhole cameras do not keep."""
     dropped = () if path.keys is None else path.keys.dropped
@@ -52,7 +52,23 @@ def vertical_fovs(path: CameraPath) -> np.ndarray:
     return np.full(len(path), DEFAULT_FOV) if path.fov is None else np.asarray(path.fov, dtype=float)
 
 
-def frame_names(count: int, template: str = "frame_{}.png") -> list[str]:
-    """``frame_00000.png`` ...: frames numbered from 0, 5 digits or as many as the count needs."""
+def frame_names(count: int, template: str = "frame_{}.png", lo: int = 0, hi: int | None = None) -> list[str]:
+    """``frame_00000.png`` ...: the names of frames ``lo`` to ``hi`` (default: all) of ``count``,
+    numbered from 0, 5 digits or as many as the count needs."""
     width = max(5, len(str(count - 1)))
-    return [template.format(f"{i:0{width}d}") for i in range(count)]
+    return [template.format(f"{i:0{width}d}") for i in range(lo, count if hi is None else hi)]
+
+
+def focal_varies(path: PathFrames, height: int, chunk: int) -> bool:
+    """Whether the frames' focal lengths (:func:`camlie.pinhole.focal_lengths` of their
+    :func:`vertical_fovs`) are not all the first frame's: known from ``path.single_fov``, else
+    read from the chunks' fovs, up to the first chunk that differs."""
+    if path.single_fov:
+        return False
+    first = None
+    for piece in path.chunks(chunk):
+        focal = focal_lengths(vertical_fovs(piece), height)
+        first = focal[0] if first is None else first
+        if np.any(focal != first):
+            return True
+    return False

@@ -12,32 +12,32 @@ import json
 from typing import BinaryIO
 
 from camlie._version import __version__
-from camlie.export.text import CHUNK
 from camlie.export import Options
-from camlie.path import CameraPath
+from camlie.export.text import joined, numbered
+from camlie.path import ContinuousQuaternions, PathFrames
 
 
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
+def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
     head = {"camlie": __version__, "method": path.method, "curve": path.curve, "axes": path.axes, "rigid": path.rigid}
     if path.length_scale is not None:
         head["length_scale"] = path.length_scale
     stream.write(json.dumps(head)[:-1].encode() + b', "frames": [\n')
-    fov = None if path.fov is None else path.fov.tolist()
-    for start in range(0, len(path), CHUNK):
-        stop = min(start + CHUNK, len(path))
+    quaternions = ContinuousQuaternions()
+    for first, chunk in numbered(path, options.chunk):
         rows = []
+        fov = None if chunk.fov is None else chunk.fov.tolist()
         for i, t, c, q, p, e in zip(
-            range(start, stop),
-            path.times[start:stop].tolist(),
-            path.positions[start:stop].tolist(),
-            path.quaternions[start:stop].tolist(),
-            path.poses[start:stop].tolist(),
-            path.extrinsics[start:stop].tolist(),
+            range(len(chunk)),
+            chunk.times.tolist(),
+            chunk.positions.tolist(),
+            quaternions(chunk).tolist(),
+            chunk.poses.tolist(),
+            chunk.extrinsics.tolist(),
         ):
-            frame = {"frame": i, "time": t, "position": c, "quaternion": dict(zip("xyzw", q)), "pose": p, "extrinsic": e}
+            frame = {"frame": first + i, "time": t, "position": c, "quaternion": dict(zip("xyzw", q)), "pose": p, "extrinsic": e}
             if fov is not None:
                 frame["fov"] = fov[i]
             rows.append(json.dumps(frame))
-        stream.write(((",\n" if start else "") + ",\n".join(rows)).encode())
-        options.advance(stop - start)
+        stream.write(joined(first, rows))
+        options.advance(len(chunk))
     stream.write(b"\n]}\n")

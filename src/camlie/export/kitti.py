@@ -14,10 +14,10 @@ from typing import BinaryIO
 from camlie import se3
 from camlie.export import Options
 from camlie.export.text import write_rows
-from camlie.path import CameraPath
+from camlie.path import PathFrames
 
 
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
-    cv = path.to_axes("opencv")
-    poses = se3.compose(cv.rotations, cv.positions)
-    write_rows(stream, poses[:, :3, :].reshape(-1, 12), " ", options.advance)
+def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
+    for cv in path.to_axes("opencv").chunks(options.chunk):
+        poses = se3.compose(cv.rotations, cv.positions)
+        write_rows(stream, poses[:, :3, :].reshape(-1, 12), " ", options.advance)

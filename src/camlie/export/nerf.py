@@ -32,36 +32,36 @@ import json
 import math
 from typing import BinaryIO
 
-import numpy as np
-
 from camlie import se3
 from camlie.export import Options
-from camlie.export.intrinsics import frame_names, render_size, vertical_fovs
-from camlie.export.text import CHUNK
-from camlie.path import CameraPath
+from camlie.export.intrinsics import focal_varies, frame_names, render_size, vertical_fovs
+from camlie.export.text import joined, numbered
+from camlie.path import PathFrames
 from camlie.pinhole import focal_lengths
 
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
+
+def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
     gl = path.to_axes("opengl")
     width, height = render_size(options, gl)
-    focal = focal_lengths(vertical_fovs(gl), height)
-    varying = bool(np.any(focal != focal[0]))
-    head: dict[str, float] = {"camera_angle_x": 2.0 * math.atan(width / (2.0 * focal[0]))}
+    varying = focal_varies(gl, height, options.chunk)
+    first = focal_lengths(vertical_fovs(gl.piece(0, 1)), height)[0]
+    head: dict[str, float] = {"camera_angle_x": 2.0 * math.atan(width / (2.0 * first))}
     if not varying:
-        head.update(fl_x=float(focal[0]), fl_y=float(focal[0]))
+        head.update(fl_x=float(first), fl_y=float(first))
     head.update(cx=width / 2.0, cy=height / 2.0, w=width, h=height)
     stream.write(json.dumps(head)[:-1].encode() + b', "frames": [\n')
-    poses = se3.compose(gl.rotations, gl.positions) + 0.0
     blender = options.target is not None and options.target.name.lower().startswith("transforms_")
-    names = frame_names(len(gl), "images/frame_{}" if blender else "images/frame_{}.png")
-    for start in range(0, len(gl), CHUNK):
-        stop = min(start + CHUNK, len(gl))
+    template = "images/frame_{}" if blender else "images/frame_{}.png"
+    for start, chunk in numbered(gl, options.chunk):
+        poses = se3.compose(chunk.rotations, chunk.positions) + 0.0
+        focal = focal_lengths(vertical_fovs(chunk), height)
+        names = frame_names(len(gl), template, start, start + len(chunk))
         rows = []
-        for i, pose, t in zip(range(start, stop), poses[start:stop].tolist(), gl.times[start:stop].tolist()):
-            frame = {"file_path": names[i], "transform_matrix": pose, "time": t}
+        for i, (name, pose, t) in enumerate(zip(names, poses.tolist(), chunk.times.tolist())):
+            frame = {"file_path": name, "transform_matrix": pose, "time": t}
             if varying:
                 frame.update(fl_x=float(focal[i]), fl_y=float(focal[i]))
             rows.append(json.dumps(frame))
-        stream.write(((",\n" if start else "") + ",\n".join(rows)).encode())
-        options.advance(stop - start)
+        stream.write(joined(start, rows))
+        options.advance(len(chunk))
     stream.write(b"\n]}\n")

@@ -41,45 +41,53 @@ from camlie import se3
 from camlie.errors import CamlieWarning
 from camlie.export import Options
 from camlie.export.intrinsics import render_size, vertical_fovs
-from camlie.export.text import CHUNK
-from camlie.path import CameraPath
+from camlie.export.text import joined, numbered
+from camlie.path import PathFrames
 from camlie.pinhole import DEFAULT_FOV
 
 DEFAULT_FPS = 30.0
 """Frame rate written for a path whose frames all have one time."""
 
 
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
+def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
     gl = path.to_axes("opengl")
     width, height = render_size(options, gl)
     n = len(gl)
-    span = float(gl.times[-1] - gl.times[0]) if n > 1 else 0.0
+    start, end = (float(gl.times_between(0, 1)[0]), float(gl.times_between(n - 1)[0])) if n else (0.0, 0.0)
+    span = end - start if n > 1 else 0.0
     fps = (n - 1) / span if span > 0 else DEFAULT_FPS
     if n > 2 and span > 0:
-        steps = np.diff(gl.times)
-        rounding = 4 * np.finfo(float).eps * float(np.abs(gl.times[[0, -1]]).max())  # the times' own spacing
-        if np.ptp(steps) > 1e-6 * span / (n - 1) + rounding:
+        rounding = 4 * np.finfo(float).eps * max(abs(start), abs(end))  # the times' own spacing
+        if _step_range(gl, options.chunk) > 1e-6 * span / (n - 1) + rounding:
             warnings.warn(
                 "the path's frames are not evenly spaced in time, but nerfstudio plays them at a constant "
                 f"rate; fps is their mean rate, {fps:.6g}", CamlieWarning, stacklevel=2)
     head = {"camera_type": "perspective", "render_height": height, "render_width": width, "fps": fps, "seconds": n / fps}
-    head.update(_keyframes(path, width / height))
+    head.update(_keyframes(gl, width / height))
     stream.write(json.dumps(head)[:-1].encode() + b', "camera_path": [\n')
-    poses = (se3.compose(gl.rotations, gl.positions) + 0.0).reshape(n, 16)
-    fov = vertical_fovs(gl)
     aspect = width / height
-    for start in range(0, n, CHUNK):
-        stop = min(start + CHUNK, n)
+    for first, chunk in numbered(gl, options.chunk):
+        poses = (se3.compose(chunk.rotations, chunk.positions) + 0.0).reshape(len(chunk), 16)
         rows = [
             json.dumps({"camera_to_world": pose, "fov": f, "aspect": aspect})
-            for pose, f in zip(poses[start:stop].tolist(), fov[start:stop].tolist())
+            for pose, f in zip(poses.tolist(), vertical_fovs(chunk).tolist())
         ]
-        stream.write(((",\n" if start else "") + ",\n".join(rows)).encode())
-        options.advance(stop - start)
+        stream.write(joined(first, rows))
+        options.advance(len(chunk))
     stream.write(b"\n]}\n")
 
 
-def _keyframes(path: CameraPath, aspect: float) -> dict[str, Any]:
+def _step_range(path: PathFrames, chunk: int) -> float:
+    """``np.ptp(np.diff(times))`` of the path's frame times, read a chunk of times at a time
+    (each chunk with the last time before it)."""
+    low, high = np.inf, -np.inf
+    for lo in range(0, len(path) - 1, chunk):
+        steps = np.diff(path.times_between(lo, lo + chunk + 1))
+        low, high = min(low, float(steps.min())), max(high, float(steps.max()))
+    return high - low
+
+
+def _keyframes(path: PathFrames, aspect: float) -> dict[str, Any]:
     """The viewer's ``keyframes`` and their settings (see the module docstring), or nothing."""
     if path.keys is None or path.key_times is None:
         return {}

@@ -16,9 +16,11 @@ import numpy as np
 
 from camlie.export import Options
 from camlie.export.text import header_comment, write_rows
-from camlie.path import CameraPath
+from camlie.path import ContinuousQuaternions, PathFrames
 
 
-def write(path: CameraPath, stream: BinaryIO, options: Options) -> None:
+def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
     stream.write(header_comment(path) + b"# timestamp tx ty tz qx qy qz qw\n")
-    write_rows(stream, np.hstack([path.times[:, None], path.positions, path.quaternions]), " ", options.advance)
+    quaternions = ContinuousQuaternions()
+    for chunk in path.chunks(options.chunk):
+        write_rows(stream, np.hstack([chunk.times[:, None], chunk.positions, quaternions(chunk)]), " ", options.advance)
