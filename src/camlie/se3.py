@@ -278,9 +278,11 @@ _BLOCK = 4096
 def blend(weights: np.ndarray, terms: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
     """``sum_k weights[n, k] * terms[segment[n], k]``, reshaped to ``(N, 4, 4)``.
 
-    Samples come in runs on one segment (they are ordered in time): a long run is a few matrix
-    products with that segment's terms; short runs (many keys, few frames each) gather the terms a
-    chunk of samples at a time.
+    Samples come in runs on one segment (they are ordered in time): a long run is a few products
+    with that segment's terms; short runs (many keys, few frames each) gather the terms a chunk of
+    samples at a time. Both sum each sample's terms in order (``einsum``, not BLAS, whose sums
+    depend on the block's size), so a sample's pose is the same bits whatever the other samples of
+    the call: a path evaluated a chunk at a time is the path evaluated whole.
     """
     n = len(weights)
     out = np.empty((n, terms.shape[-1]))
@@ -294,7 +296,7 @@ def blend(weights: np.ndarray, terms: np.ndarray, segment: np.ndarray | None = N
             k = segment[lo]
             for a in range(lo, hi, _BLOCK):  # small blocks stay in cache and off BLAS threads
                 b = min(a + _BLOCK, hi)
-                np.matmul(weights[a:b], terms[k], out=out[a:b])
+                np.einsum("nk,kj->nj", weights[a:b], terms[k], out=out[a:b])
     else:
         for lo in range(0, n, _CHUNK):
             hi = min(lo + _CHUNK, n)
