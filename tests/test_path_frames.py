@@ -188,7 +188,7 @@ def written(path, fmt: str, folder: Path, chunk: int, monkeypatch) -> dict[str, 
     monkeypatch.setattr(camlie.export, "CHUNK", chunk)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        write(path, folder / FILE_NAMES.get(fmt, f"path.{fmt}"), format=fmt, size=(640, 480) if fmt == "colmap" else None)
+        write(path, folder / FILE_NAMES.get(fmt, f"path.{fmt}"), format=fmt)
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
