@@ -20,7 +20,7 @@ from camlie.export import write
 from camlie.keyframes import Keyframes
 from camlie.path import ContinuousQuaternions, PathFrames
 from camlie.readers import read_keyframes
-from camlie.solver import frame_times, interpolate
+from camlie.spline import CameraSpline, interpolate
 from camlie.timing import frame_grid
 from tests.conftest import EXAMPLES
 
@@ -67,14 +67,12 @@ def keys_of(name: str | None) -> Keyframes:
 
 
 def lazy(keys: Keyframes, options: dict, frames: int | None = FRAMES) -> PathFrames:
-    """The path of ``interpolate(keys, frames, **options)`` as PathFrames, each chunk evaluated alone."""
+    """The path of ``interpolate(keys, frames, **options)`` as PathFrames: the fitted spline's frame
+    times made a chunk at a time, and the spline evaluated at each chunk's alone."""
     shape = {k: v for k, v in options.items() if k not in ("fps", "open_seam")}
-    probe = interpolate(keys, 2, **shape)
-    loop = keys.loop if shape.get("loop") is None else shape["loop"]
+    spline = CameraSpline(keys, **shape)
     fps = options.get("fps")
-    times = frame_times(keys, probe.times[0], probe.times[-1], None if fps else frames, fps,
-                        open_seam=loop and options.get("open_seam", False))
-    return PathFrames.evaluated(times, lambda t: interpolate(keys, times=t, **shape), like=probe)
+    return PathFrames.evaluated(spline.frame_grid(None if fps else frames, fps, options.get("open_seam", False)), spline)
 
 
 def whole(keys: Keyframes, options: dict, frames: int | None = FRAMES):
@@ -97,7 +95,7 @@ def linspace_times(start: float, end: float, n: int) -> np.ndarray:
 
 
 def fps_times(start: float, end: float, fps: float) -> np.ndarray:
-    """The fps grid as timing.sample_times made it before FrameTimes: the reference."""
+    """The fps grid as camlie made it before FrameTimes (timing.sample_times): the reference."""
     count = int(np.floor((end - start) * fps * (1 + 1e-12))) + 1
     times = start + np.arange(count) / fps
     if end - times[-1] > 1e-9 * max(1.0, abs(end)):

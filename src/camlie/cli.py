@@ -388,27 +388,19 @@ def interp(
 
 def _path_frames(keyframes: Any, source: str, frames: int | None, fps: float | None, *, open_seam: bool,
                  **shape: Any) -> Any:
-    """interp's path as :class:`camlie.path.PathFrames`: its frame times and its curve evaluated at
-    each chunk's, so that no more than a chunk of frames is ever in memory. Errors and warnings
-    name the keys' file ``source``."""
-    from camlie.errors import InputError
+    """interp's path as :class:`camlie.path.PathFrames`: the fitted spline's frame times, and the
+    spline evaluated at each chunk's, so that no more than a chunk of frames is ever in memory.
+    Errors and warnings name the keys' file ``source``."""
     from camlie.path import PathFrames
-    from camlie.solver import frame_times, interpolate
+    from camlie.spline import CameraSpline
 
-    def evaluate(times: Any = None) -> Any:
+    def evaluate(times: Any) -> Any:
         with _naming(source):
-            return interpolate(keyframes, times=times, **shape)
+            return spline(times)
 
     with _naming(source):
-        try:  # the curve at the path's start and end: its metadata, and where its frames go
-            probe = interpolate(keyframes, 2, **shape)
-        except InputError:  # a frame there has no pose: the whole path says which one, numbered as the path's
-            probe = None
-        if probe is None:
-            return PathFrames.of(interpolate(keyframes, frames, fps=fps, open_seam=open_seam, **shape))
-        loop = keyframes.loop if shape["loop"] is None else shape["loop"]
-        times = frame_times(keyframes, probe.times[0], probe.times[-1], frames, fps, open_seam=loop and open_seam)
-    return PathFrames.evaluated(times, evaluate, like=probe)
+        spline = CameraSpline(keyframes, **shape)
+        return PathFrames.evaluated(spline.frame_grid(frames, fps, open_seam), evaluate)
 
 
 def _not_for(record: formats.Format, *, out_axes: str | None, size: str | None, world_up: str, scene: str | None,
@@ -658,7 +650,7 @@ def plot(
     """Draw camera paths in 3D, side by side for several methods or curves (needs camlie\\[plot])."""
     from camlie.errors import NotRigidWarning
     from camlie.plot import format_for, plot_paths
-    from camlie.solver import interpolate
+    from camlie.spline import interpolate
 
     curves = [c.strip() for c in curve.split(",")]
     options = _path_keywords(locals(), curves)
