@@ -15,7 +15,8 @@ import pytest
 
 import camlie.export
 from camlie import formats
-from camlie.errors import InputError, NotRigidWarning
+from camlie.cli import FLAGS
+from camlie.errors import InputError, NotRigidWarning, spelled_as_flags
 from camlie.export import write
 from camlie.keyframes import Keyframes
 from camlie.path import ContinuousQuaternions, PathFrames
@@ -36,8 +37,8 @@ keyframes:
 """
 HALF_TURN = """
 keyframes:
-  - {time: 0, position: [0, 0, 0], quaternion: [0, 0, 0, 1]}
-  - {time: 1, position: [1, 0, 0], quaternion: [0, 1, 0, 0]}
+  - {time: 0, position: [0, 0, 0], quaternion: {x: 0, y: 0, z: 0, w: 1}}
+  - {time: 1, position: [1, 0, 0], quaternion: {x: 0, y: 1, z: 0, w: 0}}
 """
 """Two keys half a turn apart: ``linear`` lerps through a singular matrix halfway."""
 
@@ -256,7 +257,7 @@ def test_a_late_frame_without_a_pose_leaves_nothing_and_is_named_as_the_whole_pa
     file, and the message the whole path gives (its frame numbered in the whole path)."""
     keys = write_keys(HALF_TURN)
     frames = 4 * camlie.export.CHUNK + 1  # the singular frame is the middle one, 2 * CHUNK
-    with pytest.raises(InputError) as whole_error:
+    with pytest.raises(InputError) as whole_error, spelled_as_flags(FLAGS):  # the message as the CLI spells it
         interpolate(read_keyframes(keys), frames, method="linear")
     assert f"frame {2 * camlie.export.CHUNK} " in str(whole_error.value)
     out = tmp_path / "out"
