@@ -68,12 +68,11 @@ def keys_of(name: str | None) -> Keyframes:
 
 
 def lazy(keys: Keyframes, options: dict, frames: int | None = FRAMES) -> PathFrames:
-    """The path of ``interpolate(keys, frames, **options)`` as PathFrames: the fitted spline's frame
-    times made a chunk at a time, and the spline evaluated at each chunk's alone."""
+    """The path of ``interpolate(keys, frames, **options)`` as PathFrames (``CameraSpline.frames``):
+    the fitted spline's frame times made a chunk at a time, and the spline evaluated at each chunk's alone."""
     shape = {k: v for k, v in options.items() if k not in ("fps", "open_seam")}
-    spline = CameraSpline(keys, **shape)
     fps = options.get("fps")
-    return PathFrames.evaluated(spline.frame_grid(None if fps else frames, fps, options.get("open_seam", False)), spline)
+    return CameraSpline(keys, **shape).frames(None if fps else frames, fps=fps, open_seam=options.get("open_seam", False))
 
 
 def whole(keys: Keyframes, options: dict, frames: int | None = FRAMES):

@@ -8,6 +8,7 @@
 >>> spline = camlie.CameraSpline(keys, curve="c2", loop=True)     # doctest: +SKIP
 >>> twists = spline(path.times, order=1)                           # doctest: +SKIP
 >>> camlie.write(path, "orbit.glb")                               # doctest: +SKIP
+>>> camlie.write(spline.frames(20_000_000), "long.npy")           # doctest: +SKIP
 
 The names below are imported on first use, so ``import camlie`` stays cheap for the CLI; so are
 the submodules (``camlie.metrics.path_metrics``, ``camlie.plot.plot_paths`` after a plain
@@ -28,6 +29,7 @@ _EXPORTS = {
     "interpolate": "camlie.spline",
     "CameraSpline": "camlie.spline",
     "CameraPath": "camlie.path",
+    "PathFrames": "camlie.path",
     "write": "camlie.export",
     "InputError": "camlie.errors",
     "CamlieWarning": "camlie.errors",
@@ -47,7 +49,7 @@ if TYPE_CHECKING:
     from camlie.compare import compare
     from camlie.readers import load_keyframes, parse_keyframes, read_keyframes
     from camlie.methods import METHODS
-    from camlie.path import CameraPath
+    from camlie.path import CameraPath, PathFrames
     from camlie.spline import CameraSpline, interpolate
 
 

@@ -51,7 +51,7 @@ def aim_rates(forward: np.ndarray, d_forward: np.ndarray, dd_forward: np.ndarray
     """
     up = np.broadcast_to(np.asarray(up, dtype=float) / np.linalg.norm(up), forward.shape)
     second = dd_forward is not None
-    n, dn, ddn = _unit_rates(forward, d_forward, dd_forward if second else np.zeros_like(forward))
+    n, dn, ddn = _unit_rates(forward, d_forward, dd_forward if dd_forward is not None else np.zeros_like(forward))
     r, dr, ddr = _unit_rates(np.cross(n, up), np.cross(dn, up), np.cross(ddn, up))
     y, dy = np.cross(r, n), np.cross(dr, n) + np.cross(r, dn)
     rotation = np.stack([r, y, -n], -1)

@@ -30,7 +30,7 @@ from camlie.keyframes import Keyframes, look_at_rotations
 from camlie.methods import Method, get_method
 from camlie.methods.base import Jet
 from camlie.orient import ORIENTS, aim, aim_rates
-from camlie.path import CameraPath
+from camlie.path import CameraPath, PathFrames
 
 SPEEDS = ("natural", "constant")
 ENDS = ("natural", "chord")
@@ -205,6 +205,12 @@ class CameraSpline:
     def sample(self, frames: int | None = None, *, fps: float | None = None, open_seam: bool = False) -> CameraPath:
         """The path at :meth:`frame_times`."""
         return self(self.frame_times(frames, fps, open_seam))
+
+    def frames(self, frames: int | None = None, *, fps: float | None = None, open_seam: bool = False) -> PathFrames:
+        """The path at :meth:`frame_times` as :class:`~camlie.path.PathFrames`, evaluated a chunk at
+        a time as it is written (``camlie.write(spline.frames(20_000_000), "path.npy")`` holds one
+        chunk of frames, not 20 million); the same frames as :meth:`sample`."""
+        return PathFrames.evaluated(self.frame_grid(frames, fps, open_seam), self)
 
     def motion(self, times: np.ndarray) -> np.ndarray:
         """The curve's parameter (motion time, re-timed for constant speed) at clock ``times``."""
