@@ -29,8 +29,9 @@ from camlie.errors import InputError, option, shown_time
 
 DEFAULT_FPS = 30.0
 MAX_FRAMES = 20_000_000
-"""More frames than this are refused (the poses alone take 2.6 GB, and the work about three times
-that) rather than exhausting memory."""
+"""More frames than this are refused rather than exhausting memory where a path is made whole
+(``interpolate``, glTF: the poses alone take 2.6 GB, and the work about three times that); the
+streaming writers hold one chunk of frames (:class:`camlie.path.PathFrames`)."""
 TIMINGS = ("given", "uniform", "chord", "centripetal")
 _TIME_TOL = 1e3 * np.finfo(float).eps
 """A leg shorter than this, relative to the times (their rounding), is no leg: a hold that ends
