@@ -251,14 +251,14 @@ def test_interp_writes_the_whole_paths_bytes_in_chunks(fmt, case, sh, tmp_path, 
     assert written(reference, fmt, tmp_path / "whole", 10**9, monkeypatch) == {p.name: p.read_bytes() for p in sorted(out.iterdir())}
 
 
-def test_a_late_frame_without_a_pose_leaves_nothing_and_is_named_as_the_whole_path_names_it(sh, tmp_path, write_keys):
+def test_a_late_frame_without_a_pose_leaves_nothing_and_says_what_the_whole_path_says(sh, tmp_path, write_keys):
     """``linear`` through a singular matrix in the third chunk: exit 2, no output, no temporary
-    file, and the message the whole path gives (its frame numbered in the whole path)."""
+    file, and the message the whole path gives (naming that frame's time)."""
     keys = write_keys(HALF_TURN)
-    frames = 4 * camlie.export.CHUNK + 1  # the singular frame is the middle one, 2 * CHUNK
+    frames = 4 * camlie.export.CHUNK + 1  # the singular frame is the middle one, 2 * CHUNK, at t = 0.5 s
     with pytest.raises(InputError) as whole_error, spelled_as_flags(FLAGS):  # the message as the CLI spells it
         interpolate(read_keyframes(keys), frames, method="linear")
-    assert f"frame {2 * camlie.export.CHUNK} " in str(whole_error.value)
+    assert "t = 0.5 s" in str(whole_error.value)
     out = tmp_path / "out"
     out.mkdir()
     run = sh("interp", str(keys), "-n", str(frames), "-m", "linear", "-o", str(out / "path.csv"))
@@ -267,12 +267,36 @@ def test_a_late_frame_without_a_pose_leaves_nothing_and_is_named_as_the_whole_pa
     assert list(out.iterdir()) == []
 
 
+def test_a_frame_without_a_direction_is_numbered_as_the_whole_path_numbers_it(monkeypatch):
+    """An evaluation error in a late chunk names the frame by its number in the whole path
+    (errors.frames_from), as the whole path's evaluation does: here frame 30's target is made its
+    own centre, so that it has no direction to look along."""
+    import camlie.spline
+    from camlie.orient import aim
+
+    spline = CameraSpline(read_keyframes(text=ZOOM, format="keys"), orient="target")
+    times = spline.frame_grid(FRAMES)
+    bad = times.between(30, 31)[0]
+    monkeypatch.setattr(camlie.spline, "aim", lambda centres, targets, up, at, what:
+                        aim(centres, np.where((at == bad)[:, None], centres, targets), up, at, what))
+    with pytest.raises(InputError, match=r"\(frame 30\) the direction to the target is zero"):
+        spline(times.between(0))
+    with pytest.raises(InputError, match=r"\(frame 30\) the direction to the target is zero"):
+        list(PathFrames.evaluated(times, spline).chunks(7))
+
+
 def test_a_warning_of_the_evaluation_is_said_once_not_per_chunk(sh, tmp_path):
     run = sh("interp", str(EXAMPLES / "flythrough.yaml"), "-n", str(2 * camlie.export.CHUNK + 3), "-m", "linear",
              "-o", str(tmp_path / "path.tum"))
     assert run.exit_code == 0, run.stderr
     assert run.stderr.count("is not rigid") == 1, run.stderr
-    frames = lazy(keys_of("flythrough.yaml"), {"method": "linear"})
-    with pytest.warns(NotRigidWarning) as record:
-        list(frames.chunks(1))
-    assert len([w for w in record if issubclass(w.category, NotRigidWarning)]) == 1
+    spline = CameraSpline(keys_of("flythrough.yaml"))
+
+    def evaluate(times):  # an evaluator that warns on every call, each time in other words
+        warnings.warn(f"{len(times)} frames from {times[0]!r} s", UserWarning, stacklevel=2)
+        return spline(times)
+
+    with pytest.warns(UserWarning) as record:
+        chunks = list(PathFrames.evaluated(spline.frame_grid(FRAMES), evaluate).chunks(4))
+    assert len(chunks) == 11
+    assert [str(w.message) for w in record] == ["1 frames from 0.0 s"]  # the first evaluation's (the metadata's), once
