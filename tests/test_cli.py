@@ -168,7 +168,7 @@ def test_internal_error_is_exit_1_without_traceback(cli, write_keys, monkeypatch
     def broken(*args, **kwargs):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr("camlie.spline.interpolate", broken)
+    monkeypatch.setattr("camlie.spline.CameraSpline", broken)  # what interp fits
     result = cli("interp", str(write_keys(TWO_KEYS)))
     assert result.exit_code == 1
     assert "internal error: RuntimeError: boom" in result.stderr and "--debug" in result.stderr

@@ -293,7 +293,7 @@ def test_a_warning_of_the_evaluation_is_said_once_not_per_chunk(sh, tmp_path):
     spline = CameraSpline(keys_of("flythrough.yaml"))
 
     def evaluate(times):  # an evaluator that warns on every call, each time in other words
-        warnings.warn(f"{len(times)} frames from {times[0]!r} s", UserWarning, stacklevel=2)
+        warnings.warn(f"{len(times)} frames from {float(times[0])!r} s", UserWarning, stacklevel=2)
         return spline(times)
 
     with pytest.warns(UserWarning) as record:

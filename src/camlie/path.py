@@ -140,10 +140,10 @@ class PathFrames:
         """The frames at ``times`` (a :class:`~camlie.timing.FrameTimes`, or an array), each chunk
         evaluated by ``evaluate`` when it is asked for. ``like``, a path of the same curve at any
         times, gives the metadata (default: ``evaluate`` at the first frame)."""
-        frames = cls(times, CameraPath(np.empty(0), np.empty((0, 4, 4))), evaluate=evaluate)
-        frames._like = like if like is not None else frames._evaluated(0, 1)
-        frames.axes = frames._like.axes
-        return frames
+        said: set[type] = set()
+        if like is None:
+            like = _evaluate(evaluate, times[:1] if isinstance(times, np.ndarray) else times.between(0, 1), 0, said)
+        return cls(times, like, evaluate=evaluate, said=said)
 
     def __len__(self) -> int:
         return len(self._times)
@@ -208,25 +208,28 @@ class PathFrames:
         """Frames ``lo`` to ``hi`` (excluded), in :attr:`axes`."""
         if self._whole is not None:
             return _slice(self._whole, lo, hi).to_axes(self.axes)
-        return self._evaluated(lo, hi).to_axes(self.axes)
+        assert self._evaluate is not None
+        path = _evaluate(self._evaluate, self.times_between(lo, hi), lo, self._said)
+        if len(path) != hi - lo:
+            raise ValueError(f"the evaluator gave {len(path)} frames for {hi - lo} times")
+        return path.to_axes(self.axes)
 
     def whole(self) -> CameraPath:
         """Every frame at once: the :class:`CameraPath` (for the writers that need it whole)."""
         return self.piece(0, len(self)) if self._whole is None else self._whole.to_axes(self.axes)
 
-    def _evaluated(self, lo: int, hi: int) -> CameraPath:
-        """Frames ``lo`` to ``hi`` from the evaluator, numbered as the path's in messages, warning once per kind."""
-        assert self._evaluate is not None
-        with warnings.catch_warnings(record=True) as caught, frames_from(lo):
-            warnings.simplefilter("always")
-            path = self._evaluate(self.times_between(lo, hi))
-        fresh = [item for item in caught if item.category not in self._said]
-        self._said.update(item.category for item in fresh)
-        for item in fresh:
-            warnings.warn_explicit(item.message, item.category, item.filename, item.lineno, source=item.source)
-        if len(path) != hi - lo:
-            raise ValueError(f"the evaluator gave {len(path)} frames for {hi - lo} times")
-        return path
+
+def _evaluate(evaluate: Evaluate, times: np.ndarray, first: int, said: set[type]) -> CameraPath:
+    """``evaluate(times)``, the path's frames from number ``first``, so numbered in its messages;
+    its warnings said but for the kinds (classes) in ``said``, which then holds theirs too."""
+    with warnings.catch_warnings(record=True) as caught, frames_from(first):
+        warnings.simplefilter("always")
+        path = evaluate(times)
+    fresh = [item for item in caught if item.category not in said]
+    said.update(item.category for item in fresh)
+    for item in fresh:
+        warnings.warn_explicit(item.message, item.category, item.filename, item.lineno, source=item.source)
+    return path
 
 
 def _slice(path: CameraPath, lo: int, hi: int) -> CameraPath:
