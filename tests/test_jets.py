@@ -1,6 +1,7 @@
 """Jets: the closed-form first and second derivatives of every method's constructions
 (``geodesic_jet``, ``between_jet``, ``exp_jet``, ``body_twist``), against central differences of
-the methods' own point functions and of the curves that are built from them.
+the methods' own point functions, and the curves' jets, built from them, against central
+differences of the curves' points.
 
 A jet's derivatives are read in the method's chart at its point, ``c(h) = log(x(s), x(s + h))``
 (``Jet``): ``rate = c'(0)`` and ``accel = c''(0)``. The references use the points alone:
@@ -8,13 +9,15 @@ A jet's derivatives are read in the method's chart at its point, ``c(h) = log(x(
 - ``rate``: ``(c(H) - c(-H)) / 2H`` with ``H = 1e-5``: truncation ``H^2 |c'''| / 6 ~ 2e-11``,
   rounding ``eps |x| / H ~ 2e-11 |x|``;
 - ``accel``: Richardson's ``(4 D(H2) - D(2 H2)) / 3`` of ``D(h) = (c(h) + c(-h)) / h^2`` with
-  ``H2 = 2e-3``: truncation ``O(H2^4) ~ 2e-11``, rounding ``~ 6 eps |x| / H2^2 ~ 3e-10 |x|``.
+  ``H2 = 1e-3``: truncation ``H2^4 |c^(6)| / 90``, rounding ``~ 6 eps |x| / H2^2 ~ 1.3e-9 |x|``.
 
 Tolerance: per channel (translation part and rotation part of a 6-vector; the 16 entries of a
 ``linear`` tangent together) and per sample, ``|jet - reference| <= 1e-6 |reference| + FLOOR (1 +
-max |x|)`` with ``FLOOR = 1e-8``, thirty times the references' rounding: the relative 1e-6 of
+max |x|)`` with ``FLOOR = 1e-8``, eight times the references' rounding: the relative 1e-6 of
 issue 8, with an absolute floor where a channel is (nearly) zero (small angles, pure translations),
-which the references cannot resolve better.
+which the references cannot resolve better. Measured (``/tmp`` script over these strategies): the
+worst relative error is about 1e-7, and where it is largest the references disagree with each
+other (``H2`` and ``H2 / 2``) by as much: the jets are more accurate than the references.
 """
 
 from __future__ import annotations
@@ -25,22 +28,21 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from camlie import se3, so3
-from camlie.curves import Shape, c2, catmull_rom
+from camlie.curves import Shape, fit_curve
 from camlie.methods import METHODS as METHOD_CLASSES
 from camlie.methods.base import Jet, Method
-from tests.strategies import ENDS, METHODS, PI, generic_key_sets, log_uniform, poses, quiet, translations, unit_vectors
+from tests.strategies import CURVES, METHODS, PI, generic_key_sets, log_uniform, poses, quiet, translations, unit_vectors
 
 REL = 1e-6
 FLOOR = 1e-8
 H = 1e-5
-H2 = 2e-3
+H2 = 1e-3
 PROPS = settings(max_examples=30, deadline=None)
 REGIMES = ("generic", "small", "near_pi", "translation")
 """Rotation parts: any angle up to 2.5 rad; all below 1e-6 rad; the main one within 0.01-0.1 rad
 of pi (for ``between``, whose log has its branch at pi) or within 0.3 rad either side of pi, up
 to 0.3 rad over it (for ``exp``, which has none); all zero (pure translations)."""
 UP = np.array([0.0, 1.0, 0.0])
-SHAPE = Shape()
 
 
 def angle(regime: str, main: bool, over_pi: bool = False) -> st.SearchStrategy[float]:
@@ -187,40 +189,41 @@ def test_body_twist(name, data, regime, s):
     assert_close(twist_rate, read(change), p, "body twist rate")
 
 
-def segment_samples(knots: np.ndarray, per_segment: int = 3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(segment, s, times)``: ``per_segment`` samples inside every segment, clear of its ends."""
+def segment_samples(knots: np.ndarray, per_segment: int = 3) -> np.ndarray:
+    """``per_segment`` motion times inside every segment, clear of its ends."""
     segments = len(knots) - 1
     s = np.tile(np.linspace(0.1, 0.9, per_segment), segments)
     segment = np.repeat(np.arange(segments), per_segment)
-    return segment, s, knots[segment] + s * np.diff(knots)[segment]
+    return knots[segment] + s * np.diff(knots)[segment]
 
 
+SHAPES = {
+    "plain": lambda count: Shape(),
+    "chord ends": lambda count: Shape(ends="chord"),
+    "held key": lambda count: Shape(still=np.arange(count) == 1),
+    "tension, continuity, bias": lambda count: Shape(tension=0.3, continuity=-0.2, bias=0.25),
+}
+"""Shapes that change each curve's construction: ``c2``'s other end condition, a held key
+(``piecewise``'s eases, the zero tangents and rates of the smooth curves) and Kochanek-Bartels
+parameters (``catmull-rom``'s legs)."""
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+@pytest.mark.parametrize("curve", CURVES)
 @pytest.mark.parametrize("name", METHODS)
 @given(keys=generic_key_sets(3, 5))
-@settings(max_examples=12, deadline=None)
-def test_de_casteljau_composes_to_catmull_rom(name, keys):
-    """Three geodesic jets along the control legs, then two levels of ``between_jet``
-    (``CatmullRom.jet``), are the jet of the curve's points on every segment (the natural ends'
-    control points included), in time (``d/dt = d/ds / h``)."""
+@settings(max_examples=8, deadline=None)
+def test_curve_jets_compose_the_method_jets(name, curve, shape, keys):
+    """Every curve's ``jet`` (``catmull-rom``: three geodesic jets along the control legs, then two
+    levels of ``between_jet``, the natural ends' control points included; ``c2``: ``exp_jet`` of
+    each segment's Hermite cubic; ``piecewise``: the geodesic jet through its eases) is the jet of
+    the curve's own points in motion time, on every segment."""
     method = METHOD_CLASSES[name]()
     poses_, knots = keys
-    curve = quiet(catmull_rom.CatmullRom, method, method.encode(poses_), knots, UP, SHAPE)
-    _, _, times = segment_samples(knots)
-    assert_jet(method, curve.jet(times), curve, times)
-
-
-@pytest.mark.parametrize("ends", ENDS)
-@pytest.mark.parametrize("name", METHODS)
-@given(keys=generic_key_sets(3, 5))
-@settings(max_examples=12, deadline=None)
-def test_exp_jet_composes_to_c2(name, ends, keys):
-    """``exp_jet`` of each segment's Hermite cubic ``p(tau)`` (``p' = w + 2 q tau + 3 c tau^2``,
-    ``p'' = 2 q + 6 c tau``; ``C2.jet``) is the jet of ``curves.c2`` in time, for both end conditions."""
-    method = METHOD_CLASSES[name]()
-    poses_, knots = keys
-    curve = quiet(c2.C2, method, method.encode(poses_), knots, UP, Shape(ends=ends))
-    _, _, times = segment_samples(knots)
-    assert_jet(method, curve.jet(times), curve, times)
+    points = method.encode(poses_)
+    fitted = quiet(fit_curve, curve, method, points, knots, UP, SHAPES[shape](len(points)))
+    taus = segment_samples(knots)
+    assert_jet(method, quiet(fitted.jet, taus), lambda t: quiet(fitted, t), taus)
 
 
 @pytest.mark.parametrize("angle_", [0.0, 1e-9, 1e-4, 0.5, 2.0, PI - 1e-6, PI, PI + 1e-9, 4.0])
@@ -242,3 +245,19 @@ def test_right_jacobian_derivative_against_its_series(angle_):
         v = c * z + se3.bracket(xi, v)
     np.testing.assert_allclose(v, np.einsum("nij,nj->ni", se3.right_jacobian(xi), z), rtol=0, atol=1e-13 * np.abs(v).max())
     np.testing.assert_allclose(se3.right_jacobian_derivative(xi, eta, z), dv, rtol=0, atol=1e-13 * np.abs(dv).max())
+
+
+@pytest.mark.parametrize("name", METHODS)
+@given(data=st.data(), regime=st.sampled_from(REGIMES))
+@PROPS
+def test_jacobian_products_are_the_matrices(name, data, regime):
+    """``right_jacobian_times`` and ``right_jacobian_inverse_times`` (matrix-free, as the jets use
+    them) are ``J_r(v) z`` and ``J_r(v)^-1 z`` of the method's matrices, to 1e-13 relative, with ``v``
+    broadcast against a stack of ``z`` as the jets do."""
+    method = METHOD_CLASSES[name]()
+    point = method.encode(data.draw(poses())[None])
+    v = tangent(method, point, data.draw(twist(regime, main=True, over_pi=True))[None])
+    z = np.stack([tangent(method, point, data.draw(twist("generic"))[None])[0] for _ in range(2)])[None]
+    for times, matrix in ((method.right_jacobian_times, method.right_jacobian), (method.right_jacobian_inverse_times, method.right_jacobian_inverse)):
+        want = np.einsum("nij,nkj->nki", matrix(v), z)
+        np.testing.assert_allclose(times(v[:, None], z), want, rtol=0, atol=1e-13 * (1 + np.abs(want).max()))

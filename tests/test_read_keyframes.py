@@ -13,8 +13,7 @@ import pytest
 
 import camlie
 from camlie import keyframes as keyframes_module
-from camlie import load as load_module
-from camlie.errors import InputError
+from camlie.errors import InputError, ProjectedWarning
 
 ROOT = Path(__file__).resolve().parents[1]
 ORBIT = ROOT / "examples" / "orbit.yaml"
@@ -65,27 +64,66 @@ def test_the_old_names_are_deprecated_aliases():
     assert not [w for w in caught if issubclass(w.category, DeprecationWarning)]
 
 
-@pytest.mark.parametrize("every", [None, 2])
-def test_each_key_is_checked_once(monkeypatch, every):
-    """Counted: check_poses sees each matrix key once (it saw them twice before, three times through
-    Keyframes.select), and keys given by position and orientation once too."""
+MIXED = ("keyframes:\n  - {pose: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}\n"
+         "  - {extrinsic: [1, 0, 0, -1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}\n"
+         "  - {position: [2, 0, 0], rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n"
+         "  - {position: [3, 0, 0], euler: {angles: [0, 10, 0], order: xyz}}\n"
+         "  - {position: [4, 0, 0], quaternion: {x: 0, y: 0, z: 0, w: 1}}\n"
+         "  - {position: [5, 0, 0], rotvec: [0, 0.1, 0]}\n"
+         "  - {position: [6, 0, 0], look_at: [6, 0, -1]}\n")
+"""A key given each way a keyframe file can give a pose."""
+
+
+@pytest.fixture
+def checked(monkeypatch):
+    """The keys whose rotation parts were checked, one entry per key per check: every check of a
+    pose or a rotation matrix (check_poses, orientations, the Keyframes constructor) goes through
+    :func:`camlie.keyframes.check_rotations`."""
     seen: list[int] = []
-    real = keyframes_module.check_poses
+    real = keyframes_module.check_rotations
 
-    def counting(matrices, *args, **kwargs):
-        seen.append(len(matrices))
-        return real(matrices, *args, **kwargs)
+    def counting(rotations, name, keys, repair):
+        seen.extend(int(k) for k in keys)
+        return real(rotations, name, keys, repair)
 
-    monkeypatch.setattr(keyframes_module, "check_poses", counting)
-    monkeypatch.setattr(load_module, "check_poses", counting)
+    monkeypatch.setattr(keyframes_module, "check_rotations", counting)
+    return seen
+
+
+@pytest.mark.parametrize("every", [None, 2])
+def test_each_key_is_checked_once(checked, every):
+    """Counted: each matrix key once (twice before, three times with ``every`` through
+    Keyframes.select), each key given by position and orientation once, and Keyframes.select and
+    Keyframes.to_axes check nothing again."""
     keys = camlie.read_keyframes(text=MATRICES, name="k.yaml", every=every)
-    assert sum(seen) == len(keys) == (6 if every is None else 4)
-    seen.clear()
+    assert sorted(checked) == list(range(len(keys))) and len(keys) == (6 if every is None else 4)
+    checked.clear()
     keys.select([0, 1])
-    assert seen == []
-    seen.clear()
-    orbit = camlie.read_keyframes(ORBIT)
-    assert sum(seen) == len(orbit)
+    keys.to_axes("opencv")
+    assert checked == []
+    camlie.read_keyframes(ORBIT)
+    assert sorted(checked) == [0, 1, 2, 3]
+
+
+@pytest.mark.parametrize("every", [None, 3])
+def test_a_key_given_any_way_is_checked_once(checked, every):
+    """The rotation and Euler keys too: their rotation matrices are checked as they are converted,
+    and the pose composed from them is not checked again (it was, before)."""
+    keys = camlie.read_keyframes(text=MIXED, name="k.yaml", every=every)
+    assert sorted(checked) == list(range(len(keys))) and len(keys) == (7 if every is None else 3)
+
+
+@pytest.mark.parametrize("fmt, path", [
+    ("kitti", "tests/data/odometry_00.kitti"), ("tum", "tests/data/freiburg1_xyz.tum"),
+    ("colmap", "tests/data/colmap/images.txt"), ("nerf", "tests/data/nerf/transforms.json"),
+    ("nerfstudio", "tests/data/nerfstudio/camera_path.json"),
+])
+@pytest.mark.parametrize("every", [None, 2])
+def test_a_trajectory_readers_keys_are_checked_once(checked, fmt, path, every):
+    """Each pose a reader keeps is checked once (the readers of matrices checked them, then the
+    Keyframes constructor again), and the poses it does not keep not at all."""
+    keys = camlie.read_keyframes(ROOT / path, fmt, every=every)
+    assert sorted(checked) == list(range(len(keys)))
 
 
 def test_a_pose_composed_from_a_bad_orientation_is_still_refused():
@@ -94,3 +132,24 @@ def test_a_pose_composed_from_a_bad_orientation_is_still_refused():
         warnings.simplefilter("ignore")
         with pytest.raises(InputError, match="k.yaml: keyframe 0, field 'pose': has a non-finite entry"):
             camlie.read_keyframes(text=text, name="k.yaml")
+
+
+@pytest.mark.parametrize("fmt, text", [
+    ("kitti", "1 0 0 0 0 1 0 0 0 0 1 0\n0.866 -0.5 0 1 0.5 0.866 0 0 0 0 1 0\n"),
+    ("keys", "keyframes:\n  - {position: [0, 0, 0], rotvec: [0, 0, 0]}\n"
+             "  - {position: [1, 0, 0], rotation: [[0.866, -0.5, 0], [0.5, 0.866, 0], [0, 0, 1]]}\n"),
+])
+def test_a_projected_rotation_warns_by_its_class(fmt, text):
+    """A rotation written with 3 decimals (cos 30 degrees as 0.866: off orthonormal by 6e-5, more
+    than rounding to float32 or 7 digits explains) is projected with a ProjectedWarning, which a
+    caller filters by class; it keeps that class through the readers' re-labelling with the file
+    and the line."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        warnings.simplefilter("error", ProjectedWarning)
+        with pytest.raises(ProjectedWarning, match=r"^k\.txt: (line 2|keyframe 1).*projected onto the nearest rotation"):
+            camlie.read_keyframes(text=text, name="k.txt", format=fmt)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        camlie.read_keyframes(text=text, name="k.txt", format=fmt)
+    assert [type(w.message) for w in caught] == [ProjectedWarning]

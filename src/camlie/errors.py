@@ -11,7 +11,7 @@ from __future__ import annotations
 import errno
 import math
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
@@ -174,6 +174,12 @@ class KeyWarning(CamlieWarning):
         super().__init__(f"{source}: {problem}" if source else str(problem))
 
 
+class ProjectedWarning(KeyWarning):
+    """A key's rotation was off orthonormal by more than rounding explains and was projected onto
+    the nearest rotation (within :data:`camlie.keyframes.ORTHONORMAL_TOL`, or by ``repair``):
+    filter it by this class, e.g. to make it an error where a file must hold rotations as written."""
+
+
 def shown_time(seconds: float) -> str:
     """A time in seconds as its shortest exact decimal (``repr``), so that two different times never
     print alike (``1403715572.2121432``, where ``:g`` gives ``1.40372e+09`` for every key of a TUM file)."""
@@ -209,3 +215,9 @@ def shown_value(value: object, most: int = 40) -> str:
             return f"an integer of {digits} digits, too large for a floating-point number"
     text = repr(value)
     return text if len(text) <= most else text[: most - 3] + "..."
+
+
+def shown_names(names: Iterable[str], conj: str = "and") -> str:
+    """Field names quoted and joined for a message: ``'a'``, ``'a' and 'b'``, ``'a', 'b' or 'c'``."""
+    quoted = [f"'{n}'" for n in names]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + f" {conj} " + quoted[-1]

@@ -94,8 +94,8 @@ def coefficient_d(theta: np.ndarray) -> np.ndarray:
 
 
 JACOBIAN_SERIES_TERMS = 20
-"""Terms of the power series of ``B`` and ``C``'s derivatives in ``u = theta^2`` (section 3.6 of
-``docs/math.md``): the first left out is under ``2e-20`` for ``theta <= 2 pi``."""
+"""Terms of the power series of ``B`` and ``C``'s derivatives in ``u = theta^2``
+(``docs/math.md`` section 2.4): the first left out is under ``2e-20`` for ``theta <= 2 pi``."""
 
 
 def _series_derivatives(k: int, order: int) -> tuple[float, ...]:
@@ -120,10 +120,31 @@ def jacobian_coefficients(theta: np.ndarray) -> tuple[np.ndarray, ...]:
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` over stacks of 3-vectors, by components (faster than ``np.cross`` on ``(N, 3)``)."""
+    """``a x b`` over (broadcast) stacks of 3-vectors, by components into one output array (several
+    times faster than ``np.cross`` on ``(N, 3)``)."""
+    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)))
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -1)
+    np.subtract(a1 * b2, a2 * b1, out=out[..., 0])
+    np.subtract(a2 * b0, a0 * b2, out=out[..., 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[..., 2])
+    return out
+
+
+def right_jacobian_times(phi: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``J_r(phi) z = z - B phi x z + C phi x (phi x z)``, without forming the matrix."""
+    phi, z = np.asarray(phi, dtype=float), np.asarray(z, dtype=float)
+    _, b, c = coefficients(np.linalg.norm(phi, axis=-1))
+    phi_z = cross(phi, z)
+    return z - b[..., None] * phi_z + c[..., None] * cross(phi, phi_z)
+
+
+def right_jacobian_inverse_times(phi: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``J_r(phi)^-1 z = z + phi x z / 2 + D phi x (phi x z)`` (``D`` of :func:`coefficient_d`)."""
+    phi, z = np.asarray(phi, dtype=float), np.asarray(z, dtype=float)
+    d = coefficient_d(np.linalg.norm(phi, axis=-1))
+    phi_z = cross(phi, z)
+    return z + 0.5 * phi_z + d[..., None] * cross(phi, phi_z)
 
 
 def right_jacobian_derivative(phi: np.ndarray, psi: np.ndarray, z: np.ndarray, scalars: tuple[np.ndarray, ...] | None = None) -> np.ndarray:
@@ -144,7 +165,7 @@ def right_jacobian_derivative(phi: np.ndarray, psi: np.ndarray, z: np.ndarray, s
 def right_jacobian_second_derivative(phi: np.ndarray, r: np.ndarray, psi: np.ndarray, z: np.ndarray,
                                      scalars: tuple[np.ndarray, ...] | None = None) -> np.ndarray:
     """``d^2 J_r(phi)[r, psi] z``, the mixed second derivative (symmetric in ``r`` and ``psi``) of
-    ``J_r(phi) z`` (``docs/math.md`` section 3.6); ``scalars`` as for
+    ``J_r(phi) z`` (``docs/math.md`` section 2.4); ``scalars`` as for
     :func:`right_jacobian_derivative`."""
     phi, r, psi, z = (np.asarray(a, dtype=float) for a in (phi, r, psi, z))
     b, c, b1, c1, b2, c2 = jacobian_coefficients(np.linalg.norm(phi, axis=-1)) if scalars is None else scalars
