@@ -22,7 +22,7 @@ from typing import Literal, overload
 import numpy as np
 
 from camlie import axes as axes_mod
-from camlie import se3
+from camlie import se3, so3
 from camlie import timing as clock
 from camlie.choices import ENDS as ENDS  # the choices' values, defined in camlie.choices
 from camlie.choices import SPEEDS as SPEEDS
@@ -33,7 +33,7 @@ from camlie.keyframes import Keyframes, look_at_rotations
 from camlie.methods import Method, get_method
 from camlie.methods.base import Jet
 from camlie.orient import ORIENTS, aim, aim_rates
-from camlie.path import CameraPath
+from camlie.path import CameraPath, PathFrames
 
 ARC_SAMPLES = 1 << 18
 """Curve samples behind ``speed="constant"``'s length-to-time table: 4096 per segment up to this
@@ -164,8 +164,6 @@ class CameraSpline:
     def _warn_not_rigid(self) -> None:
         """Say once, when fitted, how far from rigid the path gets: the largest ``|R^T R - I|`` over
         ``RIGIDITY_PROBES`` points a segment (the same whatever frames are asked for later)."""
-        from camlie import so3
-
         knots = self.schedule.knots
         probes = (knots[:-1, None] + np.diff(knots)[:, None] * np.linspace(0, 1, RIGIDITY_PROBES)).ravel()
         error = so3.orthonormality_error(self._fitted(probes)[:, :3, :3])
@@ -206,22 +204,34 @@ class CameraSpline:
         ``ceil(duration * fps)`` of them, the end (a loop's seam) one step after the last, as
         nerfstudio renders a path. ``open_seam`` leaves out a loop's repeated last frame (``frames``
         are then the frames before the seam)."""
+        return self.frame_grid(frames, fps, open_seam).between(0)
+
+    def frame_grid(self, frames: int | None = None, fps: float | None = None, open_seam: bool = False) -> clock.FrameTimes:
+        """:meth:`frame_times` as a :class:`~camlie.timing.FrameTimes`, which makes them a piece at a
+        time (for :class:`~camlie.path.PathFrames`: 20 million float64 times are 160 MB)."""
         span = np.array([self.start, self.end])
         file_fps = self._input.fps
         if frames is None and fps is None and file_fps is not None:  # the file's own frames
             steps = max(2, int(np.ceil(self.duration * file_fps * (1 - 1e-12))))
+            own = clock.frame_grid(span, fps=file_fps).head(steps)
             warnings.warn(f"frames at the keys' file's {file_fps:g} fps, as nerfstudio renders them: {steps} over "
                           f"{self.duration:g} s, the end one step after the last ({option('frames')} or "
                           f"{option('fps')} for others)", CamlieNotice, stacklevel=2)
-            return clock.sample_times(span, fps=file_fps)[:steps]
+            return own
         if self.loop and open_seam and frames is not None:  # n frames, the seam's step after the last
-            return clock.sample_times(span, frames + 1, None)[:-1]
-        times = clock.sample_times(span, frames, fps)
-        return times[:-1] if self.loop and open_seam else times
+            return clock.frame_grid(span, frames + 1, None).head(frames)
+        grid = clock.frame_grid(span, frames, fps)
+        return grid.head(len(grid) - 1) if self.loop and open_seam else grid
 
     def sample(self, frames: int | None = None, *, fps: float | None = None, open_seam: bool = False) -> CameraPath:
         """The path at :meth:`frame_times`."""
         return self(self.frame_times(frames, fps, open_seam))
+
+    def frames(self, frames: int | None = None, *, fps: float | None = None, open_seam: bool = False) -> PathFrames:
+        """The path at :meth:`frame_times` as :class:`~camlie.path.PathFrames`, evaluated a chunk at
+        a time as it is written (``camlie.write(spline.frames(20_000_000), "path.npy")`` holds one
+        chunk of frames, not 20 million); the same frames as :meth:`sample`."""
+        return PathFrames.evaluated(self.frame_grid(frames, fps, open_seam), self)
 
     def motion(self, times: np.ndarray) -> np.ndarray:
         """The curve's parameter (motion time, re-timed for constant speed) at clock ``times``."""
