@@ -34,7 +34,7 @@ import numpy as np
 
 from camlie import soa
 
-CHUNK = 1 << 13
+CHUNK = 1 << 14
 """Frames evaluated together: the construction's temporaries for them stay in cache."""
 RUN = 512
 """A segment with at least this many frames in a row uses its constants as scalars, not gathered."""
