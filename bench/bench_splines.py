@@ -2,11 +2,11 @@
 
 Two figures:
 
-1. evaluation: frames/s of ``camlie.spline.interpolate`` through 100 generic keys with
-   ``method="lie"`` and ``curve="catmull-rom"`` or ``"c2"`` against scipy's decoupled route for
-   the same keys and frame times (``RotationSpline`` on the rotations plus ``CubicSpline`` on the
-   centres, assembled into 4x4 poses), with camlie's own decoupled ``quaternion`` + ``c2`` for
-   reference; after checking that every camlie path hits its keys and that camlie's
+1. evaluation: frames/s of ``camlie.spline.interpolate`` through 100 generic keys with ``lie`` +
+   ``catmull-rom``, ``quaternion`` + ``catmull-rom`` and ``lie`` + ``c2`` (target: 1.5x) against
+   scipy's decoupled route for the same keys and frame times (``RotationSpline`` on the rotations
+   plus ``CubicSpline`` on the centres, assembled into 4x4 poses), with camlie's own decoupled
+   ``quaternion`` + ``c2`` for reference; after checking that every camlie path hits its keys and that camlie's
    ``quaternion`` + ``c2`` (``ends="chord"``, scipy's end condition) is scipy's ``RotationSpline``;
 2. the ``c2`` solve alone (``camlie.curves.c2.rates`` on the ``lie`` chords) for 10 to 10,000 keys:
    wall time, time per key (linear growth) and fixed-point iterations.
