@@ -86,8 +86,9 @@ def test_catmull_rom_is_de_casteljaus_construction(method_name, poses, options, 
 
 @pytest.mark.parametrize("method_name", RIGID)
 def test_catmull_rom_through_many_keys_in_both_branches(method_name):
-    """100 keys turning 0 to 1.5 rad a step (one exactly still, one pure translation) with 20,000
-    frames: long runs on a segment (scalar constants) and, with fewer frames, short ones (gathered)."""
+    """100 keys turning up to ~1.5 rad a step (one exactly still, one pure translation) with 60,000
+    frames (240 to 960 a segment: runs with scalar constants and gathered ones in one call) and
+    3,000 (short runs only, gathered)."""
     rng = np.random.default_rng(5)
     steps = [se3.exp(np.concatenate([rng.normal(size=3), rng.normal(size=3) * rng.uniform(0, 0.6)])) for _ in range(99)]
     steps[10] = np.eye(4)
@@ -95,8 +96,10 @@ def test_catmull_rom_through_many_keys_in_both_branches(method_name):
     poses = np.array(_chain(steps))
     knots = np.cumsum(np.concatenate([[0.0], rng.uniform(0.5, 2.0, 99)]))
     curve = fitted(method_name, poses, knots, {"closed": False, "tcb": (0.0, 0.0, 0.0), "held": "none"})
-    for count in (20_000, 3_000):
+    for count in (60_000, 3_000):
         taus = np.linspace(knots[0], knots[-1], count)
+        runs = np.bincount(locate(knots, taus)[0])
+        assert runs.min() < casteljau_module.RUN and (runs.max() >= casteljau_module.RUN) == (count > 50_000)
         whole = curve(taus)
         assert np.max(np.abs(whole - de_casteljau(curve, taus))) < TOLERANCE
         picked = np.sort(rng.choice(count, 777, replace=False))
