@@ -6,8 +6,9 @@
   own ``geodesic`` and ``between`` (4x4 matrices, ``se3.log``/``exp``): max abs difference of the
   4x4 poses under 1e-12 over random key sets in every angle regime, open, closed, held and
   Kochanek-Bartels shapes, at random times, the knots and just before them;
-- ``se3.exp_at`` (``c2``'s evaluation, :mod:`camlie.soa`) against ``start @ exp(xi)`` by 4x4
-  matrices (``se3.times_exp``), angles from 0 (exactly, and 1e-120) to pi;
+- ``exp_at`` of ``lie`` and ``quaternion`` (``c2``'s evaluation, :func:`camlie.soa.exp_at`)
+  against the method's ``exp`` by 4x4 matrices (``se3.times_exp`` for ``lie``), angles from 0
+  (exactly, and 1e-120) to pi;
 - both are chunk invariant: any subset of the frames, in either of the construction's branches
   (a segment's run with scalar constants, short runs gathered), gives the same bits.
 """
@@ -117,14 +118,17 @@ def _chain(steps: list[np.ndarray]) -> list[np.ndarray]:
     return out
 
 
+@pytest.mark.parametrize("method_name", RIGID)
 @settings(max_examples=100, deadline=None)
 @given(xi=st.lists(twists(max_rho=10.0), min_size=1, max_size=8), seed=st.integers(0, 2**32 - 1))
-def test_exp_at_is_start_times_exp(xi, seed):
+def test_exp_at_is_exp_of_the_start(method_name, xi, seed):
+    """``exp_at`` (quaternions) is the method's ``exp`` by 4x4 matrices at the gathered starts."""
+    method = get_method(method_name)
     rng = np.random.default_rng(seed)
     xi = np.array(xi)
     starts = np.array([se3.exp(np.concatenate([rng.normal(size=3) * 3, rng.normal(size=3)])) for _ in range(3)])
     segment = rng.integers(0, 3, len(xi))
-    assert np.max(np.abs(se3.exp_at(starts, xi, segment) - se3.times_exp(starts[segment], xi))) < TOLERANCE
+    assert np.max(np.abs(method.exp_at(starts, xi, segment) - method.exp(starts[segment], xi))) < TOLERANCE
 
 
 def test_exp_at_at_angles_zero_tiny_and_half_a_turn():

@@ -226,26 +226,11 @@ def right_jacobian_derivative(xi: np.ndarray, eta: np.ndarray, z: np.ndarray) ->
 
 def exp_at(start: np.ndarray, xi: np.ndarray, segment: np.ndarray | None = None) -> np.ndarray:
     """``start[segment] @ exp(xi)`` for per-sample twists ``xi`` ``(N, 6)`` and per-segment poses
-    ``start`` ``(K, 4, 4)``, in quaternion form (:mod:`camlie.soa`: :func:`camlie.soa.exp`, then
-    the product with the start's quaternion and translation), a chunk of samples at a time, in
-    cache; elementwise, so a sample's bits do not depend on the samples computed with it."""
+    ``start`` ``(K, 4, 4)``, in quaternion form (:func:`camlie.soa.exp_at`), a chunk of samples at
+    a time, in cache; elementwise, so a sample's bits do not depend on the samples computed with it."""
     from camlie import soa
 
-    xi = np.asarray(xi, dtype=float)
-    v0, w0, t0 = soa.from_matrices(np.asarray(start, dtype=float).reshape(-1, 4, 4))
-    n = len(xi)
-    out = np.empty((n, 4, 4))
-    out[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
-    for lo in range(0, n, _EXP_CHUNK):
-        hi = min(lo + _EXP_CHUNK, n)
-        k = np.zeros(hi - lo, dtype=int) if segment is None else segment[lo:hi]
-        v, w, t = soa.compose((v0[:, k], w0[:, k], t0[:, k]), soa.exp(np.ascontiguousarray(xi[lo:hi].T)))
-        soa.write_matrices(v, w, t, out[lo:hi])
-    return out
-
-
-_EXP_CHUNK = 1 << 13
-"""Samples per chunk of :func:`exp_at`: its temporaries stay in cache."""
+    return soa.exp_at(start, xi, segment)
 
 
 def geodesic(

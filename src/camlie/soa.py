@@ -49,21 +49,46 @@ def compose(a: tuple, b: tuple) -> tuple:
     return v, w, None if a[2] is None else a[2] + rotate(a[0], a[1], b[2])
 
 
-def exp(xi: np.ndarray) -> tuple:
+def exp(xi: np.ndarray, screw: bool = True) -> tuple:
     """The pose ``exp(xi)`` of twists ``xi = (rho, phi)`` ``(6, n)``: ``(sin(th/2) phi/th,
     cos(th/2))`` and ``V rho = rho + B phi x rho + C phi x (phi x rho)`` with ``B = 2 sin^2(th/2)/th^2``,
     ``C = (th - sin th)/th^3`` (their cancellation at small angles is matched by the size of the
-    vectors they scale, so the translation's error stays at the rounding of ``rho``)."""
+    vectors they scale, so the translation's error stays at the rounding of ``rho``). Not
+    ``screw`` (``quaternion``'s R^3 x SO(3)): the translation is ``rho`` itself."""
     rho, phi = xi[..., :3, :], xi[..., 3:, :]
     theta = np.sqrt(dot(phi, phi))
     half = 0.5 * theta
     sin, cos = np.sin(half), np.cos(half)
     inv = (theta > TINY) / np.maximum(theta, TINY)
     scaled = sin * inv
+    if not screw:
+        return phi * scaled, cos, rho
     phi_rho = cross(phi, rho)
     b = 2.0 * scaled * scaled
     c = (theta - 2.0 * sin * cos) * (inv * inv * inv)
     return phi * scaled, cos, rho + b * phi_rho + c * cross(phi, phi_rho)
+
+
+CHUNK = 1 << 13
+"""Samples per chunk of :func:`exp_at`: its temporaries stay in cache."""
+
+
+def exp_at(start: np.ndarray, xi: np.ndarray, segment: np.ndarray | None, screw: bool = True) -> np.ndarray:
+    """``start[segment] exp(xi)`` ``(N, 4, 4)`` for per-segment poses ``start`` ``(K, 4, 4)`` and
+    per-sample tangents ``xi`` ``(N, 6)``: :func:`exp`, then the product with the start's
+    quaternion; its translation turned by the start (``screw``, SE(3)) or added to the start's
+    centre (R^3 x SO(3)). :data:`CHUNK` samples at a time."""
+    v0, w0, t0 = from_matrices(np.asarray(start, dtype=float).reshape(-1, 4, 4))
+    n = len(xi)
+    out = np.empty((n, 4, 4))
+    out[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
+    for lo in range(0, n, CHUNK):
+        hi = min(lo + CHUNK, n)
+        k = np.zeros(hi - lo, dtype=int) if segment is None else segment[lo:hi]
+        qv, qw, move = exp(np.ascontiguousarray(np.asarray(xi[lo:hi], dtype=float).T), screw)
+        v, w, t = v0[:, k], w0[:, k], t0[:, k]
+        write_matrices(*multiply(v, w, qv, qw), t + (rotate(v, w, move) if screw else move), out[lo:hi])
+    return out
 
 
 def from_matrices(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

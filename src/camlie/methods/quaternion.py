@@ -28,6 +28,12 @@ class Quaternion(Method):
     def exp(self, a: np.ndarray, v: np.ndarray) -> np.ndarray:
         return se3.compose(a[..., :3, :3] @ so3.exp(v[..., 3:]), a[..., :3, 3] + v[..., :3])
 
+    def exp_at(self, start: np.ndarray, v: np.ndarray, segment: np.ndarray) -> np.ndarray:
+        """In quaternion form (:func:`camlie.soa.exp_at`), the centre moved by ``dC``."""
+        from camlie import soa
+
+        return soa.exp_at(start, v, segment, screw=False)
+
     def right_jacobian(self, v: np.ndarray) -> np.ndarray:
         return self._blocks(se3.left_jacobian(-v[..., 3:]))
 
