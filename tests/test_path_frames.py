@@ -277,8 +277,8 @@ def test_a_frame_without_a_direction_is_numbered_as_the_whole_path_numbers_it(mo
     spline = CameraSpline(read_keyframes(text=ZOOM, format="keys"), orient="target")
     times = spline.frame_grid(FRAMES)
     bad = times.between(30, 31)[0]
-    monkeypatch.setattr(camlie.spline, "aim", lambda centres, targets, up, at, what:
-                        aim(centres, np.where((at == bad)[:, None], centres, targets), up, at, what))
+    monkeypatch.setattr(camlie.spline, "aim", lambda centres, targets, up, at, what, scale=None:
+                        aim(centres, np.where((at == bad)[:, None], centres, targets), up, at, what, scale))
     with pytest.raises(InputError, match=r"\(frame 30\) the direction to the target is zero"):
         spline(times.between(0))
     with pytest.raises(InputError, match=r"\(frame 30\) the direction to the target is zero"):

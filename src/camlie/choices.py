@@ -1,6 +1,6 @@
 """camlie's closed choices, each defined once: a ``Literal`` type and the tuple of its values.
 
-The library's signatures take the ``Literal`` types (``interpolate(method: MethodName = "lie", ...)``)
+The library's signatures take the ``Literal`` types (``CameraSpline(keys, method: MethodName = "lie", ...)``)
 and check values against the tuples (``typing.get_args`` of the type, in the order shown in
 messages and ``--help``); the CLI's options are typed with the same ``Literal`` s, so its
 choices are the library's. A leaf: it imports nothing of camlie, so every layer can use it. (The

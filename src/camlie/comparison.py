@@ -93,7 +93,7 @@ def compare(
         for curve in curves:
             settings = dict(options, method=method, curve=curve, length_scale=length_scale)
             with warnings.catch_warnings():
-                if method == "linear":  # every evaluation would say again that it is not rigid
+                if not METHODS[method].rigid:  # the table gives how far from rigid the path gets
                     warnings.simplefilter("ignore", NotRigidWarning)
                 spline = CameraSpline(keys, **settings)
                 path = spline.sample(frames)

@@ -19,15 +19,17 @@ from camlie.errors import InputError, frame_number, shown_time
 from camlie.keyframes import look_at_rotations
 
 
-def aim(centres: np.ndarray, targets: np.ndarray, up: np.ndarray, times: np.ndarray, what: str) -> np.ndarray:
+def aim(centres: np.ndarray, targets: np.ndarray, up: np.ndarray, times: np.ndarray, what: str,
+        scale: float | None = None) -> np.ndarray:
     """OpenGL camera-to-world rotations of cameras at ``centres`` looking towards ``targets``.
 
-    A frame whose direction is zero or straight along ``up`` has no level orientation: an
+    A frame whose direction is zero (under ``1e-9`` of ``scale``, the directions' typical length,
+    by default their median here) or straight along ``up`` has no level orientation: an
     :class:`InputError` names its time. ``what`` says what the direction is, for that message.
     """
     forward = targets - centres
     size = np.linalg.norm(forward, axis=-1)
-    stopped = size <= 1e-9 * max(float(np.median(size)), 1e-300)
+    stopped = size <= 1e-9 * max(float(np.median(size)) if scale is None else scale, 1e-300)
     if np.any(stopped):
         i = int(np.flatnonzero(stopped)[0])
         raise InputError(f"at t = {shown_time(times[i])} s (frame {frame_number(i)}) {what} is zero, so the camera has no direction to look along")

@@ -153,6 +153,7 @@ class CameraSpline:
             assert keys.targets is not None  # _check_orientations refused keys without targets
             targets = keys.targets if not loop else np.vstack([keys.targets, keys.targets[:1]])
             self._aims = fit_curve(curve, get_method("quaternion"), se3.compose(np.eye(3), targets), plan.knots, keys.up, shape)
+        self._aim_scale: float | None = None  # set from the keys below: a frame's aim then depends on it alone
         if orient != "keys":
             at_keys = opengl.copy()  # the path's keys: as the path looks there
             at_keys[:, :3, :3] = self._orientations(plan.knots[:count], at_keys[:, :3, 3], plan.arrivals[:count])
@@ -188,6 +189,7 @@ class CameraSpline:
 
     @property
     def duration(self) -> float:
+        """``end - start``, in seconds."""
         return self.end - self.start
 
     def __repr__(self) -> str:
@@ -244,12 +246,15 @@ class CameraSpline:
     def __call__(self, times: np.ndarray, order: Literal[1, 2]) -> np.ndarray: ...
 
     def __call__(self, times: np.ndarray, order: int = 0) -> CameraPath | np.ndarray:
-        """The camera path at clock ``times`` (seconds; clamped to the path's span); with
+        """The camera path at clock ``times`` (seconds, or one time: a path of one frame; clamped to
+        the path's span); with
         ``order=1`` its body twist rate ``vee(P^-1 dP/dt)`` ``(N, 6)`` per second (translation
         ``R^T dC/dt`` first, then the body angular velocity, in the poses' camera axes); with
-        ``order=2`` that rate's time derivative. Both are closed forms (docs/math.md section 7.2);
-        ``order=2`` with ``orient="path"`` would need the curve's third derivative and is refused."""
-        times = np.asarray(times, dtype=float)
+        ``order=2`` that rate's time derivative. Both are closed forms (docs/math.md sections 7.2
+        and 7.3); ``order=2`` with ``orient="path"`` would need the curve's third derivative and is
+        refused. For ``linear`` (not rigid) the rotation part is the skew part of ``P^-1 dP/dt``: its
+        rate of shrink and shear is not in the six numbers."""
+        times = np.atleast_1d(np.asarray(times, dtype=float))
         if order == 0:
             return self._path(times)
         if order not in (1, 2):
@@ -327,9 +332,8 @@ class CameraSpline:
 
     def _orientations(self, taus: np.ndarray, centres: np.ndarray, times: np.ndarray) -> np.ndarray:
         """The rotations of ``target`` (aim at the interpolated targets) or ``path`` (look ahead)."""
-        up = self._input.up
         if self._aims is not None:
-            return aim(centres, self._aims(taus)[:, :3, 3], up, times, "the direction to the target")
+            return self._aimed(centres, self._aims(taus)[:, :3, 3], times, "the direction to the target")
         still = self._shape.is_still(len(self._fitted.points))
         if still.any():
             k = int(np.flatnonzero(still)[0])
@@ -346,7 +350,14 @@ class CameraSpline:
             ahead = np.clip(taus + step, knots[0], knots[-1])
             behind = np.clip(taus - step, knots[0], knots[-1])
         velocity = self._centres(ahead) - self._centres(behind)
-        return aim(centres, centres + velocity, up, times, "the velocity (the camera stops there)")
+        return self._aimed(centres, centres + velocity, times, "the velocity (the camera stops there)")
+
+    def _aimed(self, centres: np.ndarray, looks: np.ndarray, times: np.ndarray, what: str) -> np.ndarray:
+        """:func:`~camlie.orient.aim`, with the length below which a direction counts as zero taken
+        once, from the keys (when fitting), not from whichever frames come together."""
+        if self._aim_scale is None:
+            self._aim_scale = float(np.median(np.linalg.norm(looks - centres, axis=-1)))
+        return aim(centres, looks, self._input.up, times, what, scale=self._aim_scale)
 
     def _centres(self, taus: np.ndarray) -> np.ndarray:
         points = self._fitted(taus)
@@ -365,7 +376,9 @@ def interpolate(
     """``keys`` interpolated into a dense path: :class:`CameraSpline` ``(keys, **options)`` (method,
     curve, timing, speed, ease, loop, orient, ...) sampled at the clock ``times``, else at
     :meth:`CameraSpline.frame_times` ``(frames, fps, open_seam)``."""
-    spline = CameraSpline(keys, **options)  # type: ignore[arg-type]
+    if times is not None and (frames is not None or fps is not None):
+        raise InputError(f"give the frame {option('times')}, or {option('frames')} or {option('fps')}, not both")
+    spline = CameraSpline(keys, **options)  # type: ignore[arg-type]  # CameraSpline's keywords, checked there
     return spline(np.asarray(times, dtype=float)) if times is not None else spline.sample(frames, fps=fps, open_seam=open_seam)
 
 

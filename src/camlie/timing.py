@@ -84,7 +84,10 @@ def frame_grid(keys: np.ndarray, frames: int | None = None, fps: float | None = 
         raise InputError(f"{option('fps', float(fps))} over {end - start:g} s is {steps:,.0f} frames, more than the {MAX_FRAMES:,} camlie makes at once")
     count = int(np.floor(steps * (1 + 1e-12))) + 1
     on_grid = end - (start + (count - 1) / fps) <= 1e-9 * max(1.0, abs(end))
-    return FrameTimes(start, count if on_grid else count + 1, rate=float(fps), end=end)
+    count = count if on_grid else count + 1
+    if count > MAX_FRAMES:
+        raise InputError(f"{option('fps', float(fps))} over {end - start:g} s is {count:,} frames, more than the {MAX_FRAMES:,} camlie makes at once")
+    return FrameTimes(start, count, rate=float(fps), end=end)
 
 
 @dataclass(frozen=True)

@@ -160,6 +160,8 @@ def write(
     as in :class:`Options`; ``force`` replaces side files that camlie did not write (see the module
     docstring). Returns the format."""
     name = target if isinstance(target, (str, Path)) or target is None else getattr(target, "name", None)
+    if isinstance(name, str) and name.startswith("<") and name.endswith(">"):  # sys.stdout.buffer's '<stdout>'
+        name = None
     fmt = format_for(name if isinstance(name, (str, Path)) else None, format)
     record = formats.get(fmt)
     writer, binary = importlib.import_module(record.writer or ""), record.binary  # every name in WRITERS has a writer

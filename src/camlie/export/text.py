@@ -20,13 +20,11 @@ def write_rows(
     int_columns: int = 0,
 ) -> None:
     """Write ``columns`` ``(N, M)`` (a chunk's) as lines; floats as their shortest round-trip repr
-    (``%r``), the first ``int_columns`` as integers; then ``advance(N)``."""
+    (``%r``), the first ``int_columns`` as integers (``%d`` of a float that holds one); then ``advance(N)``."""
     columns = columns + 0.0  # -0.0 prints as 0.0
     width = columns.shape[1]
     line = separator.join(["%d"] * int_columns + ["%r"] * (width - int_columns)) + "\n"
     rows = columns.tolist()
-    if int_columns:
-        rows = [[int(x) for x in row[:int_columns]] + row[int_columns:] for row in rows]
     stream.write("".join([line % tuple(row) for row in rows]).encode())
     advance(len(columns))
 
