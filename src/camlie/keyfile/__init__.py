@@ -4,7 +4,9 @@ One module per step, in the order a file takes them (:mod:`camlie.readers.keys` 
 ``camlie.read_keyframes`` and the CLI):
 
 - :mod:`~camlie.keyfile.parse`: the text to a document (YAML or JSON), refusing alias bombs and
-  documents nested too deeply, syntax errors with their line and column;
+  documents nested too deeply, syntax errors with their line and column; plain YAML (one flow
+  collection a key) through the fast path :mod:`~camlie.keyfile.flow` (read as JSON), the rest
+  through PyYAML;
 - :mod:`~camlie.keyfile.validate`: the document checked against the schema, through the fast path
   :mod:`~camlie.keyfile.plain` (no pydantic, for start-up time) when it is plainly valid, else the
   pydantic models of :mod:`~camlie.keyfile.schema` (the format's one definition, printed by

@@ -3,15 +3,20 @@
 Hostile input is refused before it costs time or memory (the size limit is :func:`camlie.sources.read_text`'s):
 YAML aliases that would expand the document far beyond its own size (an alias "bomb") and
 recursive aliases are refused before validation walks them; nesting deeper than the parsers allow
-is an error, not a crash. Each failure is reported as what it is: a YAML or JSON syntax error with
+is an error, not a crash. Plain YAML (one flow collection a key, no anchors or aliases) is read by
+:mod:`camlie.keyfile.flow` as JSON, the rest by PyYAML (its C loader where the wheel has libyaml),
+with the cyclic garbage collector paused while the document is built. Each failure is reported as what it is: a YAML or JSON syntax error with
 its line and column (and PyYAML's own account of it), an empty file, an alias bomb, a document
 nested too deeply, a value the parsers cannot convert.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 import re
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -31,8 +36,32 @@ def parse_document(text: str, name: str) -> Any:
         raise InputError(f"is empty; {HOLDS}", name)
     suffix = Path(name).suffix.lower()
     as_json = suffix == ".json" or (suffix not in (".yaml", ".yml") and text.lstrip()[:1] in ("{", "["))
-    if as_json:
-        return parse_json(text, name, f"a keyframe file; {HOLDS}")
+    with _no_collection():
+        if as_json:
+            return parse_json(text, name, f"a keyframe file; {HOLDS}")
+        return _parse_yaml(text, name)
+
+
+@contextlib.contextmanager
+def _no_collection() -> Iterator[None]:
+    """The cyclic garbage collector paused while a document is built: its millions of new
+    containers would make it run over and over (half of PyYAML's time on 100,000 keys), and a
+    parsed document holds no cycles (recursive YAML is refused)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _parse_yaml(text: str, name: str) -> Any:
+    from camlie.keyfile import flow
+
+    document = flow.read(text, _plain_tag)
+    if document is not None:
+        return document
     try:
         return _load_yaml(text, name)
     except InputError:  # camlie's own verdict (a ValueError too): pass it on as it is
@@ -58,6 +87,18 @@ def _loader_class() -> Any:
 
     Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(EXPONENT_FLOAT), list("-+.0123456789"))
     return Loader
+
+
+def _plain_tag(word: str) -> str:
+    """The tag camlie's YAML loader resolves the plain scalar ``word`` to (``tag:yaml.org,2002:str``, ...)."""
+    import yaml
+
+    return str(_resolver().resolve(yaml.ScalarNode, word, (True, False)))
+
+
+@functools.cache
+def _resolver() -> Any:
+    return _loader_class()("")
 
 
 def _load_yaml(text: str, name: str) -> Any:

@@ -13,7 +13,9 @@ the schema and not here only makes documents that use it take the pydantic path.
 
 from __future__ import annotations
 
+import functools
 import re
+from collections.abc import Callable
 from types import SimpleNamespace
 from typing import Any
 
@@ -69,39 +71,57 @@ def _document(data: Any) -> SimpleNamespace:
     keys = data.get("keyframes")
     if type(keys) is not list or len(keys) < 2:
         raise _Defer
-    return SimpleNamespace(axes=axes, up=up, keyframes=[_key(key) for key in keys])
+    return SimpleNamespace(axes=axes, up=up, keyframes=_keys(keys))
 
 
-def _key(key: Any) -> SimpleNamespace:
-    if type(key) is not dict or not key.keys() <= _KEY_FIELDS:
+def _keys(keys: list[Any]) -> list[SimpleNamespace]:
+    """Each key's fields converted; the rules on which fields a key has are checked once per set
+    of field names (a file of many keys has few)."""
+    plans: dict[tuple[str, ...], tuple[tuple[str, Callable[[Any], Any]], ...]] = {}
+    out = []
+    for key in keys:
+        if type(key) is not dict:
+            raise _Defer
+        names = tuple(key)
+        plan = plans.get(names)
+        if plan is None:
+            plan = plans[names] = _plan(names)
+        fields = dict.fromkeys(_KEY_FIELDS)
+        for name, convert in plan:
+            fields[name] = convert(key[name])
+        fov, hold = fields["fov"], fields["hold"]
+        if (fov is not None and not 0.0 < fov < 180.0) or (hold is not None and hold < 0.0):
+            raise _Defer
+        out.append(SimpleNamespace(**fields))
+    return out
+
+
+def _plan(names: tuple[str, ...]) -> tuple[tuple[str, Callable[[Any], Any]], ...]:
+    """How to convert the fields of a key with these field names, or :class:`_Defer` when a key
+    with them is not plainly valid: one pose (a matrix, or a position with at most one orientation),
+    and ``up`` only with ``look_at``."""
+    given = set(names)
+    if not given <= _KEY_FIELDS:
         raise _Defer
-    out = dict.fromkeys(_KEY_FIELDS)
-    for name, value in key.items():
-        if name in _MATRICES:
-            out[name] = _matrix(value, _MATRICES[name])
-        elif name in _VECTORS:
-            out[name] = _vector(value)
-        elif name == "quaternion":
-            if type(value) is not dict or value.keys() != {"x", "y", "z", "w"}:
-                raise _Defer
-            out[name] = SimpleNamespace(**{c: _number(value[c]) for c in "xyzw"})
-        elif name == "euler":
-            out[name] = _euler(value)
-        else:
-            out[name] = _number(value)
-    if (out["fov"] is not None and not 0.0 < out["fov"] < 180.0) or (out["hold"] is not None and out["hold"] < 0.0):
+    orientations = len(given & set(ORIENTATIONS))
+    matrices = len(given & {"extrinsic", "pose"})
+    plain_pose = matrices == 1 and orientations == 0 and "position" not in given
+    plain_position = matrices == 0 and orientations <= 1 and "position" in given
+    if not (plain_pose or plain_position) or ("up" in given and "look_at" not in given):
         raise _Defer
-    orientations = sum(out[name] is not None for name in ORIENTATIONS)
-    matrices = (out["extrinsic"] is not None) + (out["pose"] is not None)
-    plain_pose = matrices == 1 and orientations == 0 and out["position"] is None
-    plain_position = matrices == 0 and orientations <= 1 and out["position"] is not None
-    if not (plain_pose or plain_position) or (out["up"] is not None and out["look_at"] is None):
+    return tuple((name, _CONVERT[name]) for name in names)
+
+
+def _quaternion(value: Any) -> SimpleNamespace:
+    if type(value) is not dict or value.keys() != {"x", "y", "z", "w"}:
         raise _Defer
-    return SimpleNamespace(**out)
+    return SimpleNamespace(**{c: _number(value[c]) for c in "xyzw"})
 
 
 def _number(value: Any) -> float:
-    number = finite(value) if type(value) is float or type(value) is int else None
+    if type(value) is float and value - value == 0.0:  # finite (inf - inf and nan - nan are nan)
+        return value
+    number = finite(value) if type(value) is int else None
     if number is None:
         raise _Defer
     return number
@@ -110,7 +130,10 @@ def _number(value: Any) -> float:
 def _vector(value: Any) -> tuple[float, ...]:
     if type(value) is not list or len(value) != 3:
         raise _Defer
-    return tuple(_number(x) for x in value)
+    x, y, z = value
+    if type(x) is float and type(y) is float and type(z) is float and x - x + y - y + z - z == 0.0:
+        return x, y, z  # the common case, checked at once
+    return _number(x), _number(y), _number(z)
 
 
 def _matrix(value: Any, n: int) -> tuple[float, ...]:
@@ -131,3 +154,9 @@ def _euler(value: Any) -> SimpleNamespace:
             or not re.match(EULER_ORDER, order) or euler_problem(order, len(angles)) is not None):
         raise _Defer
     return SimpleNamespace(angles=[_number(a) for a in angles], order=order, degrees=degrees)
+
+
+_CONVERT: dict[str, Callable[[Any], Any]] = {
+    **{name: _vector for name in _VECTORS}, **{name: functools.partial(_matrix, n=n) for name, n in _MATRICES.items()},
+    "quaternion": _quaternion, "euler": _euler, "time": _number, "fov": _number, "hold": _number}
+"""The conversion of each field of a key."""

@@ -1,0 +1,112 @@
+"""The fast path for plain YAML (camlie.keyfile.flow) reads exactly what PyYAML reads, or defers."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from camlie.keyfile import flow
+from camlie.keyfile.parse import _loader_class, _plain_tag, parse_document
+
+
+def pyyaml(text: str):
+    return yaml.load(text, Loader=_loader_class())
+
+
+def same(a, b) -> bool:
+    """Equal documents, floats to the bit (``-0.0`` is not ``0.0``; ``1`` and ``1.0`` differ in type)."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return list(a) == list(b) and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    if isinstance(a, float):
+        return math.copysign(1, a) == math.copysign(1, b) and (a == b or (a != a and b != b))
+    return a == b
+
+
+PLAIN = (
+    "# a comment\n$schema: \"https://example.org/keys.json\"\naxes: opencv\nup: [0, -1, 0]  # y down\n\nkeyframes:\n"
+    "  - {time: 0, position: [5, 1.5, -0.0], look_at: [0, 0, 0], fov: 45}\n"
+    "  # between the keys\n"
+    "  - {time: 2.5e1, position: [1e-3, -2E+2, 3.25], quaternion: {x: 0, y: 0, z: 0, w: 1}}\n"
+    "  - {time: 30, position: [0, 0, 1], euler: {angles: [0, 90, 0], order: xyz, degrees: false}}   \n"
+    "  - {time: 40, pose: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], hold: 0.5}\n")
+
+SAME_OR_DEFERRED = [
+    PLAIN,
+    PLAIN.replace("  - {", "- {"),  # items at the key's own indentation
+    PLAIN.replace("axes: opencv", "axes: 'opencv'"),
+    "keyframes:\n  - {time: 0, 'position': [1, 2, 3]}\n  - {\"time\": 1, position: [1, 2, 3]}  # c\n",
+    "keyframes:\n  - [1, 2, 3]\n  - 7\n  - word\n  - {a: {b: [[]], c: {}}}\n",
+    # what YAML reads otherwise than JSON would, or refuses: each must defer (or agree)
+    "keyframes:\n  - {time: yes}\n", "keyframes:\n  - {time: True}\n", "keyframes:\n  - {time: ~}\n",
+    "keyframes:\n  - {time: NaN}\n", "keyframes:\n  - [NaN, Infinity, -Infinity]\n", "keyframes:\n  - {time: .inf}\n",
+    "keyframes:\n  - {time: 012}\n", "keyframes:\n  - {time: 0x1F}\n", "keyframes:\n  - {time: 1_000}\n",
+    "keyframes:\n  - {time: 1:30}\n", "keyframes:\n  - {time: 2024-01-01}\n", "keyframes:\n  - {time: +1}\n",
+    "keyframes:\n  - {time: .5}\n", "keyframes:\n  - {time: 1.}\n", "keyframes:\n  - {a:b}\n", "keyframes:\n  - {a: b:c}\n",
+    "keyframes:\n  - {a: b c}\n", "keyframes:\n  - 1, 2\n", "keyframes:\n  - [1], [2]\n", "keyframes:\n  - [1\n  - 2], 7\n  - 8\n",
+    "keyframes:\n  - {time: 0}#x\n", "keyframes:#x\n  - 1\n", "keyframes:\n  - time: 0\n    fov: 3\n",
+    "keyframes:\n  - - 1\n", "keyframes:\n  - &a [1]\n  - *a\n", "keyframes:\n  - !!str 1\n", "keyframes:\n  - {a: \"\\u0041\"}\n",
+    "keyframes:\n  - {a: 'it''s'}\n", "keyframes:\n   - 1\n  - 2\n", "keyframes:\n  - {a: 1}\n\tb: 2\n",
+    "keyframes:\n  - {a: \"x\x85y\"}\n", "keyframes:\n  - {a: 1,}\n", "keyframes:\n  - [1, 2,]\n", "keyframes:\n",
+    "up: [0, 1,\n  0]\nkeyframes:\n  - 1\n", "keyframes: [1, 2]\nkeyframes:\n  - 3\n", "true: 1\n", "null: [1]\n",
+    "keyframes:\n  - {true: 1}\n", "keyframes:\n  - {1: 2}\n", "keyframes:\n  - [" + "9" * 5000 + "]\n",
+    "keyframes:\n  - " + "[" * 3000 + "]" * 3000 + "\n", "---\nkeyframes:\n  - 1\n", "keyframes:\n  - {a: 1e999}\n",
+    "keyframes:\n  - {a: -0}\n", "keyframes:\n  - {a: 1, a: 2}\n", "keyframes:\n  - {x: [1, 2], y: 3}\n",
+]
+
+
+@pytest.mark.parametrize("text", SAME_OR_DEFERRED)
+def test_the_fast_path_reads_what_pyyaml_reads_or_defers(text):
+    document = flow.read(text, _plain_tag)
+    if document is None:
+        return
+    assert same(document, pyyaml(text)), (document, pyyaml(text))
+
+
+def test_the_plain_shape_takes_the_fast_path():
+    for text in SAME_OR_DEFERRED[:5]:
+        assert flow.read(text, _plain_tag) is not None, text
+    assert same(parse_document(PLAIN, "k.yaml"), pyyaml(PLAIN))
+
+
+@pytest.mark.parametrize("text", ["keyframes:\n  - {time: yes}\n", "keyframes:\n  - {a:b}\n", "keyframes:\n  - 1, 2\n",
+                                  "keyframes:\n  - [1\n  - 2], 7\n  - 8\n", "keyframes:\n  - {time: 1:30}\n",
+                                  "keyframes:\n  - {time: 012}\n", "keyframes:\n  - &a [1]\n  - *a\n"])
+def test_what_yaml_reads_otherwise_is_deferred(text):
+    """The cases where a naive translation to JSON would read a different document (or none)."""
+    assert flow.read(text, _plain_tag) is None
+
+
+_scalars = st.one_of(
+    st.integers(-10**20, 10**20), st.floats(allow_nan=False, allow_infinity=False), st.booleans(), st.none(),
+    st.sampled_from(["xyz", "ZYX", "opengl", "a_b", "yes", "No", "NaN", "e3", "$x", "null", "~", "on"]))
+_values = st.recursive(_scalars, lambda inner: st.lists(inner, max_size=4) | st.dictionaries(
+    st.sampled_from(["time", "position", "x", "w", "order", "yes", "a"]), inner, max_size=4), max_leaves=12)
+
+
+def _flow(value) -> str:
+    """A flow YAML rendering of ``value`` in camlie's style (bare words, JSON numbers)."""
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_flow(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_flow(v) for v in value) + "]"
+    if isinstance(value, str):
+        return value
+    return json.dumps(value)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(_values, min_size=1, max_size=6), st.sampled_from(["", "  ", " "]))
+def test_generated_flow_documents(items, indent):
+    text = "up: [0, 1, 0]\nkeyframes:\n" + "".join(f"{indent}- {_flow(v)}\n" for v in items)
+    document = flow.read(text, _plain_tag)
+    if document is not None:
+        assert same(document, pyyaml(text)), text
