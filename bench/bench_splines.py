@@ -8,8 +8,8 @@ Two figures:
    centres, assembled into 4x4 poses), with camlie's own decoupled ``quaternion`` + ``c2`` for
    reference; after checking that every camlie path hits its keys and that camlie's
    ``quaternion`` + ``c2`` (``ends="chord"``, scipy's end condition) is scipy's ``RotationSpline``;
-2. the ``c2`` solve alone (``camlie.curves.c2.rates`` on the ``lie`` chords) for 10 to 10,000 keys:
-   wall time, time per key (linear growth) and fixed-point iterations.
+2. the ``c2`` solve alone (``camlie.curves.c2.rates`` on the ``lie`` chords) for 10 to 100,000 keys:
+   wall time, time per key (flat: linear growth) and fixed-point iterations.
 
 Run ``python bench/bench_splines.py`` (``--help`` for options). Exit code 0 even when a target is
 missed (it is a report); 1 when a correctness check fails (a path misses a key, the frame times
@@ -49,8 +49,9 @@ from camlie.spline import interpolate  # noqa: E402
 TOLERANCE = 1e-9  # keys hit: max abs difference of the 4x4 poses
 ANGLE_LIMIT = 1e-6  # rad: camlie quaternion c2 (chord ends) vs scipy RotationSpline, beyond this it is a bug
 TARGET_EVAL = 1.0  # camlie frames/s >= scipy's decoupled route's
-TARGET_SOLVE = 1.0  # s: the c2 solve through 10,000 keys
-SOLVE_KEYS = (10, 100, 1_000, 10_000)
+TARGET_SOLVE = 0.3  # s: the c2 solve through 10,000 keys
+TARGET_FLAT = 1.25  # time per key at 100,000 keys / at 1,000 keys: flat
+SOLVE_KEYS = (10, 100, 1_000, 10_000, 100_000)
 UP = np.array([0.0, 1.0, 0.0])
 
 
@@ -230,8 +231,8 @@ def figure_evaluation(args: argparse.Namespace, table: Table) -> tuple[bool, lis
         f"quaternion c2 ends=chord vs scipy RotationSpline over the {n:,} frames: max angle difference "
         f"{angle_diff[worst]:.1e} rad (at t = {frame_times[worst]:.2f} s), median {np.median(angle_diff):.1e} rad"
         + (f" -- LARGER THAN {ANGLE_LIMIT:g} rad: NOT THE SAME SPLINE" if large else
-           f" (< {ANGLE_LIMIT:g}: the same spline; the rest is the two fixed-point iterations' stopping rules "
-           "and camlie's central-difference Jacobian derivative)"))
+           f" (< {ANGLE_LIMIT:g}: the same spline; the rest is the stopping rules "
+           "of the two fixed-point iterations)"))
     notes.append(
         f"centres: vs CubicSpline clamped to the end chords (camlie's chord ends) max |diff| {centre_diff:.1e} m; "
         f"vs the timed CubicSpline's not-a-knot ends {not_a_knot:.1e} m (a different end condition, same cost)")
@@ -322,10 +323,11 @@ def figure_solve(args: argparse.Namespace, table: Table) -> list[str]:
             f"< {target:g} s" if target else "-", verdict(None if target is None else t < target))
         if warned:
             unsettled.append((count, str(warned[0].message)))
-    growth = per_key[10_000] / per_key[1_000]
-    growth_iteration = per_iteration[10_000] / per_iteration[1_000]
-    notes.insert(0, f"time per key at 10,000 keys / at 1,000 keys: {growth:.2f} (per key and iteration: "
-                    f"{growth_iteration:.2f}); linear growth is ~1")
+    for top in (10_000, 100_000):
+        growth = per_key[top] / per_key[1_000]
+        flat = f"; target <= {TARGET_FLAT:g}: {verdict(growth <= TARGET_FLAT)}" if top == 100_000 else ""
+        notes.append(f"time per key at {top:,} keys / at 1,000 keys: {growth:.2f} (per key and iteration: "
+                     f"{per_iteration[top] / per_iteration[1_000]:.2f}); linear growth is ~1{flat}")
     if unsettled:
         notes.append(f"camlie warned (rates did not settle) at {', '.join(f'{c:,}' for c, _ in unsettled)} keys; "
                      f"at {unsettled[-1][0]:,}: {unsettled[-1][1]}")

@@ -9,9 +9,9 @@ finite-difference residue shrinks (like ``h^3`` for the velocity, ``h^2`` for a 
 acceleration).
 
 Tolerances: ``1e-12 * (1 + max |entry|)`` for the closed-form curves (piecewise, catmull-rom, and
-c2 on the flat ``linear`` space); ``1e-9 *`` that for ``c2`` on ``lie`` and ``quaternion``, whose
-key rates come from a fixed-point iteration with a central-difference Jacobian term (its
-rounding floor is about 1e-11 of the rates); ``1e-11`` for c2 reproducing a single screw.
+c2 on the flat ``linear`` space); ``1e-10 *`` that for ``c2`` on ``lie`` and ``quaternion``, whose
+key rates come from a fixed-point iteration (stopped at a change of 1e-12 of the rates; its
+Jacobian term is in closed form, so the iteration goes down to rounding); ``1e-11`` for c2 reproducing a single screw.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ from tests.strategies import (
 )
 
 TOL = 1e-12
-C2_TOL = 1e-9
+C2_TOL = 1e-11
 FLIP = np.diag([1.0, -1.0, -1.0, 1.0])
 UP = np.array([0.0, 1.0, 0.0])
 
@@ -460,8 +460,8 @@ def test_c2_warns_when_the_rates_do_not_settle(monkeypatch):
 
 def test_c2_does_not_warn_on_moderate_keys():
     """Four keys turning about 1 rad per segment and moving 10 m: far from half a turn, no warning.
-    (With TOLERANCE = 1e-12 this warned: the rates settle to ~1e-11 and then wander on the rounding
-    of the central-difference Jacobian term.)"""
+    (With TOLERANCE = 1e-12 and a central-difference Jacobian term this warned: the rates settled
+    to ~1e-11 and then wandered on its rounding; the closed-form term goes down to ~1e-16.)"""
     poses = np.stack([pose_matrix(rotation_from_rotvec([0.1 * k, 1.0 * k, 0.05 * k * k]), [10.0 * k, 0.3 * k * k, -0.2 * k])
                       for k in range(4)])
     keys = Keyframes.from_poses(poses, times=[0.0, 1.0, 2.5, 3.0])

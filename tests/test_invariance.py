@@ -24,7 +24,7 @@ Where each property holds:
 
 Tolerances, on ``tol * (1 + max |entry|)``: 1e-12 for the closed-form curves (piecewise,
 catmull-rom, c2 on the flat ``linear`` space); 1e-9 for ``c2`` on ``lie`` and ``quaternion``
-(their key rates come from a fixed-point iteration with a central-difference Jacobian term);
+(their key rates come from a fixed-point iteration, stopped at a relative change of 1e-12);
 1e-7 for ``orient="path"``, whose direction is a central difference over 1e-6 of the span, which
 scales the centres' rounding by about 1e6. ``linear`` with ``orient="keys"`` is compared on its
 lerped world-to-camera matrices (its poses are general inverses, whose rounding grows with their

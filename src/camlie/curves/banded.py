@@ -23,16 +23,13 @@ class BlockTridiagonal:
 
         n, d = diag.shape[:2]
         self.n, self.d, self.band, self._lapack = n, d, 2 * d - 1, lapack
-        rows, cols, values = [], [], []
-        r, c = np.meshgrid(np.arange(d), np.arange(d), indexing="ij")
-        for offset, blocks, first in ((-1, lower, 1), (0, diag, 0), (1, upper, 0)):
-            ks = np.arange(first, n - 1 + first) if offset else np.arange(n)
-            rows.append((ks[:, None, None] * d + r).ravel())
-            cols.append(((ks[:, None, None] + offset) * d + c).ravel())
-            values.append(blocks[ks].ravel())
-        row, col, value = np.concatenate(rows), np.concatenate(cols), np.concatenate(values)
         ab = np.zeros((3 * self.band + 1, n * d))  # gbtrf's storage: the band below `band` spare rows
-        ab[2 * self.band + row - col, col] = value
+        for offset, blocks, first in ((-1, lower, 1), (0, diag, 0), (1, upper, 0)):
+            count = n - abs(offset)
+            for r in range(d):  # entry (r, c) of block k sits in one band row, one column a block
+                for c in range(d):
+                    start = (first + offset) * d + c
+                    ab[2 * self.band + r - c - offset * d, start:start + count * d:d] = blocks[first:first + count, r, c]
         self._lu, self._pivots, info = lapack.dgbtrf(ab, self.band, self.band, overwrite_ab=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"singular block-tridiagonal system (gbtrf info {info})")

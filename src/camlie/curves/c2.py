@@ -10,8 +10,8 @@ Segment ``i`` is ``P(t) = exp(P_i, p_i(t - t_i))`` with ``p_i`` a cubic in the t
     2 J_r(xi_{k-1}) w_{k-1} / h_{k-1} + 4 (1/h_{k-1} + 1/h_k) w_k + 2 J_r(xi_k)^-1 w_{k+1} / h_k
         = 6 xi_{k-1} / h_{k-1}^2 + 6 xi_k / h_k^2 - delta_{k-1}
 
-with ``delta = (d/dt J_r(p)) p'`` at the end of segment ``k - 1`` (a central difference along
-``p'``). ``delta`` depends on the rates, so the system (factored once) is solved again with the
+with ``delta = (d/dt J_r(p)) p' = dJ_r(xi_{k-1})[p'] p'`` at the end of segment ``k - 1`` (the
+method's :meth:`~camlie.methods.base.Method.right_jacobian_derivative`, in closed form). ``delta`` depends on the rates, so the system (factored once) is solved again with the
 new rates until they change by less than ``TOLERANCE`` (relative), at most ``MAX_ITERATIONS``
 times, with a warning, not silence, when they do not settle. Ends: ``natural`` (no acceleration) or ``chord`` (the
 rates of the first and last chord, as scipy does); a loop makes the system cyclic; a held key has
@@ -31,12 +31,12 @@ from camlie.methods import Method
 from camlie.methods.base import Jet
 from camlie.timing import locate
 
-TOLERANCE = 1e-10
-"""The rates are settled when no component changes by more than this times (1 + its size). The
-central difference behind ``delta`` is good to about 1e-11, so a tighter tolerance is not reached."""
+TOLERANCE = 1e-12
+"""The rates are settled when no component changes by more than this times (1 + its size). With
+``delta`` in closed form the iteration contracts to the rounding floor (changes of about 1e-16,
+about ten times smaller each iteration), so 1e-12 costs two iterations more than 1e-10 did when
+``delta`` was a central difference (good to about 1e-11, a floor that 1e-12 never reached)."""
 MAX_ITERATIONS = 100
-_STEP = 1e-5
-"""Step of the central difference for ``delta`` (its error is about _STEP^2)."""
 
 
 def rates(method: Method, chords: np.ndarray, h: np.ndarray, shape: Shape) -> np.ndarray:
@@ -80,11 +80,14 @@ def rates(method: Method, chords: np.ndarray, h: np.ndarray, shape: Shape) -> np
     w = _initial_rates(chords, h, keys, shape.closed)
     w[fixed] = fixed_value[fixed]
     system = BlockTridiagonal(lower, diag, upper, cyclic=shape.closed)
+    # delta = dJ_r(xi)[p'] p' at the end of the segment arriving at each row that feels it (exact,
+    # docs/math.md 2.4); column-major stacks make the method's component-wise kernels read contiguous memory
+    arriving, arriving_inv = np.asfortranarray(chords[before[feels]]), jac_inv[before[feels]]
     change = np.inf
     for _ in range(MAX_ITERATIONS):
         rhs = base.copy()
-        rate_end = np.einsum("kij,kj->ki", jac_inv[before[feels]], w[feels])  # p'(h) arriving at key k
-        rhs[feels] -= _delta(method, chords[before[feels]], rate_end)
+        rate_end = np.asfortranarray(np.matmul(arriving_inv, w[feels][:, :, None])[:, :, 0])  # p'(h) arriving at key k
+        rhs[feels] -= method.right_jacobian_derivative(arriving, rate_end, rate_end)
         new = system.solve(rhs)
         change = float(np.max(np.abs(new - w) / (1 + np.abs(new))))
         w = new
@@ -107,20 +110,6 @@ def _initial_rates(chords: np.ndarray, h: np.ndarray, keys: int, closed: bool) -
     w[0], w[-1] = v[0], v[-1]
     w[1:-1] = 0.5 * (v[:-1] + v[1:])
     return w
-
-
-def _delta(method: Method, p: np.ndarray, rate: np.ndarray) -> np.ndarray:
-    """``(d/dt J_r(p)) p'`` for ``p' = rate``, by a central difference along ``rate``.
-
-    The step moves the rotation part of ``p`` by ``_STEP`` (the Jacobians are nonlinear in the
-    rotation only; in the translation they are linear, so any step is exact there), whatever the
-    sizes of the translation rates."""
-    turning = np.linalg.norm(rate[:, 3:6] if method.dim == 6 else rate, axis=-1, keepdims=True)
-    size = np.where(turning > 0, turning, np.maximum(np.linalg.norm(rate, axis=-1, keepdims=True), 1e-300))
-    step = _STEP / size
-    plus = method.right_jacobian(p + step * rate)
-    minus = method.right_jacobian(p - step * rate)
-    return np.einsum("kij,kj->ki", plus - minus, rate) / (2 * step)
 
 
 class C2(Curve):
