@@ -9,7 +9,7 @@ finite-difference residue shrinks (like ``h^3`` for the velocity, ``h^2`` for a 
 acceleration).
 
 Tolerances: ``1e-12 * (1 + max |entry|)`` for the closed-form curves (piecewise, catmull-rom, and
-c2 on the flat ``linear`` space); ``1e-10 *`` that for ``c2`` on ``lie`` and ``quaternion``, whose
+c2 on the flat ``linear`` space); ``1e-11 *`` that for ``c2`` on ``lie`` and ``quaternion``, whose
 key rates come from a fixed-point iteration (stopped at a change of 1e-12 of the rates; its
 Jacobian term is in closed form, so the iteration goes down to rounding); ``1e-11`` for c2 reproducing a single screw.
 """
