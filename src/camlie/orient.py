@@ -15,7 +15,7 @@ import numpy as np
 
 from camlie import so3
 from camlie.choices import ORIENTS as ORIENTS  # the modes' names, defined in camlie.choices
-from camlie.errors import InputError, shown_time
+from camlie.errors import InputError, frame_number, shown_time
 from camlie.keyframes import look_at_rotations
 
 
@@ -30,12 +30,12 @@ def aim(centres: np.ndarray, targets: np.ndarray, up: np.ndarray, times: np.ndar
     stopped = size <= 1e-9 * max(float(np.median(size)), 1e-300)
     if np.any(stopped):
         i = int(np.flatnonzero(stopped)[0])
-        raise InputError(f"at t = {shown_time(times[i])} s (frame {i}) {what} is zero, so the camera has no direction to look along")
+        raise InputError(f"at t = {shown_time(times[i])} s (frame {frame_number(i)}) {what} is zero, so the camera has no direction to look along")
     up = np.asarray(up, dtype=float) / np.linalg.norm(up)
     vertical = np.linalg.norm(np.cross(forward / size[:, None], up), axis=-1) < 1e-9
     if np.any(vertical):
         i = int(np.flatnonzero(vertical)[0])
-        raise InputError(f"at t = {shown_time(times[i])} s (frame {i}) {what} is straight along the world up, so the camera cannot be kept level")
+        raise InputError(f"at t = {shown_time(times[i])} s (frame {frame_number(i)}) {what} is straight along the world up, so the camera cannot be kept level")
     return look_at_rotations(centres, targets, up, "opengl")
 
 
