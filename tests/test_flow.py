@@ -10,7 +10,7 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from camlie.keyfile import flow
+from camlie.keyfile import flow, parse
 from camlie.keyfile.parse import _loader_class, _plain_tag, parse_document
 
 
@@ -71,10 +71,15 @@ def test_the_fast_path_reads_what_pyyaml_reads_or_defers(text):
     assert same(document, pyyaml(text)), (document, pyyaml(text))
 
 
-def test_the_plain_shape_takes_the_fast_path():
+def test_the_plain_shape_takes_the_fast_path(monkeypatch):
     for text in SAME_OR_DEFERRED[:5]:
         assert flow.read(text, _plain_tag) is not None, text
-    assert same(parse_document(PLAIN, "k.yaml"), pyyaml(PLAIN))
+    large = PLAIN + "".join(f"  - {{time: {50 + k}, position: [{k}, 0, 1], look_at: [0, 0, 0]}}\n" for k in range(400))
+    assert len(large) >= parse.FAST_YAML_CHARS
+    taken = []
+    monkeypatch.setattr(flow, "read", lambda *a, real=flow.read: taken.append(1) or real(*a))
+    assert same(parse_document(large, "k.yaml"), pyyaml(large)) and taken == [1]
+    assert same(parse_document(PLAIN, "k.yaml"), pyyaml(PLAIN)) and taken == [1]  # small: PyYAML, directly
 
 
 @pytest.mark.parametrize("text", ["keyframes:\n  - {time: yes}\n", "keyframes:\n  - {a:b}\n", "keyframes:\n  - 1, 2\n",

@@ -20,6 +20,7 @@ It cannot expand aliases (there are none) nor nest deeper than a line's brackets
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 from collections.abc import Callable
@@ -28,9 +29,11 @@ _KEY = r"(?:[A-Za-z_$][A-Za-z0-9_$]*|\"[^\"\\\n]*\")"
 _LINE = re.compile(
     rf"(?P<blank> *(?:#.*)?)|(?P<item>(?P<indent> *)- +(?P<value>\S.*))|(?P<key>{_KEY}):(?: +(?P<flow>(?!#)\S.*)|(?: +#.*| *))")
 """One line of the plain shape: blank or a comment, an item of the sequence, a top-level key."""
-_UNPRINTABLE = re.compile("[^\n\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufefe\uff00-\ufffd\U00010000-\U0010ffff]")
+_ASCII_UNPRINTABLE = re.compile("[^\n\x20-\x7e]")
+_UNPRINTABLE = "[^\n\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufefe\uff00-\ufffd\U00010000-\U0010ffff]"
 """What YAML does not allow in a file, or reads as a line break (NEL, LS, PS), or as a byte order
-mark; and tabs and carriage returns (which JSON reads as spaces): no part of the plain shape."""
+mark; and tabs and carriage returns (which JSON reads as spaces): no part of the plain shape.
+(Compiled only for a text that is not ASCII: it takes 20 ms, a start-up cost.)"""
 _NUMBER = r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?(?![A-Za-z0-9_.+\-])"
 _WORDS = re.compile(rf"(\"[^\"\\\n]*\"|{_NUMBER})|'([^'\"\\\n]*)'|(?<![^ ])#.*|([A-Za-z_$][A-Za-z0-9_$]*)(?![A-Za-z0-9_$])(?!:[^ ])")
 """The tokens of a flow value that JSON writes differently: strings and numbers (kept as they are,
@@ -52,12 +55,17 @@ class _Defer(Exception):
 def read(text: str, resolve: Resolve) -> dict[str, object] | None:
     """The document of ``text`` when it has the plain shape, else ``None``. ``resolve(word)`` is
     the YAML tag PyYAML's resolver gives a plain scalar (so the path follows PyYAML's rules)."""
-    if "\\" in text or _UNPRINTABLE.search(text):
+    if "\\" in text or (_ASCII_UNPRINTABLE if text.isascii() else _unprintable()).search(text):
         return None
     try:
         return _document(text, resolve)
     except (_Defer, ValueError, RecursionError):  # json.JSONDecodeError is a ValueError
         return None
+
+
+@functools.cache
+def _unprintable() -> re.Pattern[str]:
+    return re.compile(_UNPRINTABLE)
 
 
 def _document(text: str, resolve: Resolve) -> dict[str, object]:
