@@ -118,9 +118,15 @@ def _quaternion(value: Any) -> SimpleNamespace:
     return SimpleNamespace(**{c: _number(value[c]) for c in "xyzw"})
 
 
+_EXACT = 2**53
+"""Integers below this in size are floats exactly."""
+
+
 def _number(value: Any) -> float:
     if type(value) is float and value - value == 0.0:  # finite (inf - inf and nan - nan are nan)
         return value
+    if type(value) is int and -_EXACT < value < _EXACT:  # the common small integer, e.g. 0
+        return float(value)
     number = finite(value) if type(value) is int else None
     if number is None:
         raise _Defer
