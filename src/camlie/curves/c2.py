@@ -81,7 +81,7 @@ def rates(method: Method, chords: np.ndarray, h: np.ndarray, shape: Shape) -> np
     w[fixed] = fixed_value[fixed]
     system = BlockTridiagonal(lower, diag, upper, cyclic=shape.closed)
     # delta = dJ_r(xi)[p'] p' at the end of the segment arriving at each row that feels it (exact,
-    # docs/math.md 2.4); column-major stacks make the method's component-wise kernels read contiguous memory
+    # docs/math.md section 2.4); column-major stacks make the method's component-wise kernels read contiguous memory
     arriving, arriving_inv = np.asfortranarray(chords[before[feels]]), jac_inv[before[feels]]
     change = np.inf
     for _ in range(MAX_ITERATIONS):
