@@ -148,6 +148,7 @@ class CameraSpline:
         self.schedule = plan
         self.key_times = clock.unease(passed, plan.start, plan.end, ease)
         self._solver, self._fitted, self._arc, self._shape, self._input = solver, fitted, arc, shape, keys
+        self._key_poses = opengl  # the keys in OpenGL axes, put back exactly where a frame is at one
         self._aims: Curve | None = None
         if orient == "target":
             assert keys.targets is not None  # _check_orientations refused keys without targets
@@ -320,7 +321,7 @@ class CameraSpline:
         on_key = plan.knots[at] == taus
         out[on_key] = self._fitted.points[at[on_key]]
         poses, raw = solver.decode(out, times)
-        poses[on_key] = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")[at[on_key] % len(keys)]
+        poses[on_key] = self._key_poses[at[on_key] % len(keys)]
         if self.orient != "keys":
             poses[:, :3, :3] = self._orientations(taus, poses[:, :3, 3], times)
             raw = None
@@ -360,8 +361,10 @@ class CameraSpline:
         return aim(centres, looks, self._input.up, times, what, scale=self._aim_scale)
 
     def _centres(self, taus: np.ndarray) -> np.ndarray:
+        """The camera centres at ``taus``: for ``linear``, the translation of ``E^-1`` (the nearest
+        rigid pose keeps it, so no projection is needed for the centre alone)."""
         points = self._fitted(taus)
-        return (points if self._solver.rigid else _nearest_rigid(points))[:, :3, 3]
+        return (points if self._solver.rigid else np.linalg.inv(points))[:, :3, 3]
 
 
 def interpolate(
