@@ -45,6 +45,7 @@ LAYER_OF = {
     "camlie.channels": "interpolation",  # the lens, focus, f-stop and roll channels along the knots
     "camlie.methods": "interpolation",  # the package and every module in it
     "camlie.curves": "interpolation",
+    "camlie.easing": "interpolation",  # the legs' own clocks: a key's ease into and out of it, stepped legs
     "camlie.orient": "interpolation",
     "camlie.shake": "interpolation",  # hand-held shake: a seeded C2 noise twist, zero at steady keys
     "camlie.spline": "interpolation",

@@ -5,7 +5,8 @@ A channel value ``y_k`` per key, a leg ``k`` from knot ``t_k`` to ``t_{k+1}`` (`
 slope ``d_k = (y_{k+1} - y_k) / h_k``), and slopes ``m`` leaving and arriving at each key
 (docs/math.md section 10.2):
 
-- ``piecewise``: ``m = d_k`` on both ends of leg ``k``: the straight line between the keys (C0).
+- ``piecewise``: ``m = d_k`` on both ends of leg ``k``: the straight line between the keys (C0);
+  so too, whatever the curve, a leg whose first key's ``interpolation`` is ``linear``.
 - ``catmull-rom``: the Kochanek-Bartels slopes of :mod:`camlie.curves.catmull_rom` with the same
   tension, continuity and bias (Catmull-Rom's ``(h_k d_{k-1} + h_{k-1} d_k) / (h_{k-1} + h_k)``
   by default), natural open ends (``m_0 = (3 d_0 - m_1) / 2``), zero at held keys: C1.
@@ -62,15 +63,16 @@ class Channel:
         self.c1_keys = np.zeros(y.shape, dtype=bool)
         if curve == "piecewise" or shape.single_geodesic(n):
             self.leaving, self.arriving = chord.copy(), chord.copy()
-            return
-        if curve == "c2":
+        elif curve == "c2":
             columns = [_monotone_c2(y[:, c], h, chord[:, c], still, shape) for c in range(y.shape[1])]
             slopes = np.column_stack([slope for slope, _ in columns])
             self.c1_keys = np.column_stack([fixed for _, fixed in columns])
             self.leaving, self.arriving = slopes[:-1].copy(), slopes[1:].copy()
-            return
-        self.leaving, self.arriving = _kochanek_bartels(chord, h, still, shape)
-        self.c1_keys = _monotone(self.leaving, self.arriving, chord, shared=shape.continuity == 0, closed=shape.closed)
+        else:
+            self.leaving, self.arriving = _kochanek_bartels(chord, h, still, shape)
+            self.c1_keys = _monotone(self.leaving, self.arriving, chord, shared=shape.continuity == 0, closed=shape.closed)
+        linear = shape.linear_legs(len(h))  # a linear leg: the straight line between its keys' values
+        self.leaving[linear], self.arriving[linear] = chord[linear], chord[linear]
 
     @property
     def flat_legs(self) -> np.ndarray:

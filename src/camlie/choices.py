@@ -56,6 +56,16 @@ Overshoot = Literal["allow", "none"]
 """Whether ``catmull-rom`` may leave its keys' hull between them, or is clamped to it."""
 OVERSHOOTS: tuple[Overshoot, ...] = get_args(Overshoot)
 
+EaseCurve = Literal["linear", "smooth", "smoother"]
+"""The shape of a key's own ease (:mod:`camlie.easing`): the speed's ramp to and from rest, ``x``,
+``3x^2 - 2x^3`` or ``6x^5 - 15x^4 + 10x^3``."""
+EASE_CURVES: tuple[EaseCurve, ...] = get_args(EaseCurve)
+
+Interpolation = Literal["smooth", "linear", "step"]
+"""How the leg leaving a key is interpolated: with the path's curve, as the method's geodesic
+between its two keys, or not at all (the camera stays at the key, then cuts to the next)."""
+INTERPOLATIONS: tuple[Interpolation, ...] = get_args(Interpolation)
+
 PathKind = Literal["orbit", "ellipse", "spiral", "tour"]
 """A path generated from a capture (:mod:`camlie.generators`)."""
 PATH_KINDS: tuple[PathKind, ...] = get_args(PathKind)

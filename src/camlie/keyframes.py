@@ -16,6 +16,7 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
+from camlie.choices import EASE_CURVES, INTERPOLATIONS, OVERSHOOTS
 from camlie.errors import InputError, KeyWarning, Problem, ProjectedWarning, option, shown_span, shown_tags, shown_time
 from camlie.lens import LENS_FIELDS
 
@@ -81,6 +82,13 @@ class Keyframes:
     axis (:mod:`camlie.spline`).
 
     ``steady`` ``(K,)`` true for the keys a shake leaves still (:mod:`camlie.shake`), or ``None``.
+
+    Per-key control (:mod:`camlie.easing`), each ``(K,)`` or ``None``: ``ease_in`` and ``ease_out``
+    the fraction (0 to 1; 0 none) of the leg arriving at or leaving the key over which the camera
+    slows to rest there or starts from it, ``ease_curve`` the ramp's shape (``linear``, ``smooth``,
+    ``smoother``); ``interpolation`` of the leg leaving the key (``smooth``: the path's curve,
+    ``linear``: the method's geodesic, ``step``: the camera stays, then cuts to the next key);
+    ``overshoot`` ``none`` where the key's tangent is limited to its legs' hull (else ``allow``).
     """
 
     poses: np.ndarray
@@ -105,6 +113,11 @@ class Keyframes:
     roll: np.ndarray | None = None
     dolly_zoom: np.ndarray | None = None
     steady: np.ndarray | None = None
+    ease_in: np.ndarray | None = None
+    ease_out: np.ndarray | None = None
+    ease_curve: np.ndarray | None = None
+    interpolation: np.ndarray | None = None
+    overshoot: np.ndarray | None = None
     _poses_checked: InitVar[bool] = False
     """Private: the poses were checked already (see :meth:`_trusted`)."""
 
@@ -159,6 +172,12 @@ class Keyframes:
         targets = None if self.targets is None else floats(self.targets, "targets").reshape(n, 3)
         oriented = None if self.oriented is None else np.array(self.oriented, dtype=bool).reshape(n)
         steady = None if self.steady is None else np.array(self.steady, dtype=bool).reshape(n)
+        eases = {name: _optional_array(getattr(self, name), n, name, problems) for name in ("ease_in", "ease_out")}
+        for name, value in eases.items():
+            if value is not None:
+                problems += [Problem(f"is {value[k]:g}; an ease is the fraction of the leg over which the camera slows to rest "
+                                     "or starts from it, 0 to 1", int(k), name) for k in np.flatnonzero(np.abs(value - 0.5) > 0.5)]
+        named = {name: _names(getattr(self, name), n, name, choices, problems) for name, choices in _NAMED.items()}
         if self.size is not None:
             size = tuple(self.size)
             if len(size) != 2 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0 for v in size):
@@ -173,7 +192,7 @@ class Keyframes:
             raise InputError(problems)
         object.__setattr__(self, "dropped", tuple(str(note) for note in self.dropped))
         values = dict(poses=poses, times=times, fov=fov, up=up, targets=targets, holds=holds, oriented=oriented, steady=steady,
-                      focus_target=focus_target, dolly_zoom=dolly, **channels)
+                      focus_target=focus_target, dolly_zoom=dolly, **channels, **eases, **named)
         for name, value in values.items():
             if value is not None:
                 value.setflags(write=False)
@@ -210,7 +229,7 @@ class Keyframes:
         loop's closing leg (``loop_seconds``) only while its ends, the last key and the first, stay."""
         index = np.arange(len(self))[keys]
         pick = lambda a: None if a is None else a[index]  # noqa: E731
-        channels: dict[str, Any] = {name: pick(getattr(self, name)) for name in _CHANNELS}
+        channels: dict[str, Any] = {name: pick(getattr(self, name)) for name in (*_CHANNELS, *_CONTROLS)}
         ends = len(index) > 0 and index[0] == 0 and index[-1] == len(self) - 1
         return replace(self, poses=self.poses[index], times=pick(self.times), fov=pick(self.fov),
                        targets=pick(self.targets), holds=pick(self.holds), oriented=pick(self.oriented),
@@ -459,6 +478,23 @@ def floats(value: Any, name: str) -> np.ndarray:
 
 
 _CHANNELS = ("focal_length", "hfov", "focus_distance", "fstop", "roll")
+_NAMED = {"ease_curve": EASE_CURVES, "interpolation": INTERPOLATIONS, "overshoot": OVERSHOOTS}
+"""The per-key fields that take a name, and their choices."""
+_CONTROLS = ("ease_in", "ease_out", *_NAMED)
+"""The per-key control fields (:mod:`camlie.easing`)."""
+
+
+def _names(value: Any, n: int, name: str, choices: tuple[str, ...], problems: list[Problem]) -> np.ndarray | None:
+    """A per-key field of names ``(n,)`` (text), each one of ``choices``; ``None`` stays ``None``."""
+    if value is None:
+        return None
+    names = np.array(value, dtype=object).reshape(-1)
+    if len(names) != n:
+        problems.append(Problem(f"must be one name per key, {n}, not {len(names)}", field=name))
+        return None
+    for k in [k for k, v in enumerate(names.tolist()) if v not in choices]:
+        problems.append(Problem(f"is {names[k]!r}; choose one of {', '.join(choices)}", k, name))
+    return names.astype(str)
 """The per-key channels beside ``fov`` (one number a key each)."""
 
 

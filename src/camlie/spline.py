@@ -28,9 +28,11 @@ from camlie.choices import ENDS as ENDS  # the choices' values, defined in camli
 from camlie.choices import SPEEDS as SPEEDS
 from camlie.choices import OVERSHOOTS, Overshoot
 from camlie.choices import Axes, CurveName, Ease, Ends, Extrapolate, MethodName, Orient, Speed, Timing
-from camlie.curves import CURVE_NAMES, Curve, Shape, fit_curve, smoothness
+from camlie.curves import CURVE_NAMES, Curve, Shape, smoothness
+from camlie.curves.legs import fit_legs
 from camlie.channels import KeyChannels
 from camlie.dolly import Dolly, fit_dolly
+from camlie.easing import leg_clocks
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, Problem, frame_number, option
 from camlie.keyframes import Keyframes, look_at_rotations, roll_rotations
 from camlie.lens import DEFAULT_SENSOR, depths
@@ -134,13 +136,14 @@ class CameraSpline:
         opengl = axes_mod.convert_poses(keys.poses, keys.axes, "opengl")
         points = solver.encode(opengl)
         holds = np.zeros(count) if keys.holds is None else np.asarray(keys.holds, dtype=float)
-        still = holds > 0
+        steps, linear, limited = _leg_controls(keys, curve, bool(loop))
+        still = (holds > 0) | steps | np.roll(steps, 1)  # the camera rests before a cut and starts from rest after it
         if loop:
             if np.allclose(keys.poses[-1], keys.poses[0], rtol=0, atol=1e-12):
                 warnings.warn(f"keyframe {count - 1} is keyframe 0 again, and {option('loop', True)} adds a closing leg after it; "
                               "drop the last key to close the loop once", CamlieWarning, stacklevel=2)
             points = np.concatenate([points, points[:1]])
-            still = np.append(still, still[0])
+            still, limited = np.append(still, still[0]), np.append(limited, limited[0])
         if length_scale is not None and not (np.isfinite(length_scale) and length_scale > 0):
             raise InputError(f"{option('length_scale')} must be a positive number of metres per radian, not {length_scale:g}")
         if length_scale is None and (timing in ("chord", "centripetal") or speed == "constant"):
@@ -154,10 +157,16 @@ class CameraSpline:
         if offset:  # the path's clock; the keys' times on it too (as the path passes them, below)
             plan = replace(plan, arrivals=plan.arrivals + offset)
             keys = keys if keys.times is None else replace(keys, times=keys.times + offset, _poses_checked=True)
-        shape = Shape(tension, continuity, bias, ends, closed=loop, still=still, overshoot=overshoot)
-        fitted = fit_curve(curve, solver, points, plan.knots, keys.up, shape)
+        shape = Shape(tension, continuity, bias, ends, closed=loop, still=still, overshoot=overshoot, limited=limited,
+                      linear=linear[: len(points) - 1])
+        fitted = fit_legs(curve, solver, points, plan.knots, keys.up, shape)
+        legs = leg_clocks(keys.ease_in, keys.ease_out, keys.ease_curve, steps, plan.knots, bool(loop))
         arc = None
         if speed == "constant":
+            if legs is not None:
+                k = int(np.flatnonzero(steps | (_given(keys.ease_in) > 0) | (_given(keys.ease_out) > 0))[0])
+                raise InputError(f"{option('speed', 'constant')} keeps the camera moving, so it cannot ease to rest or step "
+                                 f"at keyframe {k}; drop one of the two")
             if still.any():
                 k = int(np.flatnonzero(still)[0])
                 raise InputError(f"{option('speed', 'constant')} keeps the camera moving, so it cannot rest at keyframe {k}'s "
@@ -178,12 +187,13 @@ class CameraSpline:
         self.schedule = plan
         self.key_times = clock.unease(passed, plan.start, plan.end, ease)
         self._solver, self._fitted, self._arc, self._shape, self._input = solver, fitted, arc, shape, keys
+        self._legs = legs
         self._key_poses = opengl  # the keys in OpenGL axes, put back exactly where a frame is at one
         self._aims: Curve | None = None
         if orient == "target":
             assert keys.targets is not None  # _check_orientations refused keys without targets
             targets = keys.targets if not loop else np.vstack([keys.targets, keys.targets[:1]])
-            self._aims = fit_curve(curve, get_method("quaternion"), se3.compose(np.eye(3), targets), plan.knots, keys.up, shape)
+            self._aims = fit_legs(curve, get_method("quaternion"), se3.compose(np.eye(3), targets), plan.knots, keys.up, shape)
         self._aim_scale: float | None = None  # set from the keys below: a frame's aim then depends on it alone
         if orient != "keys":
             at_keys = opengl.copy()  # the path's keys: as the path looks there
@@ -204,7 +214,7 @@ class CameraSpline:
             self._channels = KeyChannels(self._input, plan.knots, curve, shape, width / height)
         if self._input.focus_target is not None:
             targets = self._input.focus_target if not loop else np.vstack([self._input.focus_target, self._input.focus_target[:1]])
-            self._focus = fit_curve(curve, get_method("quaternion"), se3.compose(np.eye(3), targets), plan.knots, keys.up, shape)
+            self._focus = fit_legs(curve, get_method("quaternion"), se3.compose(np.eye(3), targets), plan.knots, keys.up, shape)
         self.keys = self._as_passed(keys, plan.knots[:count])
         self.shake = shake
         self._noise = None
@@ -335,6 +345,8 @@ class CameraSpline:
     def motion(self, times: np.ndarray) -> np.ndarray:
         """The curve's parameter (motion time, re-timed for constant speed) at clock ``times``."""
         motion = self.schedule.motion_time(clock.ease(np.asarray(times, dtype=float), self.start, self.end, self.ease))
+        if self._legs is not None:
+            return self._legs(motion)
         return motion if self._arc is None else self._arc(motion)
 
     @overload
@@ -399,6 +411,9 @@ class CameraSpline:
         d_ease, dd_ease = clock.ease_rates(times, self.start, self.end, self.ease)
         motion = self.schedule.motion_time(eased)
         slope = self.schedule.motion_rate(eased)
+        if self._legs is not None:  # the legs' own clocks (no constant speed with them)
+            d_leg, dd_leg = self._legs.rates(motion)
+            return self._legs(motion), d_leg * slope * d_ease, dd_leg * (slope * d_ease) ** 2 + d_leg * slope * dd_ease
         if self._arc is None:
             return motion, slope * d_ease, slope * dd_ease
         d_arc, dd_arc = self._arc.rates(motion)
@@ -603,6 +618,28 @@ def _offset(time_offset: object) -> float:
     if not np.isfinite(offset):
         raise InputError(f"{option('time_offset')} must be a finite number of seconds, not {time_offset!r}")
     return offset
+
+
+def _given(values: np.ndarray | None) -> np.ndarray:
+    """A per-key number field, 0 where it is not given."""
+    return np.zeros(1) if values is None else values
+
+
+def _leg_controls(keys: Keyframes, curve: str, loop: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per key ``(K,)``: whether the leg leaving it steps, whether it is linear (for an open path
+    the last key leaves no leg), and whether its tangents are limited to their hull (``overshoot:
+    none``, which ``c2`` cannot do: refused, naming the key)."""
+    count = len(keys)
+    kind = np.full(count, "smooth") if keys.interpolation is None else keys.interpolation.copy()
+    if not loop:
+        kind[-1] = "smooth"
+    limited = np.zeros(count, dtype=bool) if keys.overshoot is None else keys.overshoot == "none"
+    if curve == "c2" and limited.any():
+        k = int(np.flatnonzero(limited)[0])
+        raise InputError([Problem(f"is 'none', which limits {option('curve', 'catmull-rom')}'s tangents at this key; c2's "
+                                  "come from one solve over all the keys and cannot be limited. Use catmull-rom, or drop it",
+                                  k, "overshoot")])
+    return kind == "step", kind == "linear", limited
 
 
 def _check_overshoot(overshoot: str, curve: str, shake: object) -> None:

@@ -35,7 +35,10 @@ class Shape:
     ``ends``: ``natural`` (no acceleration at the ends) or ``chord`` (end rates of the first and
     last chord), for ``c2``; ``closed``: the last point is the first again and the curve is
     periodic there; ``still``: a boolean per key, true where the curve comes to rest (a hold);
-    ``overshoot``: ``allow``, or ``none`` (``catmull-rom``'s tangents limited to each leg's hull).
+    ``overshoot``: ``allow``, or ``none`` (``catmull-rom``'s tangents limited to each leg's hull);
+    ``limited``: a boolean per key, true where that key's tangents are limited so (with ``allow``);
+    ``linear``: a boolean per leg, true where the leg is the method's geodesic between its keys
+    (:mod:`camlie.curves.legs`; the curve is C0 at its ends).
     """
 
     tension: float = 0.0
@@ -45,9 +48,21 @@ class Shape:
     closed: bool = False
     still: np.ndarray | None = None
     overshoot: str = "allow"
+    limited: np.ndarray | None = None
+    linear: np.ndarray | None = None
 
     def is_still(self, count: int) -> np.ndarray:
         return np.zeros(count, dtype=bool) if self.still is None else np.asarray(self.still, dtype=bool)
+
+    def limited_keys(self, count: int) -> np.ndarray | None:
+        """Per key of ``count``: whether its tangents keep to their legs' hull; ``None`` where none does."""
+        if self.overshoot == "none":
+            return np.ones(count, dtype=bool)
+        return None if self.limited is None or not np.any(self.limited) else np.asarray(self.limited, dtype=bool)
+
+    def linear_legs(self, legs: int) -> np.ndarray:
+        """Per leg of ``legs``: whether it is the method's geodesic between its keys."""
+        return np.zeros(legs, dtype=bool) if self.linear is None else np.asarray(self.linear, dtype=bool)
 
     def single_geodesic(self, count: int) -> bool:
         """Whether a smooth curve through ``count`` keys is just the geodesic between two (open,
@@ -85,6 +100,8 @@ CURVES = {"piecewise": "piecewise:Piecewise", "catmull-rom": "catmull_rom:Catmul
 
 def smoothness(curve: str, shape: Shape) -> int:
     """How many derivatives the curve keeps continuous at its keys: 0 (kinks), 1 or 2."""
+    if shape.linear is not None and np.any(shape.linear):
+        return 0
     return {"piecewise": 0, "catmull-rom": 0 if shape.continuity else 1, "c2": 2}[curve]
 
 
@@ -101,5 +118,6 @@ def get_curve(name: str) -> type[Curve]:
 
 def fit_curve(name: str, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> Curve:
     """Curve ``name`` fitted through ``points`` at ``knots``. Two keys (open, neither resting) make
-    the geodesic between them whatever the curve, so that is ``piecewise``'s."""
+    the geodesic between them whatever the curve, so that is ``piecewise``'s. (Legs that
+    ``shape.linear`` marks: :func:`camlie.curves.legs.fit_legs`.)"""
     return get_curve("piecewise" if shape.single_geodesic(len(points)) else name)(method, points, knots, up, shape)

@@ -58,10 +58,11 @@ def control_points(method: Method, points: np.ndarray, knots: np.ndarray, up: np
     arriving[still[1:]] = 0.0
     if not shape.closed:  # the open ends have no neighbour: their natural control points come below
         leaving[0] = arriving[-1] = 0.0
-    if shape.overshoot == "none":
+    limited = shape.limited_keys(len(points))
+    if limited is not None:
         from camlie.curves.clamp import clamped
 
-        leaving, arriving = clamped(method, chords, h, leaving, arriving, shape.closed)
+        leaving, arriving = clamped(method, chords, h, leaving, arriving, shape.closed, limited)
     _check_legs(method, [h[:, None] * leaving / 3, h[:, None] * arriving / 3], len(points) - 1 if shape.closed else 0)
     c1 = method.exp(points[:-1], h[:, None] * leaving / 3)
     c2 = method.exp(points[1:], -h[:, None] * arriving / 3)

@@ -19,7 +19,9 @@ Leg ``i`` from ``P_i`` to ``P_{i+1}`` (chord ``xi_i``, ``h_i`` seconds) has cont
 
 The leaving and arriving tangents of a key are scaled by the smaller of their two factors (per
 translation coordinate; one for the rotation), so a key keeps one velocity: the curve stays C1,
-catmull-rom's class, its acceleration jumping at the keys (docs/math.md section 4.4).
+catmull-rom's class, its acceleration jumping at the keys (docs/math.md section 4.4). A key's own
+``overshoot: none`` limits its tangents alone: its legs stay in their hull where their other key is
+limited too (a leg's Bezier is in the hull of its control points).
 """
 
 from __future__ import annotations
@@ -30,16 +32,17 @@ from camlie.methods import Method
 
 
 def clamped(method: Method, chords: np.ndarray, h: np.ndarray, leaving: np.ndarray, arriving: np.ndarray,
-            closed: bool) -> tuple[np.ndarray, np.ndarray]:
+            closed: bool, limited: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``leaving`` (at the start of each segment) and ``arriving`` (at its end) tangents ``(S, dim)``
-    scaled down into the hull of their legs' ``chords`` (``h`` the legs' durations)."""
+    scaled down into the hull of their legs' ``chords`` (``h`` the legs' durations) at the keys
+    ``limited`` marks (a boolean per key; the others keep theirs)."""
     start = _factors(method, chords, h[:, None] * leaving / 3)
     end = _factors(method, chords, h[:, None] * arriving / 3)
     # a key's factor: the smaller of the leg it leaves (start[k]) and the leg it ends (end[k - 1])
     before = np.roll(end, 1, axis=0)
     if not closed:
         before[0] = 1.0  # the open start has no leg arriving at it
-    key = np.minimum(start, before)
+    key = np.where(limited[: len(start), None], np.minimum(start, before), 1.0)
     return leaving * key, arriving * np.roll(key, -1, axis=0)
 
 

@@ -117,6 +117,7 @@ def _from_document(doc: Any, repair: bool) -> Keyframes:
     mistakes.warn(keys, groups, poses, times, fov)
     holds = np.array([k.hold or 0.0 for k in keys]) if any(k.hold for k in keys) else None
     steady = np.array([bool(k.steady) for k in keys]) if any(k.steady for k in keys) else None
+    controls = _controls(keys)
     composed = np.array(sorted(k for kind, members in groups.items() if kind not in _CHECKED for k in members), dtype=int)
     if len(composed):  # the poses composed from other orientations (a rotvec of 1e308 is not finite), here, once
         found = check_poses(poses[composed], "pose", composed)[0]
@@ -125,7 +126,7 @@ def _from_document(doc: Any, repair: bool) -> Keyframes:
     return Keyframes._trusted(  # each pose checked above, once
         poses=poses, times=times, fov=fov, axes=doc.axes, up=world_up, sensor=getattr(doc, "sensor", None), **channels,
         dolly_zoom=dolly,
-        targets=targets if "look_at" in groups else None, holds=holds, steady=steady,
+        targets=targets if "look_at" in groups else None, holds=holds, steady=steady, **controls,
         oriented=np.array([k.position is None or any(getattr(k, o) is not None for o in ORIENTATIONS) for k in keys]) if "position" in groups else None,
     )
 
@@ -135,3 +136,26 @@ _KINDS = ("extrinsic", "pose", *ORIENTATIONS)
 _CHECKED = ("extrinsic", "pose", "rotation", "euler")
 """The kinds of keys whose matrices :func:`check_poses` or :func:`orientations` check as they are
 converted (the Euler angles' rotation matrices too); their poses are not checked again."""
+
+
+def _controls(keys: list[Any]) -> dict[str, np.ndarray]:
+    """The keys' per-key control fields as :class:`Keyframes` takes them, those some key gives: the
+    eases as fractions (a named curve eases over half the leg, and names the key's ``ease_curve``),
+    ``interpolation`` with ``hold`` spelled ``step``."""
+    out: dict[str, np.ndarray] = {}
+    for name in ("ease_in", "ease_out"):
+        given = [getattr(k, name) for k in keys]
+        if any(value is not None for value in given):
+            out[name] = np.array([0.0 if v is None else HALF_LEG if isinstance(v, str) else v for v in given])
+    named = [k.ease_curve or next((v for v in (k.ease_in, k.ease_out) if isinstance(v, str)), None) for k in keys]
+    if any(named):
+        out["ease_curve"] = np.array([name or "smooth" for name in named])
+    if any(k.interpolation is not None for k in keys):
+        out["interpolation"] = np.array([{None: "smooth", "hold": "step"}.get(k.interpolation, k.interpolation) for k in keys])
+    if any(k.overshoot is not None for k in keys):
+        out["overshoot"] = np.array([k.overshoot or "allow" for k in keys])
+    return out
+
+
+HALF_LEG = 0.5
+"""The fraction of the leg a named ease (``ease_in: smooth``) takes."""

@@ -5,7 +5,8 @@ The YAML has the plain shape that :mod:`camlie.keyfile.flow` reads fast: ``axes`
 target's look-at rotation (level with the file's ``up``, to :data:`LOOK_AT_TOL`) is written as
 ``position`` + ``look_at``, which stays aimed when the user moves either; any other as ``position``
 + ``quaternion``. ``time``, the lens (``fov``, ``focal_length`` or ``hfov``, and the file's
-``sensor``), the focus, ``fstop``, ``roll``, ``hold`` and ``steady`` follow where the keys have them. Numbers are the
+``sensor``), the focus, ``fstop``, ``roll``, ``hold``, ``steady`` and the per-key control (eases,
+``interpolation``, ``overshoot``) follow where the keys have them. Numbers are the
 shortest text that reads back to the same double, so the file reads back to the same keys
 (rotations from a look-at or a quaternion to about 1e-15).
 """
@@ -53,9 +54,20 @@ def document(keys: Keyframes) -> dict[str, Any]:
             key["hold"] = float(keys.holds[k])
         if keys.steady is not None and keys.steady[k]:
             key["steady"] = True
+        key.update(_controls(keys, k))
         frames.append(key)
     sensor = {} if keys.sensor is None else {"sensor": list(keys.sensor)}
     return {"axes": keys.axes, "up": keys.up.tolist(), **sensor, "keyframes": frames}
+
+
+CONTROL_DEFAULTS = {"ease_in": 0.0, "ease_out": 0.0, "ease_curve": "smooth", "interpolation": "smooth", "overshoot": "allow"}
+"""The per-key control fields, each written where a key's differs from this default."""
+
+
+def _controls(keys: Keyframes, k: int) -> dict[str, Any]:
+    """Key ``k``'s per-key control fields that are not their defaults."""
+    values = {name: getattr(keys, name) for name in CONTROL_DEFAULTS}
+    return {name: value[k].item() for name, value in values.items() if value is not None and value[k] != CONTROL_DEFAULTS[name]}
 
 
 def dumps(keys: Keyframes, *, format: str = "yaml", comment: str | None = None) -> str:

@@ -25,7 +25,10 @@ _TOP = {"$schema", "axes", "up", "sensor", "keyframes"}
 _VECTORS = ("position", "rotvec", "look_at", "up", "focus_target", "dolly_zoom")
 _MATRICES = {"extrinsic": 4, "pose": 4, "rotation": 3}
 _SCALARS = ("time", "fov", "hold", "focal_length", "hfov", "focus_distance", "fstop", "roll")
-_KEY_FIELDS = {*_SCALARS, "quaternion", "euler", "steady", *_VECTORS, *_MATRICES}
+_NAMES = {"ease_curve": ("linear", "smooth", "smoother"), "interpolation": ("smooth", "linear", "step", "hold"),
+          "overshoot": ("allow", "none")}
+"""The per-key fields that take a name, and the names (as :mod:`camlie.keyfile.schema` has them)."""
+_KEY_FIELDS = {*_SCALARS, "quaternion", "euler", "steady", "ease_in", "ease_out", *_NAMES, *_VECTORS, *_MATRICES}
 LENS_FIELDS = ("fov", "focal_length", "hfov")
 """The ways a key gives its lens; at most one per key (and the same on every key)."""
 FOCUS_FIELDS = ("focus_distance", "focus_target")
@@ -108,6 +111,8 @@ def _keys(keys: list[Any]) -> list[SimpleNamespace]:
         positive = [fields[name] for name in _POSITIVE if fields[name] is not None]
         if (hold is not None and hold < 0.0) or any(not 0.0 < a < 180.0 for a in angles) or any(not p > 0.0 for p in positive):
             raise _Defer
+        if len({fields[name] for name in ("ease_in", "ease_out", "ease_curve") if type(fields[name]) is str}) > 1:
+            raise _Defer
         out.append(SimpleNamespace(**fields))
     return out
 
@@ -132,6 +137,21 @@ def _plan(names: tuple[str, ...]) -> tuple[tuple[str, Callable[[Any], Any]], ...
 
 def _flag(value: Any) -> bool:
     if type(value) is not bool:
+        raise _Defer
+    return value
+
+
+def _ease(value: Any) -> float | str:
+    if type(value) is str and value in _NAMES["ease_curve"]:
+        return value
+    number = _number(value)
+    if not 0.0 <= number <= 1.0:
+        raise _Defer
+    return number
+
+
+def _name(choices: tuple[str, ...], value: Any) -> str:
+    if type(value) is not str or value not in choices:
         raise _Defer
     return value
 
@@ -188,5 +208,6 @@ def _euler(value: Any) -> SimpleNamespace:
 
 _CONVERT: dict[str, Callable[[Any], Any]] = {
     **{name: _vector for name in _VECTORS}, **{name: functools.partial(_matrix, n=n) for name, n in _MATRICES.items()},
-    "quaternion": _quaternion, "euler": _euler, "steady": _flag, **{name: _number for name in _SCALARS}}
+    "quaternion": _quaternion, "euler": _euler, "steady": _flag, **{name: _number for name in _SCALARS},
+    "ease_in": _ease, "ease_out": _ease, **{name: functools.partial(_name, choices) for name, choices in _NAMES.items()}}
 """The conversion of each field of a key."""
