@@ -162,7 +162,8 @@ def test_schema_is_the_json_schema_of_the_models(cli):
     assert schema == camlie.keyfile.schema.KeyframeFile.model_json_schema(by_alias=True)
     keyframe = schema["$defs"]["Keyframe"]
     assert {"extrinsic", "pose", "position", "quaternion", "euler", "rotvec", "rotation", "look_at", "up", "fov", "time", "hold",
-            "focal_length", "hfov", "focus_distance", "focus_target", "fstop", "roll", "dolly_zoom", "steady"} == set(keyframe["properties"])
+            "focal_length", "hfov", "focus_distance", "focus_target", "fstop", "roll", "dolly_zoom", "steady",
+            "ease_in", "ease_out", "ease_curve", "interpolation", "overshoot"} == set(keyframe["properties"])
     assert keyframe["additionalProperties"] is False
 
 

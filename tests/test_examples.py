@@ -258,3 +258,32 @@ def test_readme_overshoot_and_shake_run_and_do_what_they_say(workdir):
     moved = np.linalg.norm(shaken[:, 2:5] - plain[:, 2:5], axis=-1)
     assert 0 < moved.max() <= 0.01 * (1 + 1e-12)
     assert np.array_equal(shaken[[0, -1]], plain[[0, -1]])
+
+
+def test_readme_per_key_control_runs_and_does_what_it_says(workdir):
+    """The per-key section's commands, run as written, and its claims on examples/shots.yaml: at
+    rest at the eased key (2.5 s) and through its hold; the linear leg's centres on the segment
+    between its keys (1e-12); the step leg's frames all its first key, bit for bit, until the cut;
+    the statue's leg in its keys' box; the glTF written."""
+    section = README.split("\n## Per-key control: eases, linear and step legs\n", 1)[1].split("\n## ", 1)[0]
+    for command in re.findall(r"```sh\n(.*?)```", section, flags=re.S)[0].strip().splitlines():
+        proc = subprocess.run(command, shell=True, cwd=workdir, capture_output=True, text=True)
+        assert proc.returncode == 0, (command, proc.stderr)
+    rows = np.loadtxt(workdir / "out" / "shots.csv", delimiter=",", comments="#", skiprows=2)
+    assert (workdir / "out" / "shots.glb").read_bytes()[:4] == b"glTF"
+    time, centre = rows[:, 1], rows[:, 2:5]
+    keys = read_keyframes(ROOT / "examples" / "shots.yaml", "keys")
+    resting = (time >= 2.5) & (time <= 4.5)
+    assert np.array_equal(centre[resting], np.broadcast_to(keys.positions[1], centre[resting].shape))
+    near = np.flatnonzero(np.isclose(time, 2.5 - 1 / 24))[0]
+    assert np.linalg.norm(centre[near] - keys.positions[1]) < 1e-3  # slowed right down before the stop
+    dolly = (time > 4.5) & (time < 7.0)
+    a, b = keys.positions[1], keys.positions[2]
+    along = (centre[dolly] - a) @ (b - a) / np.dot(b - a, b - a)
+    np.testing.assert_allclose(centre[dolly], a + along[:, None] * (b - a), rtol=0, atol=1e-12)
+    assert np.all((along > 0) & (along < 1)) and np.all(np.diff(along) > 0)
+    held = (time >= 7.0) & (time < 9.0)
+    assert np.array_equal(rows[held, 2:], np.broadcast_to(rows[held][0, 2:], rows[held, 2:].shape))
+    statue = (time >= 9.0) & (time <= 10.0)
+    lo, hi = np.minimum(keys.positions[3], keys.positions[4]), np.maximum(keys.positions[3], keys.positions[4])
+    assert np.maximum(lo - centre[statue], centre[statue] - hi).max() <= 1e-12 * 10
