@@ -41,6 +41,7 @@ from camlie.metrics import classify_jumps
 from camlie.spline import CameraSpline
 from tests.strategies import generic_key_sets, quiet
 from tests.test_overshoot import beyond_turn, legs, outside_box, zigzag
+from tests.test_spline import check_rates
 
 SOME = settings(max_examples=25, deadline=None)
 
@@ -270,3 +271,17 @@ def test_the_cli_writes_a_path_that_steps_and_eases(tmp_path):
     assert np.allclose(held[0, 2:5], [3, 1, 0], rtol=0, atol=1e-15)
     start = rows[:3, 2]  # eased out of the first key: slow, then faster
     assert 0 < start[1] - start[0] < start[2] - start[1]
+
+
+@pytest.mark.parametrize("curve", ["catmull-rom", "c2", "piecewise"])
+@pytest.mark.parametrize("method", ["lie", "quaternion"])
+def test_the_rates_of_eased_linear_and_step_legs_agree_with_central_differences(method, curve):
+    """tests/test_spline.py's check of the rates (order 1 and 2) against differences of the poses,
+    away from the keys and the ramps' ends (where the clock's third derivative jumps)."""
+    keys = flythrough(**EASED, interpolation=["smooth", "smooth", "linear", "step", "smooth", "smooth"])
+    spline = CameraSpline(keys, curve=curve, method=method)
+    clock = spline._legs
+    assert clock is not None
+    h = np.diff(clock.knots)
+    ramps = np.concatenate([clock.knots[:-1] + clock.start * h, clock.knots[1:] - clock.end * h])
+    check_rates(spline, marks=ramps)

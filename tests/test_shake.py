@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -30,6 +31,7 @@ from camlie.keyframes import Keyframes
 from camlie.metrics import classify_jumps
 from camlie.shake import KNOTS_PER_CYCLE, Shake, ShakeNoise
 from camlie.spline import CameraSpline
+from tests.test_spline import check_rates, keys_through_a_scene
 from tests.strategies import rot
 
 SOME = settings(max_examples=15, deadline=None)
@@ -116,10 +118,19 @@ def test_a_loop_shakes_seamlessly():
     assert result["keys"] and all(row["velocity_class"] == "smooth" for row in result["keys"]), result
 
 
-def test_no_rates_for_a_shaken_path():
-    spline = CameraSpline(keys(), shake=Shake())
-    with pytest.raises(ValueError, match="shake"):
-        spline(np.array([1.0]), order=1)
+@pytest.mark.parametrize("options", [{}, {"loop": True}, {"orient": "target"}, {"curve": "c2", "method": "quaternion"}],
+                         ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()) or "default")
+def test_a_shaken_paths_rates_agree_with_central_differences(options):
+    """As tests/test_spline.py checks every spline's rates, away from the keys and from the shake's
+    own knots (where its third derivative jumps), with steady keys (the window's ramps) and a roll."""
+    scene = replace(keys_through_a_scene(), steady=np.array([True, False, False, True, False]),
+                    roll=np.array([0.0, 10.0, -5.0, 0.0, 20.0]), _poses_checked=True)
+    spline = CameraSpline(scene, shake=Shake(degrees=2.0, metres=0.05, hz=0.7, seed=4), **options)
+    noise = spline._noise
+    assert noise is not None
+    knots = noise.start + noise.step * np.arange(-noise.count, 2 * noise.count + 4)
+    ramps = np.concatenate([noise.steady - noise.ramp, noise.steady + noise.ramp])  # the window's C2 joins
+    check_rates(spline, marks=np.concatenate([knots, ramps]))
 
 
 @pytest.mark.parametrize("bad, field", [({"degrees": -1.0}, "degrees"), ({"metres": float("nan")}, "metres"),

@@ -68,9 +68,11 @@ def away_from(times: np.ndarray, marks: np.ndarray, gap: float) -> np.ndarray:
     return times[np.min(np.abs(times[:, None] - marks[None, :]), axis=1) > gap]
 
 
-def check_rates(spline: CameraSpline, orders=(1, 2)) -> None:
+def check_rates(spline: CameraSpline, orders=(1, 2), marks=()) -> None:
+    """The spline's rates against central differences of its poses (:func:`finite_twists`), away
+    from its keys, holds' ends and ``marks`` (other times where a derivative jumps)."""
     h = STEP * spline.duration
-    marks = np.concatenate([spline.key_times, spline.schedule.arrivals + spline.schedule.holds])
+    marks = np.concatenate([spline.key_times, spline.schedule.arrivals + spline.schedule.holds, marks])
     times = away_from(np.linspace(spline.start + 4 * h, spline.end - 4 * h, 157), marks, 3 * h)
     assert len(times) > 100
     expected = finite_twists(spline, times, h)

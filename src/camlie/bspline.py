@@ -208,9 +208,14 @@ GROUPS: dict[str, Group] = {"lie": SE3(), "quaternion": Product()}
 """The groups by method name."""
 
 
-def cumulative_basis(u: np.ndarray) -> np.ndarray:
-    """``(b1, b2, b3)(u)`` ``(N, 3)`` of the uniform cubic B-spline, cumulative."""
+def cumulative_basis(u: np.ndarray, order: int = 0) -> np.ndarray:
+    """``(b1, b2, b3)(u)`` ``(N, 3)`` of the uniform cubic B-spline, cumulative; or their ``order``-th
+    derivative in ``u`` (1 or 2)."""
     u2 = u * u
+    if order == 1:
+        return np.stack([(1.0 - 2.0 * u + u2) / 2.0, (1.0 + 2.0 * u - 2.0 * u2) / 2.0, u2 / 2.0], -1)
+    if order == 2:
+        return np.stack([u - 1.0, 1.0 - 2.0 * u, u], -1)
     u3 = u2 * u
     return np.stack([(5.0 + 3.0 * u - 3.0 * u2 + u3) / 6.0, (1.0 + 3.0 * u + 3.0 * u2 - 2.0 * u3) / 6.0, u3 / 6.0], -1)
 
@@ -342,8 +347,9 @@ def segment_sum(index: np.ndarray, rows: np.ndarray, size: int) -> np.ndarray:
     return np.stack([np.bincount(index, row, minlength=size) for row in rows], -1)
 
 
-def flat_basis(u: np.ndarray) -> np.ndarray:
+def flat_basis(u: np.ndarray, order: int = 0) -> np.ndarray:
     """The uniform cubic B-spline basis ``(B_0 .. B_3)(u)`` ``(N, 4)``: ``B_k = b_k - b_{k+1}`` of
-    :func:`cumulative_basis` (``b_0 = 1``, ``b_4 = 0``), the weights of the controls in a flat space."""
-    b = cumulative_basis(u)
-    return np.concatenate([1.0 - b[:, :1], b[:, :2] - b[:, 1:], b[:, 2:]], -1)
+    :func:`cumulative_basis` (``b_0 = 1``, ``b_4 = 0``), the weights of the controls in a flat space;
+    or their ``order``-th derivative in ``u``."""
+    b = cumulative_basis(u, order)
+    return np.concatenate([float(order == 0) - b[:, :1], b[:, :2] - b[:, 1:], b[:, 2:]], -1)

@@ -24,7 +24,7 @@ import numpy as np
 from camlie import se3, so3
 from camlie.bspline import flat_basis
 from camlie.errors import InputError, option
-from camlie.timing import ease
+from camlie.timing import ease, ease_rates
 
 KNOTS_PER_CYCLE = 5
 """Noise knots per cycle of ``hz``: a cubic B-spline of independent controls crosses zero about 0.39
@@ -73,27 +73,66 @@ class ShakeNoise:
 
     def __call__(self, times: np.ndarray) -> np.ndarray:
         """The shake's twists ``(N, 6)`` at clock ``times`` (translation first, radians)."""
-        u = (np.asarray(times, dtype=float) - self.start) / self.step
+        return self.jet(times, 0)[0]
+
+    def jet(self, times: np.ndarray, order: int = 2) -> list[np.ndarray]:
+        """The twists ``(N, 6)`` and their first ``order`` time derivatives (per second): the
+        B-spline's by its basis's derivatives, times the window's (the product rule)."""
+        times = np.asarray(times, dtype=float)
+        u = (times - self.start) / self.step
         first = np.floor(u)
-        s = u - first
         index = first.astype(np.int64)
         index = index % self.count if self.loop else np.clip(index, 0, self.count - 4)
-        s = s if self.loop else u - index  # past the last knot by rounding (clipped): the last segment's polynomial
-        weights = flat_basis(s)
-        out = sum(weights[:, j, None] * self.controls[index + j] for j in range(4))
-        return out * self.window(times)[:, None]
+        s = u - first if self.loop else u - index  # past the last knot by rounding (clipped): the last segment's polynomial
+        noise = [sum(weights[:, j, None] * self.controls[index + j] for j in range(4)) / self.step**k
+                 for k, weights in ((k, flat_basis(s, k)) for k in range(order + 1))]
+        return _product(noise, [w[:, None] for w in self.window(times, order)])
 
-    def window(self, times: np.ndarray) -> np.ndarray:
-        """``w(t)``: the ramps of the nearest steady key on either side (1 with none)."""
-        out = np.ones(len(times))
-        if not len(self.steady):
-            return out
+    def window(self, times: np.ndarray, order: int = 0) -> list[np.ndarray]:
+        """``w(t)`` (the ramps of the nearest steady key on either side; 1 with none) and its first
+        ``order`` time derivatives."""
+        out = [np.ones(len(times))] + [np.zeros(len(times))] * order
         right = np.searchsorted(self.steady, times)
         for keys, valid in ((self.steady[np.minimum(right, len(self.steady) - 1)], right < len(self.steady)),
-                            (self.steady[np.maximum(right - 1, 0)], right > 0)):
+                            (self.steady[np.maximum(right - 1, 0)], right > 0)) if len(self.steady) else ():
             u = np.where(valid, np.minimum(1.0, np.abs(times - keys) / self.ramp), 1.0)
-            out *= ease(u, 0.0, 1.0, "smoother")
+            du = np.where(u < 1.0, np.sign(times - keys) / self.ramp, 0.0)
+            slope, bend = ease_rates(u, 0.0, 1.0, "smoother")
+            out = _product(out, [ease(u, 0.0, 1.0, "smoother"), slope * du, bend * du * du][: order + 1])
         return out
+
+    def rates(self, times: np.ndarray, first: np.ndarray, second: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
+        """The body twist rate of the shaken poses ``P O`` (``O = [[Q, rho], [0, 1]]``, ``Q =
+        Exp(phi)``) from the unshaken ones' ``first = (v, w)`` and its derivative ``second`` (or
+        ``None``): ``v' = Q^T (v + w x rho + rho')``, ``w' = Q^T w + W`` with ``W = J_r(phi) phi'``
+        (the body rate of ``Q``), and their derivatives by ``d(Q^T x)/dt = Q^T x' - W x Q^T x`` and
+        ``W' = J_r(phi) phi'' + dJ_r(phi)[phi'] phi'`` (docs/math.md section 7.4)."""
+        jet = self.jet(times, 1 if second is None else 2)
+        twist, d_twist = jet[0], jet[1]
+        rho, phi, d_rho, d_phi = twist[:, :3], twist[:, 3:], d_twist[:, :3], d_twist[:, 3:]
+        turn_back = np.swapaxes(so3.exp(phi), -1, -2)
+        back = lambda x: np.einsum("nij,nj->ni", turn_back, x)  # noqa: E731  # Q^T x
+        spin = so3.right_jacobian_times(phi, d_phi)
+        v, w = first[:, :3], first[:, 3:]
+        moved = v + np.cross(w, rho) + d_rho
+        shaken = np.hstack([back(moved), back(w) + spin])
+        if second is None:
+            return shaken, None
+        dd_twist = jet[2]
+        dv, dw = second[:, :3], second[:, 3:]
+        d_moved = dv + np.cross(dw, rho) + np.cross(w, d_rho) + dd_twist[:, :3]
+        d_spin = so3.right_jacobian_times(phi, dd_twist[:, 3:]) + so3.right_jacobian_derivative(phi, d_phi, d_phi)
+        return shaken, np.hstack([back(d_moved) - np.cross(spin, back(moved)), back(dw) - np.cross(spin, back(w)) + d_spin])
+
+
+def _product(a: list[np.ndarray], b: list[np.ndarray]) -> list[np.ndarray]:
+    """The jet (value and its derivatives, up to the second) of a product, from the factors' jets."""
+    out = [a[0] * b[0]]
+    if len(a) > 1:
+        out.append(a[1] * b[0] + a[0] * b[1])
+    if len(a) > 2:
+        out.append(a[2] * b[0] + 2 * a[1] * b[1] + a[0] * b[2])
+    return out
 
 
 def offsets(twists: np.ndarray) -> np.ndarray:

@@ -86,7 +86,7 @@ class CameraSpline:
 
     ``shake``: a :class:`~camlie.shake.Shake` (``degrees``, ``metres``, ``hz``, ``seed``), seeded
     hand-held noise on top of the path (C2), zero at the keys marked ``steady``; the rates
-    (``order`` 1, 2) are then not given.
+    (``order`` 1, 2) include it.
 
     After fitting: ``start``, ``end`` and ``duration`` (seconds), ``key_times`` (when the camera
     passes each key: with constant speed or an ease, generally between frames), ``keys`` (the keys
@@ -371,38 +371,41 @@ class CameraSpline:
             return self._path(times, asked)
         if order not in (1, 2):
             raise ValueError(f"order must be 0 (poses), 1 (body twist rates) or 2 (their derivative), not {order!r}")
-        if self._noise is not None:
-            raise ValueError("the shake's rates are not given; fit the spline without shake for them")
         if order == 2 and self.orient == "path":
             raise ValueError("order=2 with orient='path' needs the curve's third derivative (the camera looks along "
                              "the velocity); take order=1, or orient 'keys' or 'target'")
         taus, rate, accel = self._clock_rates(times)
         twist, twist_rate = self._curve_twists(taus)
-        out = twist * rate[:, None] if order == 1 else twist_rate * rate[:, None] ** 2 + twist * accel[:, None]
+        first = twist * rate[:, None]
+        second = None if order == 1 else twist_rate * rate[:, None] ** 2 + twist * accel[:, None]
         if self._channels is not None and "roll" in self._channels.columns:
-            out = self._rolled_rates(taus, twist * rate[:, None], out, rate, accel, order)
+            first, second = self._rolled_rates(taus, first, second, rate, accel)
+        if self._noise is not None:
+            first, second = self._noise.rates(times, first, second)
+        out = first if second is None else second
         out[held] = 0.0  # at rest, held at an end
         return out * np.tile(axes_mod.FLIP[:3], 2) if self.axes == "opencv" else out
 
-    def _rolled_rates(self, taus: np.ndarray, first: np.ndarray, out: np.ndarray, rate: np.ndarray, accel: np.ndarray,
-                      order: int) -> np.ndarray:
-        """The body twist rate (``order`` 1) or its derivative (2) of the poses rolled by ``rho``
-        (``R' = R Rz(-rho)``), from the unrolled ones (``first`` the unrolled rate, ``out`` the one
-        asked for): ``v' = Rz(rho) v``, ``w' = Rz(rho) w - rho' e_z``, and their derivatives
-        ``Rz(rho) (v' + rho' e_z x v)``, ``Rz(rho) (w' + rho' e_z x w) - rho'' e_z``."""
+    def _rolled_rates(self, taus: np.ndarray, first: np.ndarray, second: np.ndarray | None, rate: np.ndarray,
+                      accel: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The body twist rate and (where ``second`` is given) its derivative of the poses rolled by
+        ``rho`` (``R' = R Rz(-rho)``), from the unrolled ones ``first`` and ``second``: ``v' = Rz(rho) v``,
+        ``w' = Rz(rho) w - rho' e_z``, and their derivatives ``Rz(rho) (v' + rho' e_z x v)``,
+        ``Rz(rho) (w' + rho' e_z x w) - rho'' e_z``."""
         assert self._channels is not None
         roll = self._channels.column
         rho = np.radians(roll("roll", taus))
         d_rho = np.radians(roll("roll", taus, 1)) * rate
         turn = roll_rotations(-np.degrees(rho))  # Rz(rho)
         e_z = np.array([0.0, 0.0, 1.0])
-        if order == 1:
-            v, w = out[:, :3], out[:, 3:]
-            return np.hstack([np.einsum("nij,nj->ni", turn, v), np.einsum("nij,nj->ni", turn, w) - d_rho[:, None] * e_z])
+        v, w = first[:, :3], first[:, 3:]
+        rolled = np.hstack([np.einsum("nij,nj->ni", turn, v), np.einsum("nij,nj->ni", turn, w) - d_rho[:, None] * e_z])
+        if second is None:
+            return rolled, None
         dd_rho = np.radians(roll("roll", taus, 2) * rate**2 + roll("roll", taus, 1) * accel)
-        v, w, dv, dw = first[:, :3], first[:, 3:], out[:, :3], out[:, 3:]
+        dv, dw = second[:, :3], second[:, 3:]
         spun = lambda a, b: np.einsum("nij,nj->ni", turn, a + d_rho[:, None] * np.cross(e_z, b))  # noqa: E731
-        return np.hstack([spun(dv, v), spun(dw, w) - dd_rho[:, None] * e_z])
+        return rolled, np.hstack([spun(dv, v), spun(dw, w) - dd_rho[:, None] * e_z])
 
     def _clock_rates(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The curve's parameter ``tau`` at clock ``times``, and ``d tau/dt``, ``d2 tau/dt2``:
