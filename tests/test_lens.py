@@ -144,10 +144,26 @@ def test_no_leg_overshoots_its_keys(rolls, curve, loop):
     assert np.all(values >= lo[:, None] - 1e-12) and np.all(values <= hi[:, None] + 1e-12)
 
 
+def rate_cases(case: str) -> tuple[Keyframes, dict[str, object]]:
+    """Keys and options for the rates' test: every channel; a focus target (with a roll, and with a
+    shake too: the focus follows the shaken camera); examples/dolly_zoom.yaml (its lens follows the
+    unshaken camera's depth of the subject)."""
+    target = dict(focus_target=np.tile([0.5, 1.0, 0.0], (6, 1)), roll=ROLL)
+    if case == "dolly_zoom":
+        return camlie.read_keyframes("examples/dolly_zoom.yaml"), {"shake": camlie.Shake(degrees=1.0, metres=0.02, hz=0.5)}
+    if case == "focus_target":
+        return keys(**target), {}
+    if case == "focus_target_shaken":
+        return keys(**target), {"shake": camlie.Shake(degrees=1.0, metres=0.02, hz=0.5), "orient": "target"}
+    return keys(), {}
+
+
+@pytest.mark.parametrize("case", ["channels", "focus_target", "focus_target_shaken", "dolly_zoom"])
 @pytest.mark.parametrize("curve", CURVES)
-def test_channel_rates_are_the_derivatives_of_the_values(curve):
-    spline = CameraSpline(keys(), curve=curve, ease="smooth")
-    times = np.linspace(0.05, 5.95, 41) + 0.0123
+def test_channel_rates_are_the_derivatives_of_the_values(curve, case):
+    given, options = rate_cases(case)
+    spline = CameraSpline(given, curve=curve, ease="smooth", **options)
+    times = np.linspace(spline.start + 0.05, spline.end - 0.05, 41) + 0.0123
     times = times[np.min(np.abs(times[:, None] - spline.key_times[None]), axis=1) > 0.01]
     h = 1e-4
     values = [spline.channels(times + k * h) for k in (-2, -1, 0, 1, 2)]

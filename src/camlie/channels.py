@@ -307,6 +307,17 @@ class KeyChannels:
             out[name] = value
         return out
 
+    def lens_rates(self, zoom: np.ndarray, d1: np.ndarray, d2: np.ndarray, order: int) -> dict[str, np.ndarray]:
+        """The lens columns' ``order``-th time derivative from ``zoom`` and its time derivatives
+        ``d1``, ``d2`` (see :meth:`rates`)."""
+        out = {"fov": np.degrees((d1, d2 - d1 * d1 * np.tanh(zoom))[order - 1] / np.cosh(zoom))}
+        if self.lens_kind == "focal_length":
+            from camlie import lens
+
+            f = lens.focal_length_of_zoom(zoom, self.aspect, self.sensor[0])
+            out["focal_length"] = -f * d1 if order == 1 else f * (d1 * d1 - d2)
+        return out
+
     def rates(self, taus: np.ndarray, rate: np.ndarray, accel: np.ndarray, order: int) -> dict[str, np.ndarray]:
         """The channels' ``order``-th time derivative (1 or 2) at motion times ``taus``, with
         ``d tau/dt = rate`` and ``d2 tau/dt2 = accel``: the chain rule through the clock, then
@@ -319,13 +330,7 @@ class KeyChannels:
             d1 = du * rate
             d2 = ddu * rate**2 + du * accel
             if name == "zoom":
-                fov = (d1, d2 - d1 * d1 * np.tanh(u))
-                out["fov"] = np.degrees(fov[order - 1] / np.cosh(u))
-                if self.lens_kind == "focal_length":
-                    from camlie import lens
-
-                    f = lens.focal_length_of_zoom(u, self.aspect, self.sensor[0])
-                    out["focal_length"] = -f * d1 if order == 1 else f * (d1 * d1 - d2)
+                out.update(self.lens_rates(u, d1, d2, order))
             elif name in LOG_CHANNELS:
                 x = np.exp(u)
                 out[name] = x * d1 if order == 1 else x * (d2 + d1 * d1)

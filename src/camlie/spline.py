@@ -249,21 +249,34 @@ class CameraSpline:
         """The path's channels at clock ``times``: ``fov`` (vertical degrees, with any lens),
         ``focal_length`` (mm, when the keys gave one), ``focus_distance`` (m), ``fstop``, ``roll``
         (degrees), the ones the keys have (each ``(N,)``, as in :class:`~camlie.path.CameraPath`);
-        with ``order=1`` or ``2`` their first or second time derivative, in closed form (the
-        ``focus_distance`` of a ``focus_target`` has none: ``ValueError``)."""
+        with ``order=1`` or ``2`` their first or second time derivative, in closed form (a dolly
+        zoom's lens and a ``focus_target``'s distance from the depth's rates: :func:`_depth_rates`)."""
         asked = np.atleast_1d(np.asarray(times, dtype=float))
         times, held = clock.within(asked, self.start, self.end, self.extrapolate, clock.offset_note(self.time_offset))
         if order == 0:
             return self._path(times, asked).channels
         if order not in (1, 2):
             raise ValueError(f"order must be 0 (values), 1 or 2 (time derivatives), not {order!r}")
-        if self._focus is not None or self._dolly is not None:
-            raise ValueError("the focus distance of a 'focus_target' and the lens of a 'dolly_zoom' follow the camera; "
-                             "their derivatives are not given")
-        if self._channels is None:
-            return {}
+        rates: dict[str, np.ndarray] = {}
         taus, rate, accel = self._clock_rates(times)
-        rates = self._channels.rates(taus, rate, accel, order)
+        if self._channels is not None:
+            rates = self._channels.rates(taus, rate, accel, order)
+        if self._dolly is not None and self._channels is not None:  # the lens from each frame's depth of the subject
+            poses = self._path(times, times).to_axes("opengl").poses
+            if self._noise is not None:  # the dolly zoom follows the unshaken camera
+                poses = poses @ se3.inverse(offsets(self._noise(times)))
+            on = self._dolly.zoom(clock.locate(self.schedule.knots, taus)[0], poses)[0]
+            leg = clock.locate(self.schedule.knots, taus[on])[0]
+            depth = _depth_rates(self._dolly.subjects[leg], None, poses[on], *self._twists(times[on], True, shake=False))
+            d, d1, d2 = depth  # the zoom L - log d and its rates
+            zoom = self._channels.lens_rates(self._dolly.levels[leg] - np.log(d), -d1 / d, (d1 / d) ** 2 - d2 / d, order)
+            for name, value in zoom.items():
+                rates[name][on] = value
+        if self._focus is not None:
+            jet = self._focus.jet(taus)
+            moving = (jet.rate[:, :3] * rate[:, None], jet.accel[:, :3] * rate[:, None] ** 2 + jet.rate[:, :3] * accel[:, None])
+            path = self._path(times, times).to_axes("opengl")
+            rates["focus_distance"] = _depth_rates(jet.point[:, :3, 3], moving, path.poses, *self._twists(times, True))[order]
         for value in rates.values():
             value[held] = 0.0  # at rest, held at an end
         return rates
@@ -374,17 +387,23 @@ class CameraSpline:
         if order == 2 and self.orient == "path":
             raise ValueError("order=2 with orient='path' needs the curve's third derivative (the camera looks along "
                              "the velocity); take order=1, or orient 'keys' or 'target'")
-        taus, rate, accel = self._clock_rates(times)
-        twist, twist_rate = self._curve_twists(taus)
-        first = twist * rate[:, None]
-        second = None if order == 1 else twist_rate * rate[:, None] ** 2 + twist * accel[:, None]
-        if self._channels is not None and "roll" in self._channels.columns:
-            first, second = self._rolled_rates(taus, first, second, rate, accel)
-        if self._noise is not None:
-            first, second = self._noise.rates(times, first, second)
+        first, second = self._twists(times, order == 2)
         out = first if second is None else second
         out[held] = 0.0  # at rest, held at an end
         return out * np.tile(axes_mod.FLIP[:3], 2) if self.axes == "opencv" else out
+
+    def _twists(self, times: np.ndarray, second: bool, shake: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """The body twist rate (OpenGL axes) at clock ``times`` within the span, and its derivative
+        where ``second``; with the shake unless ``shake`` is false."""
+        taus, rate, accel = self._clock_rates(times)
+        twist, twist_rate = self._curve_twists(taus)
+        first = twist * rate[:, None]
+        rate_of = None if not second else twist_rate * rate[:, None] ** 2 + twist * accel[:, None]
+        if self._channels is not None and "roll" in self._channels.columns:
+            first, rate_of = self._rolled_rates(taus, first, rate_of, rate, accel)
+        if self._noise is not None and shake:
+            first, rate_of = self._noise.rates(times, first, rate_of)
+        return first, rate_of
 
     def _rolled_rates(self, taus: np.ndarray, first: np.ndarray, second: np.ndarray | None, rate: np.ndarray,
                       accel: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
@@ -621,6 +640,22 @@ def _offset(time_offset: object) -> float:
     if not np.isfinite(offset):
         raise InputError(f"{option('time_offset')} must be a finite number of seconds, not {time_offset!r}")
     return offset
+
+
+def _depth_rates(points: np.ndarray, moving: tuple[np.ndarray, np.ndarray] | None, poses: np.ndarray, first: np.ndarray,
+                 second: np.ndarray | None) -> list[np.ndarray]:
+    """The depth ``d = -s_z`` of ``points`` ``(N, 3)`` in the camera (OpenGL ``poses``, ``s = R^T (T -
+    C)``) and its first two time derivatives, from the body twist ``first = (v, w)`` and its rate
+    ``second``, the points' world velocity and acceleration ``moving`` (``None``: fixed):
+    ``s' = R^T T' - w x s - v`` and ``s'' = R^T T'' - w x R^T T' - w' x s - w x s' - v'``."""
+    assert second is not None  # asked for
+    back = lambda x: np.einsum("nji,nj->ni", poses[:, :3, :3], x)  # noqa: E731  # R^T x
+    s = back(points - poses[:, :3, 3])
+    v, w, dv, dw = first[:, :3], first[:, 3:], second[:, :3], second[:, 3:]
+    seen = (back(moving[0]), back(moving[1])) if moving is not None else (np.zeros_like(s), np.zeros_like(s))
+    ds = seen[0] - np.cross(w, s) - v
+    dds = seen[1] - np.cross(w, seen[0]) - np.cross(dw, s) - np.cross(w, ds) - dv
+    return [-s[:, 2], -ds[:, 2], -dds[:, 2]]
 
 
 def _given(values: np.ndarray | None) -> np.ndarray:
