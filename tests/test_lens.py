@@ -346,7 +346,6 @@ def test_every_writer_says_which_channels_it_drops(tmp_path, fmt):
     from camlie.errors import CamlieNotice
     from camlie.path import CHANNELS
 
-    assert formats.ALL_CHANNELS == CHANNELS
     path = CameraSpline(keys(), curve="c2").sample(20)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -66,6 +66,15 @@ Interpolation = Literal["smooth", "linear", "step"]
 between its two keys, or not at all (the camera stays at the key, then cuts to the next)."""
 INTERPOLATIONS: tuple[Interpolation, ...] = get_args(Interpolation)
 
+PATH_CHANNELS = ("fov", "focal_length", "focus_distance", "fstop", "roll")
+"""A path's optional per-frame channels, in the order of the CSV and JSON columns (vertical fov in
+degrees, focal length in mm, focus distance in m, f-number, roll in degrees)."""
+LENS_FIELDS = ("fov", "focal_length", "hfov")
+"""The ways a key gives its lens; at most one per key, the same for every key."""
+KEY_CHANNELS = ("fov", "focal_length", "hfov", "focus_distance", "focus_target", "dolly_zoom", "fstop", "roll")
+"""A key's channel fields (the lens, the focus, a dolly zoom's subject, the f-stop, the roll), in
+the order keyframe files and ``camlie validate`` show them."""
+
 PathKind = Literal["orbit", "ellipse", "spiral", "tour"]
 """A path generated from a capture (:mod:`camlie.generators`)."""
 PATH_KINDS: tuple[PathKind, ...] = get_args(PathKind)

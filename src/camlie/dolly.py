@@ -22,7 +22,8 @@ import numpy as np
 
 from camlie.errors import InputError, Problem
 from camlie.keyframes import Keyframes, dolly_follows
-from camlie.lens import DEFAULT_SENSOR, LENS_FIELDS, depths, lens_of_zoom, zoom_of
+from camlie.choices import LENS_FIELDS
+from camlie.lens import DEFAULT_SENSOR, depths, lens_of_zoom, zoom_of
 
 
 @dataclass(frozen=True)

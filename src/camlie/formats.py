@@ -24,11 +24,10 @@ import fnmatch
 from dataclasses import dataclass
 from pathlib import PurePath
 
+from camlie.choices import PATH_CHANNELS as ALL_CHANNELS  # every channel a path may have
 from camlie.errors import InputError
 
 
-ALL_CHANNELS = ("fov", "focal_length", "focus_distance", "fstop", "roll")
-"""Every channel a path may have (:data:`camlie.path.CHANNELS`; the formats layer imports no path)."""
 
 
 @dataclass(frozen=True)

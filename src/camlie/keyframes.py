@@ -16,9 +16,8 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
-from camlie.choices import EASE_CURVES, INTERPOLATIONS, OVERSHOOTS
+from camlie.choices import EASE_CURVES, INTERPOLATIONS, LENS_FIELDS, OVERSHOOTS
 from camlie.errors import InputError, KeyWarning, Problem, ProjectedWarning, option, shown_span, shown_tags, shown_time
-from camlie.lens import LENS_FIELDS
 
 RIGID_TOL = se3.RIGID_TOL
 """Rotations off orthonormal (``|R^T R - I|_F``) by at most this are kept as they are."""

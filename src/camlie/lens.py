@@ -20,11 +20,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from camlie.choices import LENS_FIELDS
+
 DEFAULT_SENSOR = (36.0, 24.0)
 """Sensor ``(width, height)`` in millimetres of a ``focal_length`` without one: full frame (Blender's
 default sensor width, 36 mm)."""
-LENS_FIELDS = ("fov", "focal_length", "hfov")
-"""The ways a key gives its lens; at most one per key, the same for every key."""
 
 
 def fit_width(aspect: float) -> float:

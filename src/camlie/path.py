@@ -18,6 +18,7 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
+from camlie.choices import PATH_CHANNELS
 from camlie.errors import frames_from, shown_span, shown_tags
 from camlie.timing import FrameTimes
 
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
     from camlie.keyframes import Keyframes
 
 
-CHANNELS = ("fov", "focal_length", "focus_distance", "fstop", "roll")
+CHANNELS = PATH_CHANNELS
 """A path's optional per-frame channels, in the order of the CSV and JSON columns."""
 
 

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from camlie.choices import KEY_CHANNELS
 from camlie.errors import option
 from camlie.keyframes import Keyframes
 from camlie.methods.turns import relative_rotvecs, turn_note
@@ -76,7 +77,7 @@ def print_report(keys: Keyframes, name: str, duration: float | None = None) -> N
         title += f"; times from the first key's, {origin!r} s"
     table = Table(title=title, title_justify="left")
     columns = ["key", "time (s)" if origin is None else "time - t0 (s)"] + (["hold (s)"] if keys.holds is not None else [])
-    channels = [name for name in _CHANNELS if getattr(keys, name) is not None]
+    channels = [name for name in KEY_CHANNELS if getattr(keys, name) is not None]
     columns += ["position", "looking towards"] + channels
     for column in columns:
         table.add_column(column, justify="left" if column in ("position", "looking towards") else "right")
@@ -97,9 +98,6 @@ def print_report(keys: Keyframes, name: str, duration: float | None = None) -> N
     console.print("valid")
 
 
-_CHANNELS = ("fov", "focal_length", "hfov", "focus_distance", "focus_target", "fstop", "roll", "dolly_zoom")
-"""The keys' channels, a column each where the keys have them (``-`` where a key has none: the lens
-a dolly zoom sets, a key outside a dolly zoom)."""
 
 
 def _vector(v: np.ndarray) -> str:

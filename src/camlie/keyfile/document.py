@@ -16,7 +16,8 @@ import numpy as np
 from camlie import se3, so3
 from camlie.errors import InputError, Problem
 from camlie.keyfile import mistakes
-from camlie.keyfile.plain import FOCUS_FIELDS, LENS_FIELDS, ORIENTATIONS
+from camlie.choices import LENS_FIELDS
+from camlie.keyfile.plain import FOCUS_FIELDS, ORIENTATIONS
 from camlie.keyfile.validate import validate_document
 from camlie.keyframes import Keyframes, check_poses, dolly_follows, orientations
 

@@ -20,11 +20,9 @@ from typing import Any
 import numpy as np
 
 from camlie import so3
+from camlie.choices import KEY_CHANNELS
 from camlie.keyframes import Keyframes, look_at_rotations
 
-CHANNELS = ("fov", "focal_length", "hfov", "focus_distance", "focus_target", "dolly_zoom", "fstop", "roll")
-"""The keys' channels, each written as the field of its name where the key has it (not ``NaN``: a
-lens that a dolly zoom sets, a key without a dolly zoom)."""
 LOOK_AT_TOL = 1e-9
 """A key's rotation within this (largest entry) of its target's look-at rotation is written as the look-at."""
 
@@ -46,7 +44,7 @@ def document(keys: Keyframes) -> dict[str, Any]:
             key["look_at"] = keys.targets[k].tolist()  # type: ignore[index]  # aimed only where there are targets
         else:
             key["quaternion"] = dict(zip("xyzw", quaternions[k].tolist()))
-        for name in CHANNELS:
+        for name in KEY_CHANNELS:
             value = getattr(keys, name)
             if value is not None and not np.isnan(value[k]).any():
                 key[name] = value[k].tolist()

@@ -19,6 +19,7 @@ from collections.abc import Callable
 from types import SimpleNamespace
 from typing import Any
 
+from camlie.choices import LENS_FIELDS
 from camlie.sources import finite
 
 _TOP = {"$schema", "axes", "up", "sensor", "keyframes"}
@@ -29,8 +30,6 @@ _NAMES = {"ease_curve": ("linear", "smooth", "smoother"), "interpolation": ("smo
           "overshoot": ("allow", "none")}
 """The per-key fields that take a name, and the names (as :mod:`camlie.keyfile.schema` has them)."""
 _KEY_FIELDS = {*_SCALARS, "quaternion", "euler", "steady", "ease_in", "ease_out", *_NAMES, *_VECTORS, *_MATRICES}
-LENS_FIELDS = ("fov", "focal_length", "hfov")
-"""The ways a key gives its lens; at most one per key (and the same on every key)."""
 FOCUS_FIELDS = ("focus_distance", "focus_target")
 """The ways a key gives its focus; at most one per key (and the same on every key)."""
 _POSITIVE = ("focal_length", "focus_distance", "fstop")

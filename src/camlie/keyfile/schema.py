@@ -15,9 +15,9 @@ from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
-from camlie.choices import EASE_CURVES
+from camlie.choices import EASE_CURVES, LENS_FIELDS
 from camlie.errors import shown_names, shown_value
-from camlie.keyfile.plain import EULER_ORDER, FOCUS_FIELDS, LENS_FIELDS, ORIENTATIONS, euler_problem
+from camlie.keyfile.plain import EULER_ORDER, FOCUS_FIELDS, ORIENTATIONS, euler_problem
 from camlie.sources import finite
 
 

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from camlie import formats
+from camlie.choices import PATH_CHANNELS
 from camlie.errors import CamlieWarning, InputError, KeyWarning, Problem, option, shown_value
 from camlie.keyframes import QUATERNION_NORM_WARN, check_poses, roll_rotations
 from camlie.sources import finite
@@ -247,8 +248,6 @@ def mapping(value: Any, what: str, key: int | None = None, field: str | None = N
     return value
 
 
-PATH_CHANNELS = ("fov", "focal_length", "focus_distance", "fstop", "roll")
-"""The optional per-frame columns of camlie's CSV and JSON paths (:data:`camlie.path.CHANNELS`)."""
 
 
 def path_channels(columns: dict[str, np.ndarray], poses: np.ndarray, axes: str) -> tuple[np.ndarray, dict[str, Any]]:

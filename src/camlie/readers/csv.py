@@ -22,7 +22,8 @@ import numpy as np
 from camlie import formats, se3, so3
 from camlie.errors import InputError
 from camlie.keyframes import Keyframes
-from camlie.readers._common import PATH_CHANNELS, Pick, data_lines, path_channels, declared_axes, keyed_by_lines, numeric_rows, picked, unit_quaternions, unrepeated
+from camlie.choices import PATH_CHANNELS
+from camlie.readers._common import Pick, data_lines, path_channels, declared_axes, keyed_by_lines, numeric_rows, picked, unit_quaternions, unrepeated
 
 REQUIRED = ["time", "x", "y", "z", "qx", "qy", "qz", "qw"]
 DEFAULT_AXES = formats.assumed_axes("csv")

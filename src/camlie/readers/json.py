@@ -21,7 +21,8 @@ from camlie import axes as axes_mod
 from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.keyframes import Keyframes
 from camlie.sources import parse_json
-from camlie.readers._common import PATH_CHANNELS, Pick, path_channels, check_axes, keyed_by_lines, mapping, matrix, number, picked, plain_array, rigid, unit_quaternions
+from camlie.choices import PATH_CHANNELS
+from camlie.readers._common import Pick, path_channels, check_axes, keyed_by_lines, mapping, matrix, number, picked, plain_array, rigid, unit_quaternions
 
 
 def parse(
