@@ -20,8 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from camlie.errors import InputError, Problem
-from camlie.keyframes import Keyframes, dolly_follows
+from camlie.keyframes import Keyframes, depths_in_front, dolly_follows
 from camlie.choices import LENS_FIELDS
 from camlie.lens import DEFAULT_SENSOR, depths, lens_of_zoom, zoom_of
 
@@ -61,12 +60,8 @@ def fit_dolly(keys: Keyframes, poses: np.ndarray, aspect: float) -> tuple[dict[s
     subjects = keys.dolly_zoom
     given = ~np.isnan(subjects[:, 0])
     depth = np.full(len(keys), np.nan)
-    depth[given] = depths(subjects[given], poses[given])
-    behind = np.flatnonzero(given & ~(depth > 0))
-    if len(behind):
-        raise InputError([Problem(f"{subjects[k].tolist()} is not in front of the camera (its depth along the viewing axis is "
-                                  f"{depth[k]:.6g} m); a dolly zoom keeps a subject the camera looks towards", int(k), "dolly_zoom")
-                          for k in behind])
+    depth[given] = depths_in_front(subjects[given], poses[given], np.flatnonzero(given), "dolly_zoom",
+                                   "a dolly zoom keeps a subject the camera looks towards")
     starts = np.flatnonzero(~follows)
     start = starts[np.searchsorted(starts, np.arange(len(keys)), side="right") - 1]  # each key's dolly zoom's first key
     lenses = np.array(getattr(keys, kind), dtype=float)

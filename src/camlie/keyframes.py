@@ -17,6 +17,7 @@ import numpy as np
 from camlie import axes as axes_mod
 from camlie import se3, so3
 from camlie.choices import EASE_CURVES, INTERPOLATIONS, LENS_FIELDS, OVERSHOOTS
+from camlie.lens import depths
 from camlie.errors import InputError, KeyWarning, Problem, ProjectedWarning, option, shown_span, shown_tags, shown_time
 
 RIGID_TOL = se3.RIGID_TOL
@@ -465,6 +466,18 @@ def roll_rotations(roll: np.ndarray, axes: str = "opengl") -> np.ndarray:
     out[:, 0, 1], out[:, 1, 0] = -s, s
     out[:, 2, 2] = 1.0
     return out
+
+
+def depths_in_front(points: np.ndarray, poses: np.ndarray, keys: np.ndarray, field: str, fix: str) -> np.ndarray:
+    """:func:`depths` of ``points`` at keys ``keys`` (their indices) of OpenGL ``poses``, each of
+    which must be in front of its camera: else an :class:`InputError` naming each
+    such key and ``field``, and saying ``fix``."""
+    depth = depths(points, poses)
+    behind = np.flatnonzero(~(depth > 0))
+    if len(behind):
+        raise InputError([Problem(f"{points[i].tolist()} is not in front of the camera (its depth along the viewing axis is "
+                                  f"{depth[i]:.6g} m); {fix}", int(keys[i]), field) for i in behind])
+    return depth
 
 
 def floats(value: Any, name: str) -> np.ndarray:

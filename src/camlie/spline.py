@@ -34,7 +34,7 @@ from camlie.channels import KeyChannels
 from camlie.dolly import Dolly, fit_dolly
 from camlie.easing import leg_clocks
 from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, Problem, frame_number, option
-from camlie.keyframes import Keyframes, look_at_rotations, roll_rotations
+from camlie.keyframes import Keyframes, depths_in_front, look_at_rotations, roll_rotations
 from camlie.lens import DEFAULT_SENSOR, depths
 from camlie.pinhole import DEFAULT_SIZE
 from camlie.methods import Method, get_method
@@ -236,12 +236,7 @@ class CameraSpline:
             poses[:, :3, :3] = poses[:, :3, :3] @ roll_rotations(lens["roll"])
         if self._focus is not None:
             assert keys.focus_target is not None  # the curve is fitted from them
-            depth = depths(keys.focus_target, poses)
-            behind = np.flatnonzero(~(depth > 0))
-            if len(behind):
-                raise InputError([Problem(f"{keys.focus_target[k].tolist()} is not in front of the camera (its depth along the "
-                                          f"viewing axis is {depth[k]:.6g} m); focus on a point the camera looks towards", int(k), "focus_target")
-                                  for k in behind])
+            depths_in_front(keys.focus_target, poses, at, "focus_target", "focus on a point the camera looks towards")
         rolled = axes_mod.convert_poses(poses, "opengl", keys.axes)
         return replace(keys, poses=rolled, roll=None, fov=lens.get("fov", keys.fov), focal_length=None, hfov=None, _poses_checked=True)
 
