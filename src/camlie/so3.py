@@ -261,12 +261,17 @@ def rotvec_from_quat(quat: np.ndarray) -> np.ndarray:
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     q = np.where(q[..., 3:] < 0.0, -q, q)
     v = q[..., :3]
-    sin_half = np.linalg.norm(v, axis=-1)
-    theta = 2.0 * np.arctan2(sin_half, q[..., 3])
+    return rotvec_scale(np.linalg.norm(v, axis=-1), q[..., 3])[..., None] * v
+
+
+def rotvec_scale(sin_half: np.ndarray, cos_half: np.ndarray) -> np.ndarray:
+    """``theta / sin(theta / 2)`` of quaternions with ``|v| = sin_half`` and ``|w| = cos_half``, ``theta =
+    2 atan2(|v|, |w|)`` in ``[0, pi]``: the rotation vector is this times ``v`` (below
+    :data:`TAYLOR_ROTVEC`, by its Taylor series ``2 + theta^2 / 12 + 7 theta^4 / 2880``)."""
+    theta = 2.0 * np.arctan2(sin_half, cos_half)
     small = theta <= TAYLOR_ROTVEC
-    safe = np.where(small, 1.0, sin_half)
-    scale = np.where(small, 2.0 + theta**2 / 12.0 + 7.0 * theta**4 / 2880.0, theta / safe)
-    return scale[..., None] * v
+    theta2 = theta * theta
+    return np.where(small, 2.0 + theta2 / 12.0 + 7.0 * theta2 * theta2 / 2880.0, theta / np.where(small, 1.0, sin_half))
 
 
 def continuous_quats(quat: np.ndarray) -> np.ndarray:

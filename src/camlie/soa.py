@@ -92,13 +92,9 @@ def log_rotation(v: np.ndarray, w: np.ndarray) -> np.ndarray:
     """The rotation vector ``(3, n)`` of unit quaternions ``(v, w)``, angle in ``[0, pi]``: ``theta =
     2 atan2(|v|, |w|)``, ``phi = sign(w) theta v / |v|`` (``w = -0`` counted positive) (below ``so3.TAYLOR_ROTVEC``, ``theta / |v|``
     by its Taylor series), as :func:`camlie.so3.rotvec_from_quat`."""
-    from camlie.so3 import TAYLOR_ROTVEC
+    from camlie.so3 import rotvec_scale
 
-    sin_half = np.sqrt(dot(v, v))
-    theta = 2.0 * np.arctan2(sin_half, np.abs(w))
-    small = theta <= TAYLOR_ROTVEC
-    theta2 = theta * theta
-    scale = np.where(small, 2.0 + theta2 / 12.0 + 7.0 * theta2 * theta2 / 2880.0, theta / np.where(small, 1.0, sin_half))
+    scale = rotvec_scale(np.sqrt(dot(v, v)), np.abs(w))
     return v * np.where(w < 0.0, -scale, scale)
 
 
