@@ -109,7 +109,8 @@ REFUSED = [
     (["--max-residual", "a,b", "-o", "{out}"], "--max-residual must be UNITS,DEGREES"),
     (["--in-fps", "10", "-o", "{out}"], "--in-fps is for poses without them"),
     (["-n", "10", "--fps", "5", "-o", "{out}"], "give one of -n, --fps and --at-times"),
-    (["-m", "linear", "-o", "{out}"], "cannot smooth"),
+    (["-m", "linear", "-o", "{out}"], "'linear' is not one of"),
+    (["--loss", "l1", "-o", "{out}"], "'l1' is not one of"),
 ]
 
 

@@ -66,6 +66,14 @@ Interpolation = Literal["smooth", "linear", "step"]
 between its two keys, or not at all (the camera stays at the key, then cuts to the next)."""
 INTERPOLATIONS: tuple[Interpolation, ...] = get_args(Interpolation)
 
+SmoothMethod = Literal["lie", "quaternion"]
+"""The groups a recording is smoothed on (:mod:`camlie.smoothing`): SE(3), or R^3 x SO(3)."""
+SMOOTH_METHODS: tuple[SmoothMethod, ...] = get_args(SmoothMethod)
+
+Loss = Literal["cauchy", "huber"]
+"""The robust loss of a smoothing fit: Cauchy's (outliers barely count) or Huber's (convex)."""
+LOSSES: tuple[Loss, ...] = get_args(Loss)
+
 PATH_CHANNELS = ("fov", "focal_length", "focus_distance", "fstop", "roll")
 """A path's optional per-frame channels, in the order of the CSV and JSON columns (vertical fov in
 degrees, focal length in mm, focus distance in m, f-number, roll in degrees)."""

@@ -23,7 +23,7 @@ from typer._click.types import FloatRange  # typer's own click (camlie needs typ
 from camlie import formats
 from camlie._version import __version__
 from camlie.choices import Axes, CurveName, Ease, Ends, Extrapolate, MethodName, Orient, PathKind, Speed, Timing, WorldUp
-from camlie.choices import Overshoot
+from camlie.choices import Loss, Overshoot, SmoothMethod
 from camlie.errors import FULL_DISK
 
 # Pydantic scans every installed package's entry points for plugins on first use (~15 ms of
@@ -896,12 +896,12 @@ def smooth(
     force: ForceOpt = False,
     json_: Annotated[bool, typer.Option("--json", rich_help_panel=OUT,
         help="Print the report as JSON on standard output (the path then goes to -o) instead of a table on standard error.")] = False,
-    method: Annotated[str, typer.Option("-m", "--method", rich_help_panel=SHAPE,
+    method: Annotated[SmoothMethod, typer.Option("-m", "--method", rich_help_panel=SHAPE,
         help="lie: a spline in SE(3) (screws); quaternion: in R^3 x SO(3) (centres and rotations apart).")] = "lie",
     smoothing: Annotated[Optional[float], typer.Option("--smoothing", metavar="SECONDS", click_type=POSITIVE, rich_help_panel=SHAPE,
         help="Cut-off period: wiggles faster than this are smoothed away (response 1/(1 + (SECONDS f)^4)). "
              "\\[default: from the data's noise and motion, for translation and rotation each]")] = None,
-    loss: Annotated[str, typer.Option("--loss", rich_help_panel=SHAPE,
+    loss: Annotated[Loss, typer.Option("--loss", rich_help_panel=SHAPE,
         help="Robust loss: cauchy (outliers barely count) or huber (convex).")] = "cauchy",
     max_residual: Annotated[Optional[str], typer.Option("--max-residual", metavar="UNITS,DEGREES", rich_help_panel=SHAPE,
         help="Leave out the poses further than this from the path (centre distance, rotation angle), and report them.")] = None,
@@ -928,8 +928,6 @@ def smooth(
         raise InputError("--json prints the report on standard output; write the path to a file with -o")
     if sum(given is not None for given in (frames, fps, at_times)) > 1:
         raise InputError("give one of -n, --fps and --at-times")
-    if method not in ("lie", "quaternion"):
-        raise InputError(f"--method {method} cannot smooth; use lie or quaternion")
     limits = parse_max_residual(max_residual)
     source = "<stdin>" if trajectory == "-" else trajectory
     recording = _keys(trajectory, from_, None, select, in_axes, repair, max_bytes)
@@ -957,7 +955,7 @@ def _write_smoothed(smoothed: Any, output: str | None, format: str | None, out_a
 
     import numpy as np
 
-    from camlie.export import format_for, write
+    from camlie.export import format_for
     from camlie.path import PathFrames
     from camlie.resample import requested_times
     from camlie.timing import frame_grid, within
@@ -978,9 +976,8 @@ def _write_smoothed(smoothed: Any, output: str | None, format: str | None, out_a
     def evaluate(chunk: Any) -> Any:  # the recording's clock, held at its ends where asked (checked above)
         return replace(smoothed(within(chunk, start, end, "hold")[0] - time_offset), times=chunk)
 
-    with _progress(len(times), output, fmt) as advance:
-        write(PathFrames.evaluated(times, evaluate), output, format=fmt, axes=out_axes, progress=advance,
-              size=_size(size), force=force)
+    _write_frames(PathFrames.evaluated(times, evaluate), output, fmt, "smoothed", out_axes=out_axes, size=_size(size),
+                  world_up="y", scene=None, force=force)
 
 
 @app.command(epilog=(

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from camlie.choices import Loss, SmoothMethod
 from camlie.errors import InputError, option
 from camlie.keyframes import Keyframes
 from camlie.metrics import FieldMapping
@@ -75,7 +76,7 @@ class Smoothed:
         return smoothing_report(self)
 
 
-def smooth(keys: Keyframes, *, method: str = "lie", smoothing: float | None = None, loss: str = "cauchy",
+def smooth(keys: Keyframes, *, method: SmoothMethod = "lie", smoothing: float | None = None, loss: Loss = "cauchy",
            max_residual: tuple[float, float] | None = None, rate: float | None = None) -> Smoothed:
     """Smooth the recording ``keys`` (a trajectory read with :func:`camlie.read_keyframes`; it
     needs times: every pose is fitted at its own) with a C2 spline on the group of ``method``

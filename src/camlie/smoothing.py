@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from camlie import so3, soa
+from camlie.choices import LOSSES as LOSSES  # the losses' names, defined in camlie.choices
+from camlie.choices import Loss, SmoothMethod
 from camlie.bspline import GROUPS, GroupBSpline, Pose, flat_basis, segment_sum
 from camlie.errors import CamlieWarning, InputError, option
 
@@ -51,7 +53,6 @@ HUBER = 1.5
 CAUCHY = 2.5
 """Cauchy's scale, in noise sigmas per axis (times ``sqrt(6)`` on the norm)."""
 
-LOSSES = ("cauchy", "huber")
 
 LEAST_SQUARES_START = 1
 """Plain least squares' iterations from the nearest poses: robust weights judged at a start far
@@ -403,8 +404,8 @@ def _descend(problem: _Problem, spline: GroupBSpline, scale: np.ndarray, limit: 
     return spline, limit, False
 
 
-def fit_smoothing(times: np.ndarray, poses: np.ndarray, *, method: str = "lie", smoothing: float | None = None,
-                  loss: str = "cauchy", max_residual: tuple[float, float] | None = None,
+def fit_smoothing(times: np.ndarray, poses: np.ndarray, *, method: SmoothMethod = "lie", smoothing: float | None = None,
+                  loss: Loss = "cauchy", max_residual: tuple[float, float] | None = None,
                   noise: Noise | None = None) -> SmoothingFit:
     """Fit the smoothing spline to ``poses`` ``(N, 4, 4)`` (rigid, camera-to-world) at ``times``.
 
