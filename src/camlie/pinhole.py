@@ -18,6 +18,7 @@ DEFAULT_SIZE = (1920, 1080)
 turns a ``focal_length`` or ``hfov`` into the vertical fov (:mod:`camlie.lens`)."""
 
 
-def focal_lengths(fov: np.ndarray, height: int) -> np.ndarray:
-    """Focal lengths in pixels of a pinhole camera ``height`` pixels high with vertical ``fov`` (degrees)."""
+def focal_lengths(fov: np.ndarray, height: float) -> np.ndarray:
+    """Focal lengths in pixels of a pinhole camera ``height`` pixels high with vertical ``fov`` (degrees)
+    (in any unit of length: of an aperture ``height`` high, in its unit)."""
     return 0.5 * height / np.tan(np.radians(fov) / 2.0)

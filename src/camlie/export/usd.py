@@ -52,7 +52,7 @@ from camlie.export import Options
 from camlie.export.clock import frame_numbers, frame_rate
 from camlie.export.intrinsics import render_size, vertical_fovs
 from camlie.path import CameraPath, ContinuousQuaternions, PathFrames
-from camlie.pinhole import DEFAULT_FOV
+from camlie.pinhole import DEFAULT_FOV, focal_lengths
 
 PRIM = "camera"
 """The camera prim's name, at ``/camera``, the stage's default prim."""
@@ -91,7 +91,7 @@ def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
                   '    uniform token[] xformOpOrder = ["xformOp:translate", "xformOp:orient"]\n').encode())
     quaternions = ContinuousQuaternions()
     lens: dict[str, Callable[[CameraPath], np.ndarray]] = {
-        "focalLength": lambda chunk: vertical / (2.0 * np.tan(np.radians(vertical_fovs(chunk)) / 2.0))}
+        "focalLength": lambda chunk: focal_lengths(vertical_fovs(chunk), vertical)}
     lens |= {attribute: operator.attrgetter(name) for name, attribute in LENS_ATTRIBUTES.items() if name in gl.channel_names}
     with tempfile.TemporaryFile() as orients, contextlib.ExitStack() as files:
         attributes = {name: _FloatSamples(files.enter_context(tempfile.TemporaryFile())) for name in lens}
@@ -109,7 +109,7 @@ def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
         orients.seek(0)
         shutil.copyfileobj(orients, stream)
         stream.write(b"    }\n")
-        default = _float32(vertical / (2.0 * np.tan(np.radians(DEFAULT_FOV) / 2.0)))
+        default = _float32(float(focal_lengths(np.array(DEFAULT_FOV), vertical)))
         for name, samples in attributes.items():
             samples.write(stream, name, default)
     stream.write(b"}\n")
