@@ -404,3 +404,19 @@ def test_plot_cameras_from_the_command_line(tmp_path, cli):
               "-o", str(target))
     assert run.exit_code == 0, run.stderr
     assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_other_cameras_frusta_open_as_their_lens_does(keys):
+    """A camera given by its focal length (mm, on its sensor) or horizontal fov is drawn with the
+    vertical fov that lens has: a 24 mm lens on 36 x 24 mm at 16:9 is 2 atan(9/16 * 36 / 48)."""
+    path = paths_for(keys, 49, ("lie",))[0]
+    poses = keys.poses[:3]
+    for lens, fov in (({"focal_length": np.full(3, 24.0)}, np.degrees(2 * np.arctan(9 / 16 * 36 / 48))),
+                      ({"hfov": np.full(3, 90.0)}, np.degrees(2 * np.arctan(9 / 16)))):
+        capture = Keyframes.from_poses(poses, axes=keys.axes, **lens)
+        frusta = draw_paths([path], cameras=capture, cameras_every=1).cameras.frusta
+        depth = np.linalg.norm(frusta[0, 1:].mean(axis=0) - frusta[0, 0])
+        corners = frusta[0, 1:] - frusta[0, 0]
+        up = capture.poses[0, :3, 1]
+        half_height = np.abs(corners @ up).max()
+        assert half_height / depth == pytest.approx(np.tan(np.radians(fov) / 2), rel=1e-12), lens

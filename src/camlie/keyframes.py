@@ -219,6 +219,20 @@ class Keyframes:
         """World-to-camera matrices ``(K, 4, 4)``, the inverse poses."""
         return se3.inverse(self.poses)
 
+    def vertical_fovs(self, aspect: float | None = None) -> np.ndarray | None:
+        """The keys' lens (``fov``, ``focal_length`` on the ``sensor`` or ``hfov``) as vertical
+        degrees ``(K,)`` for images of ``aspect`` (width / height; default the keys' ``size``, else
+        1920 x 1080's), ``NaN`` where a dolly zoom sets it; ``None`` without a lens."""
+        from camlie.lens import DEFAULT_SENSOR, fov_of_zoom, zoom_of
+        from camlie.pinhole import DEFAULT_SIZE
+
+        kind = next((name for name in LENS_FIELDS if getattr(self, name) is not None), None)
+        if kind is None:
+            return None
+        width, height = self.size or DEFAULT_SIZE
+        ratio = width / height if aspect is None else aspect
+        return fov_of_zoom(zoom_of(kind, getattr(self, kind), ratio, (self.sensor or DEFAULT_SENSOR)[0]))
+
     def to_axes(self, axes: str) -> "Keyframes":
         """The same cameras in other camera axes (see :mod:`camlie.axes`)."""
         return replace(self, poses=axes_mod.convert_poses(self.poses, self.axes, axes), axes=axes,

@@ -124,7 +124,8 @@ class Cameras:
             return None
         n = len(keys)
         frames = _frames(n, max(1, round((n - 1) / (3 * FRUSTA_PER_PATH))) if every is None else every)
-        fov = None if keys.fov is None else np.asarray(keys.fov)[frames]
+        fovs = keys.vertical_fovs()
+        fov = None if fovs is None else fovs[frames]
         frusta = _pyramids(keys.poses[frames, :3, :3], keys.positions[frames], fov, keys.axes, depth)
         return cls(keys.positions, frusta)
 
@@ -318,7 +319,7 @@ def frustum_corners(path: CameraPath, frames: np.ndarray, depth: float, nonrigid
 
 def _pyramids(basis: np.ndarray, apex: np.ndarray, fov: np.ndarray | None, axes: str, depth: float) -> np.ndarray:
     """:func:`frustum_corners` of cameras with axes ``basis`` ``(F, 3, 3)`` (columns, world) at ``apex``."""
-    fov = np.full(len(apex), DEFAULT_FOV) if fov is None else fov
+    fov = np.full(len(apex), DEFAULT_FOV) if fov is None else np.where(np.isfinite(fov), fov, DEFAULT_FOV)
     half_h = depth * np.tan(np.radians(fov) / 2.0)
     half_w = ASPECT * half_h
     forward, up = _FORWARD[axes], _UP[axes]

@@ -123,7 +123,7 @@ def page_data(spline: CameraSpline, grid: FrameTimes, keys: Keyframes, *, title:
     every = np.concatenate(extent_points)
     low, high = every.min(axis=0), every.max(axis=0)
     origin = (low + high) / 2
-    size = keys.size
+    size = spline.size
     return {
         "camlie": __version__,
         "title": title,
