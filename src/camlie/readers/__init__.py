@@ -45,10 +45,15 @@ def detect(name: str, data: str | bytes) -> str:
     else the last: a ``.csv`` with an EuRoC header is ``euroc``), else from its content ``data``
     (its text, or its bytes), each format's :mod:`~camlie.readers.sniff` predicate in registry order.
     Raises :class:`InputError` when neither tells."""
+    return _detected(_Content(name, data))
+
+
+def _detected(content: _Content) -> str:
+    """:func:`detect` of a file's ``content`` (whose text, once decoded, it keeps for the reader)."""
+    name = content.name
     found = formats.named(name, READERS)
     if found is not None:
         return found
-    content = _Content(name, data)
     try:
         candidates = formats.by_suffix(name, READERS, writing=False)
         if candidates:
@@ -106,7 +111,8 @@ def parse(
     :data:`~camlie.readers._common.Pick`). For glTF and USD: ``camera`` names the camera to read (see
     :mod:`camlie.readers.gltf`, :mod:`camlie.readers.usd`); for glTF, ``folder`` is where the file's
     relative URIs point (its ``.bin`` files), ``max_bytes`` their size limit."""
-    fmt = detect(name, text) if format is None else formats.checked(format, READERS, " to read")
+    given = _Content(name, text)
+    fmt = _detected(given) if format is None else formats.checked(format, READERS, " to read")
     if axes is not None:
         from camlie.axes import AXES
 
@@ -128,7 +134,7 @@ def parse(
                       CamlieWarning, stacklevel=3)
     if record.refers_to_files:
         options |= {"folder": folder, "max_bytes": max_bytes}
-    content = (text.encode("utf-8") if isinstance(text, str) else text) if record.reads_bytes else decoded(text, name)
+    content = (text.encode("utf-8") if isinstance(text, str) else text) if record.reads_bytes else given.text()
     return reader(content, name, repair=repair, axes=axes, pick=pick, **options)
 
 
