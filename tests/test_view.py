@@ -248,6 +248,22 @@ def test_the_page_loads_clean_and_draws(browser, name):
 
 
 @BROWSER
+def test_looking_through_the_camera_shows_another_view(browser):
+    """The look-through button's view (at the first frame, into the room's points) is drawn, and is
+    not the overview: more than a tenth of its pixels differ from the default view's by a clear step."""
+    from PIL import Image
+
+    _, _, _, result = case(browser, "flythrough")
+    overview, through = (np.asarray(Image.open(ARTIFACTS / name).convert("RGB"), dtype=int)
+                         for name in ("view-flythrough.png", "view-flythrough-through.png"))
+    background = np.array([int(result["background"][i:i + 2], 16) for i in (1, 3, 5)])
+    drawn = np.abs(through[120:540] - background).max(axis=2) > 24
+    assert drawn.mean() > 0.01, f"only {drawn.mean():.2%} of the look-through view is drawn"
+    differs = np.abs(through[120:540] - overview[120:540]).max(axis=2) > 24
+    assert differs.mean() > 0.1, f"the look-through view differs from the overview on only {differs.mean():.2%}"
+
+
+@BROWSER
 @pytest.mark.parametrize("name", ["orbit", "flythrough", "zup-gltf", "colmap"])
 def test_seeking_puts_the_camera_on_camlies_path(browser, name):
     page, frames, axes, result = case(browser, name)
