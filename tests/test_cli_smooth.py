@@ -94,8 +94,11 @@ def test_smooth_json_frames_and_max_residual(cli, recording, tmp_path):
     report = json.loads(run.stdout)[str(source)]
     assert report["method"] == "quaternion" and report["poses"] == 900
     assert report["rejected"] == np.count_nonzero(~rec.inliers)
-    assert {o["pose"] for o in report["outliers"]} == set(np.flatnonzero(~rec.inliers)[:20]) | {
-        o["pose"] for o in report["outliers"]}
+    injected = set(np.flatnonzero(~rec.inliers).tolist())
+    assert 0 < len(injected) <= len(report["outliers"])  # every one listed (the list holds up to 20)
+    assert {o["pose"] for o in report["outliers"] if o["rejected"]} == injected  # rejected: exactly the injected ones
+    residuals = [o["normalised"] for o in report["outliers"]]
+    assert residuals == sorted(residuals, reverse=True)  # the furthest first
     assert report["stability_translation_after"] > 0.95 > 0.05 > report["stability_translation_before"]
     written = read_keyframes(str(out))
     assert len(written) == 50 and written.times[0] == pytest.approx(1.7e9) and written.times[-1] == pytest.approx(1.7e9 + 899 / 30)
