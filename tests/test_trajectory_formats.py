@@ -85,7 +85,7 @@ def test_a_non_rigid_path_is_written_with_its_nearest_rotations(tmp_path, fmt):
         warnings.simplefilter("ignore", CamlieWarning)  # json: "the path is not rigid"
         back = readers.load(tmp_path / NAMES[fmt], fmt)
     nearest = path.to_axes(back.axes)
-    np.testing.assert_allclose(back.poses, se3.compose(nearest.rotations, nearest.positions), atol=precision(fmt) * 5)  # centres within 5
+    np.testing.assert_allclose(back.poses, se3.compose(nearest.rotations, nearest.positions), atol=precision(fmt) * (1 + np.abs(nearest.positions).max()))  # relative to the coordinates' size
 
 
 def fixture_path(keys: Keyframes) -> CameraPath:
@@ -153,7 +153,7 @@ def test_look_at_survives_every_format_and_every_pair(tmp_path):
             np.testing.assert_allclose(view, towards, atol=tol, err_msg=f"{src} -> {dst}")
             np.testing.assert_allclose(view, view0, atol=tol, err_msg=f"{src} -> {dst}")
             np.testing.assert_allclose(up, up0, atol=tol, err_msg=f"{src} -> {dst}: upside down")
-            np.testing.assert_allclose(back.positions, original.positions, atol=tol * 7)  # centres within 7
+            np.testing.assert_allclose(back.positions, original.positions, atol=tol * (1 + np.abs(original.positions).max()))  # relative
 
 
 @pytest.mark.parametrize("axes", ["opengl", "opencv"])
