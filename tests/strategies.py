@@ -300,6 +300,17 @@ def valid_documents(draw) -> dict:
     if draw(st.booleans()):
         for key in keys:
             key["fov"] = draw(st.floats(1, 179) | st.integers(1, 179))
+    for key in keys:  # per-key control, on some keys (each leg's eases adding up to at most 1)
+        if draw(st.integers(0, 3)) == 0:
+            key["ease_in"] = draw(st.sampled_from([0, 0.25, 0.5, "linear", "smooth", "smoother"]))
+        if draw(st.integers(0, 3)) == 0:
+            key["ease_out"] = draw(st.sampled_from([0, 0.25, 0.5, 1 / 3]))
+        if draw(st.integers(0, 3)) == 0:
+            key["interpolation"] = draw(st.sampled_from(["smooth", "linear", "step", "hold"]))
+        if draw(st.integers(0, 5)) == 0:
+            key["overshoot"] = draw(st.sampled_from(["allow", "none"]))
+        if draw(st.integers(0, 5)) == 0 and not isinstance(key.get("ease_in"), str):
+            key["ease_curve"] = draw(st.sampled_from(["linear", "smooth", "smoother"]))
     document: dict = {"keyframes": keys}
     if draw(st.booleans()):
         document["axes"] = draw(st.sampled_from(["opengl", "opencv"]))

@@ -30,7 +30,8 @@ def same(a, b) -> None:
     if isinstance(a, str):
         assert a == b
         return
-    for name in ("poses", "times", "fov", "up", "targets"):
+    for name in ("poses", "times", "fov", "up", "targets", "holds", "steady", "ease_in", "ease_out", "ease_curve",
+                 "interpolation", "overshoot"):
         x, y = getattr(a, name), getattr(b, name)
         assert (x is None) == (y is None), name
         if x is not None:
