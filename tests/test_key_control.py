@@ -285,3 +285,13 @@ def test_the_rates_of_eased_linear_and_step_legs_agree_with_central_differences(
     h = np.diff(clock.knots)
     ramps = np.concatenate([clock.knots[:-1] + clock.start * h, clock.knots[1:] - clock.end * h])
     check_rates(spline, marks=ramps)
+
+
+def test_validate_says_what_each_leg_does():
+    """``camlie validate``'s segments (camlie.report.segment_table) note linear and step legs and
+    the eases, the ones a key's one ease implies too (examples/shots.yaml's key 1 eases in, so out)."""
+    from camlie.report import segment_table
+
+    notes = [row["notes"] for row in segment_table(camlie.read_keyframes("examples/shots.yaml"))]
+    assert notes == ["eases out over 0.5 of it; eases in over 0.4 of it", "linear (the geodesic); eases out over 0.4 of it",
+                     "step: holds key 2, cuts to key 3", "", "eases in over 0.5 of it"]

@@ -100,6 +100,14 @@ class LegClocks:
         return dw, ddw / np.diff(self.knots)[leg]
 
 
+def key_eases(ease_in: np.ndarray | None, ease_out: np.ndarray | None, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The eases into and out of each of ``count`` keys ``(K,)`` as the path takes them: a key
+    with one ease given has the other too, as long (the camera that comes to rest at a key leaves
+    from rest)."""
+    into, out = (np.zeros(count) if v is None else np.asarray(v, dtype=float) for v in (ease_in, ease_out))
+    return np.where(into > 0, into, out), np.where(out > 0, out, into)
+
+
 def leg_clocks(ease_in: np.ndarray | None, ease_out: np.ndarray | None, curves: np.ndarray | None,
                steps: np.ndarray | None, knots: np.ndarray, closed: bool) -> LegClocks | None:
     """The legs' clocks of keys with ``ease_in`` and ``ease_out`` fractions ``(K,)`` (0: none) shaped
@@ -111,12 +119,8 @@ def leg_clocks(ease_in: np.ndarray | None, ease_out: np.ndarray | None, curves: 
     count = len(knots) - 1 + (not closed)
     if not any(v is not None and np.any(v) for v in (ease_in, ease_out, steps)):
         return None
-    zeros = np.zeros(count)
-    into_given = zeros if ease_in is None else np.asarray(ease_in, dtype=float)
-    out_given = zeros if ease_out is None else np.asarray(ease_out, dtype=float)
-    # a key the camera stops at is left from rest, and reached at rest: one ease given sets both
-    into = np.where(into_given > 0, into_given, out_given)
-    out = np.where(out_given > 0, out_given, into_given)
+    into_given, out_given = (np.zeros(count) if v is None else np.asarray(v, dtype=float) for v in (ease_in, ease_out))
+    into, out = key_eases(ease_in, ease_out, count)
     ramp = np.full(count, EASE_CURVES.index("smooth")) if curves is None else np.array([EASE_CURVES.index(c) for c in curves])
     first = np.arange(len(knots) - 1)
     nxt = (first + 1) % count

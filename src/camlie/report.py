@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from camlie.choices import KEY_CHANNELS
+from camlie.easing import key_eases
 from camlie.errors import option
 from camlie.keyframes import Keyframes
 from camlie.methods.turns import relative_rotvecs, turn_note
@@ -37,13 +38,25 @@ def segment_table(keys: Keyframes, duration: float | None = None) -> list[dict[s
     phi = relative_rotvecs(poses[:, :3, :3], keys.up)
     theta = np.linalg.norm(phi, axis=-1)
     distance = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=-1)
-    return [
-        {"segment": k, "keys": f"{k} -> {(k + 1) % count}", "seconds": float(moving[k]),
-         "degrees": float(np.degrees(min(theta[k], 2 * np.pi - theta[k]))), "distance": float(distance[k]),
-         "notes": "closes the loop" + (f"; {turn_note(float(theta[k]))}" if turn_note(float(theta[k])) else "")
-         if k == count - 1 else turn_note(float(theta[k]))}
-        for k in range(len(poses) - 1)
-    ]
+    rows = []
+    for k in range(len(poses) - 1):
+        notes = ["closes the loop"] * (k == count - 1) + [turn_note(float(theta[k]))] + _control_notes(keys, k)
+        rows.append({"segment": k, "keys": f"{k} -> {(k + 1) % count}", "seconds": float(moving[k]),
+                     "degrees": float(np.degrees(min(theta[k], 2 * np.pi - theta[k]))), "distance": float(distance[k]),
+                     "notes": "; ".join(note for note in notes if note)})
+    return rows
+
+
+def _control_notes(keys: Keyframes, leg: int) -> list[str]:
+    """What the keys' per-key control does on ``leg`` (from key ``leg`` to the next): its
+    interpolation where not the curve's, and the eases out of its first key and into its last."""
+    following = (leg + 1) % len(keys)
+    kind = "smooth" if keys.interpolation is None else str(keys.interpolation[leg])
+    notes = {"linear": ["linear (the geodesic)"], "step": [f"step: holds key {leg}, cuts to key {following}"]}.get(kind, [])
+    into, out = key_eases(keys.ease_in, keys.ease_out, len(keys))
+    if kind != "step":
+        notes += [f"{what} over {value:g} of it" for what, value in (("eases out", out[leg]), ("eases in", into[following])) if value > 0]
+    return notes
 
 
 def stdout_console() -> Any:
