@@ -149,9 +149,10 @@ def test_the_cli_choices_are_the_librarys():
     library = {"method": choices.MethodName, "curve": choices.CurveName, "timing": choices.Timing,
                "speed": choices.Speed, "ease": choices.Ease, "orient": choices.Orient, "ends": choices.Ends,
                "in_axes": choices.Axes, "out_axes": choices.Axes, "world_up": choices.WorldUp, "kind": choices.PathKind,
-               "extrapolate": choices.Extrapolate, "overshoot": choices.Overshoot}
+               "extrapolate": choices.Extrapolate, "overshoot": choices.Overshoot, "loss": choices.Loss}
     registry = {"format": formats.WRITERS, "from_": formats.READERS}
-    keys_too = {("generate", "format"): ("keys", *formats.WRITERS)}  # generate also writes keyframe files
+    keys_too = {("generate", "format"): ("keys", *formats.WRITERS),  # generate also writes keyframe files
+                ("smooth", "method"): choices.SMOOTH_METHODS}  # smoothing has a group: no linear
     offered = {(command, param.name): tuple(param.type.choices)
                for command, click in typer.main.get_command(cli.app).commands.items()
                for param in click.params if getattr(param.type, "choices", None)}
@@ -166,6 +167,9 @@ def test_the_cli_choices_are_the_librarys():
     assert hints["axes"] == choices.Axes | None
     assert typing.get_type_hints(camera.build)["world_up"] is choices.WorldUp
     assert typing.get_type_hints(generate)["kind"] is choices.PathKind
+    from camlie.smoothed import smooth
+
+    assert typing.get_type_hints(smooth)["method"] is choices.SmoothMethod and typing.get_type_hints(smooth)["loss"] is choices.Loss
     assert typing.get_type_hints(timing.ease)["kind"] is choices.Ease
     assert tuple(methods.METHODS) == choices.METHOD_NAMES  # the method classes, one per name
     assert tuple(curves.CURVES) == choices.CURVE_NAMES  # the curve classes, one per name
