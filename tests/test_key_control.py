@@ -34,7 +34,7 @@ from hypothesis import strategies as st
 import camlie
 from camlie.choices import EASE_CURVES
 from camlie.easing import leg_clocks
-from camlie.errors import InputError
+from camlie.errors import CamlieWarning, InputError
 from camlie.keyfile import dump
 from camlie.keyframes import Keyframes
 from camlie.metrics import classify_jumps
@@ -173,27 +173,51 @@ def test_a_step_leg_holds_its_first_key_then_cuts_to_the_next(curve):
     assert np.abs(arriving).max() < 1e-5
 
 
-def test_a_keys_own_overshoot_limits_its_tangents_alone():
+def test_a_keys_overshoot_keeps_both_its_legs_in_their_box():
     keys = zigzag()
     allowed = CameraSpline(keys, method="quaternion")
     every = CameraSpline(keys, method="quaternion", overshoot="none")
     own = CameraSpline(replace(keys, overshoot=np.array(["none"] * 5), _poses_checked=True), method="quaternion")
     times = allowed.frame_times(301)
     assert np.array_equal(own(times).poses, every(times).poses)
-    some = CameraSpline(replace(keys, overshoot=np.array(["allow", "allow", "none", "none", "allow"]), _poses_checked=True),
+    some = CameraSpline(replace(keys, overshoot=np.array(["allow", "allow", "allow", "none", "allow"]), _poses_checked=True),
                         method="quaternion")
     path, at_keys = legs(some, 5)
     default = legs(allowed, 5)[0]
-    # the default leaves the hull on legs 0 and 2; limiting keys 2 and 3 keeps leg 2 in it and leaves leg 0 as it was
+    # the default leaves the box on legs 0 and 2; marking key 3 keeps legs 2 and 3 (which meet there) in
+    # theirs, and leaves leg 0 (keys 0 and 1, not neighbours of key 3) as it was
     assert outside_box(default[2:3], at_keys[2:4]) > 1e-2 and outside_box(default[0:1], at_keys[0:2]) > 1e-2
-    assert outside_box(path[2:3], at_keys[2:4]) <= 1e-12 and beyond_turn(path[2:3], at_keys[2:4]) <= 1e-12
+    for leg in (2, 3):
+        assert outside_box(path[leg:leg + 1], at_keys[leg:leg + 2]) <= 1e-12, leg
+        assert beyond_turn(path[leg:leg + 1], at_keys[leg:leg + 2]) <= 1e-12, leg
     np.testing.assert_array_equal(path[0], default[0])
 
 
-def test_a_keys_overshoot_with_c2_is_refused_naming_the_key():
+def test_marking_one_key_does_not_push_its_leg_out_past_the_other():
+    """Keys at x = 0, 3, 3.1, 6 with key 1 marked: limiting key 1 alone flattened it and let key 2's
+    tangent swing the leg back past key 1 (x 2.874, where the default reaches 2.945); key 2, its
+    neighbour, is limited too, so the leg stays between them."""
+    poses = np.tile(np.eye(4), (4, 1, 1))
+    poses[:, 0, 3], poses[:, 1, 3] = [0.0, 3.0, 3.1, 6.0], [0.0, 0.0, 0.1, 0.0]
+    keys = Keyframes.from_poses(poses, times=[0.0, 1.0, 2.0, 3.0], overshoot=["allow", "none", "allow", "allow"])
+    path, at_keys = legs(CameraSpline(keys, method="quaternion"), 4)
+    assert outside_box(path[0:2], at_keys[0:3]) <= 1e-12 and outside_box(path[1:2], at_keys[1:3]) <= 1e-12
+
+
+def test_a_keys_overshoot_with_c2_is_said_to_do_nothing():
     keys = replace(zigzag(), overshoot=np.array(["allow", "none", "allow", "allow", "allow"]), _poses_checked=True)
-    with pytest.raises(InputError, match=r"keyframe 1, field 'overshoot': is 'none'.*c2"):
-        CameraSpline(keys, curve="c2")
+    with pytest.warns(CamlieWarning, match=r"keyframe 1's 'overshoot: none' limits .*c2's tangents come from one solve"):
+        marked = CameraSpline(keys, curve="c2")
+    times = marked.frame_times(101)
+    assert np.array_equal(marked(times).poses, CameraSpline(zigzag(), curve="c2")(times).poses)
+
+
+def test_compare_and_plot_run_on_the_per_key_example(tmp_path):
+    for args in (["compare", "examples/shots.yaml"], ["plot", "examples/shots.yaml", "-c", "catmull-rom,c2,piecewise",
+                                                      "-o", str(tmp_path / "shots.png")]):
+        run = subprocess.run([sys.executable, "-m", "camlie", *args], capture_output=True, text=True)
+        assert run.returncode == 0 and "Traceback" not in run.stderr, run.stderr
+        assert "keyframe 3's 'overshoot: none'" in run.stderr  # said once for c2, not refused
 
 
 def test_constant_speed_refuses_a_keys_ease():
@@ -220,7 +244,7 @@ keyframes:
   - {time: 0, position: [0, 0, 0], look_at: [0, 0, -5], ease_out: 0.4}
   - {time: 2, position: [2, 0, 0], look_at: [0, 0, -5], ease_in: smoother, interpolation: linear}
   - {time: 3, position: [3, 1, 0], look_at: [0, 0, -5], interpolation: hold, overshoot: none}
-  - {time: 5, position: [4, 1, 2], look_at: [0, 0, -5], ease_in: 0.5, ease_curve: linear}
+  - {time: 5, position: [4, 1, 2], look_at: [0, 0, -5], ease_out: 0.5, ease_curve: linear}
   - {time: 6, position: [4, 2, 2], look_at: [0, 0, -5]}
 """
 
@@ -229,8 +253,8 @@ def test_the_fields_read_and_write_back(tmp_path):
     source = tmp_path / "keys.yaml"
     source.write_text(KEYS)
     keys = camlie.read_keyframes(source)
-    np.testing.assert_array_equal(keys.ease_in, [0, 0.5, 0, 0.5, 0])
-    np.testing.assert_array_equal(keys.ease_out, [0.4, 0, 0, 0, 0])
+    np.testing.assert_array_equal(keys.ease_in, [0, 0.5, 0, 0, 0])
+    np.testing.assert_array_equal(keys.ease_out, [0.4, 0, 0, 0.5, 0])
     assert keys.ease_curve.tolist() == ["smooth", "smoother", "smooth", "linear", "smooth"]
     assert keys.interpolation.tolist() == ["smooth", "linear", "step", "smooth", "smooth"]
     assert keys.overshoot.tolist() == ["allow", "allow", "none", "allow", "allow"]
@@ -246,9 +270,11 @@ def test_the_fields_read_and_write_back(tmp_path):
 @pytest.mark.parametrize("line, message", [
     ("ease_in: 1.5", "keyframe 1, field 'ease_in': is 1.5; an ease is the fraction of the leg"),
     ("ease_in: fast", "keyframe 1, field 'ease_in': is 'fast'; give a fraction of the leg from 0 to 1, or a named curve"),
+    ("ease_in: true", "keyframe 1, field 'ease_in': is True; give a fraction of the leg from 0 to 1"),
+    ("overshoot: no", "field 'overshoot': is False (YAML reads a bare yes, no, on or off as true or false"),
     ("interpolation: bezier", "keyframe 1, field 'interpolation': is 'bezier'; choose"),
     ("ease_in: 0.7", "keyframe 1, field 'ease_in': is 0.7 and keyframe 0's 'ease_out' is 0.4"),
-    ("ease_in: linear, ease_out: smooth", "keyframe 1: eases with 'linear' and 'smooth'; a key's eases have one curve"),
+    ("ease_in: linear, ease_out: smooth", "keyframe 1, field 'ease_curve': the eases name 'linear' (ease_in) and 'smooth' (ease_out)"),
 ])
 def test_bad_fields_are_refused_naming_the_key_and_field(tmp_path, line, message):
     source = tmp_path / "keys.yaml"
@@ -279,7 +305,8 @@ def test_the_rates_of_eased_linear_and_step_legs_agree_with_central_differences(
     """tests/test_spline.py's check of the rates (order 1 and 2) against differences of the poses,
     away from the keys and the ramps' ends (where the clock's third derivative jumps)."""
     keys = flythrough(**EASED, interpolation=["smooth", "smooth", "linear", "step", "smooth", "smooth"])
-    spline = CameraSpline(keys, curve=curve, method=method)
+    with pytest.warns(CamlieWarning, match="keyframe 3's 'ease_out' is on a leg that steps"):
+        spline = CameraSpline(keys, curve=curve, method=method)
     clock = spline._legs
     assert clock is not None
     h = np.diff(clock.knots)
@@ -294,4 +321,54 @@ def test_validate_says_what_each_leg_does():
 
     notes = [row["notes"] for row in segment_table(camlie.read_keyframes("examples/shots.yaml"))]
     assert notes == ["eases out over 0.5 of it; eases in over 0.4 of it", "linear (the geodesic); eases out over 0.4 of it",
-                     "step: holds key 2, cuts to key 3", "", "eases in over 0.5 of it"]
+                     "step: stays at key 2, cuts to key 3", "", "eases in over 0.5 of it"]
+
+
+def test_a_linear_legs_lens_eases_with_the_camera_at_resting_keys():
+    """A linear leg from a held key to a step (both resting keys): the pose's geodesic eases in and out
+    there, and so does the lens: its rate is 0 leaving the hold and arriving at the step."""
+    keys = flythrough(interpolation=["smooth", "linear", "step", "smooth", "smooth", "smooth"], fov=[50, 40, 30, 35, 60, 45],
+                      holds=[0, 0.5, 0, 0, 0, 0])
+    spline = CameraSpline(keys)
+    leaving, arriving = keys.times[1] + 0.5, keys.times[2]
+    rates = spline.channels(np.array([leaving, arriving - 1e-9]), order=1)["fov"]
+    assert np.abs(rates).max() < 1e-6, rates
+    twist = spline(np.array([leaving, arriving - 1e-9]), order=1)
+    assert np.abs(twist).max() < 1e-6
+
+
+def test_no_times_give_empty_rates_with_linear_legs():
+    spline = CameraSpline(flythrough(interpolation=["smooth", "linear", "smooth", "smooth", "smooth", "smooth"]))
+    assert spline(np.array([]), order=1).shape == (0, 6) and spline(np.array([]), order=2).shape == (0, 6)
+
+
+def test_orient_path_names_the_step_where_the_camera_rests():
+    keys = flythrough(interpolation=["smooth", "smooth", "step", "smooth", "smooth", "smooth"])
+    with pytest.raises(InputError, match=r"rests at keyframe 2 \(either side of a step, the camera rests\).*drop the step"):
+        quiet(CameraSpline, keys, orient="path")(keys.times)
+
+
+def test_fields_that_do_nothing_say_so():
+    with pytest.warns(CamlieWarning, match="keyframe 5's interpolation 'linear' is for the leg leaving it"):
+        CameraSpline(flythrough(interpolation=["smooth"] * 5 + ["linear"]))
+    with pytest.warns(CamlieWarning, match="keyframe 3's 'ease_in' is on a leg that steps"):
+        spline = CameraSpline(flythrough(interpolation=["smooth", "smooth", "step", "smooth", "smooth", "smooth"],
+                                         ease_in=[0, 0, 0, 1.0, 0, 0]))
+    assert spline._legs is not None and spline._legs.start[3] == 0.0  # not a whole-leg ease out of key 3
+
+
+def test_the_library_takes_what_files_take():
+    keys = Keyframes.from_poses(flythrough().poses, ease_in=[0, "smoother", 0, 0.25, 0, 0], interpolation=["hold"] + ["smooth"] * 5)
+    assert keys.ease_in.tolist() == [0, 0.5, 0, 0.25, 0, 0] and keys.ease_curve[1] == "smoother"
+    assert keys.interpolation[0] == "step"
+    with pytest.raises(InputError) as raised:
+        Keyframes.from_poses(flythrough().poses, ease_in=[0, np.inf, 0, 0, 0, 0])
+    assert str(raised.value).count("keyframe 1, field 'ease_in'") == 1
+
+
+def test_validate_refuses_eases_that_interp_refuses(tmp_path):
+    source = tmp_path / "sum.yaml"
+    source.write_text(KEYS.replace("ease_in: smoother, interpolation: linear", "ease_in: 0.7"))
+    for command in (["validate", str(source)], ["interp", str(source), "-n", "10", "-f", "csv"]):
+        run = subprocess.run([sys.executable, "-m", "camlie", *command], capture_output=True, text=True)
+        assert run.returncode == 2 and "together 1.1 of the leg" in run.stderr, (command, run.stderr)

@@ -6,7 +6,8 @@ slope ``d_k = (y_{k+1} - y_k) / h_k``), and slopes ``m`` leaving and arriving at
 (docs/math.md section 10.2):
 
 - ``piecewise``: ``m = d_k`` on both ends of leg ``k``: the straight line between the keys (C0);
-  so too, whatever the curve, a leg whose first key's ``interpolation`` is ``linear``.
+  so too, whatever the curve, a leg whose first key's ``interpolation`` is ``linear``; 0 at a held
+  end (``y0 + dy (s + s^2 - s^3)`` into a hold, as the pose eases there).
 - ``catmull-rom``: the Kochanek-Bartels slopes of :mod:`camlie.curves.catmull_rom` with the same
   tension, continuity and bias (Catmull-Rom's ``(h_k d_{k-1} + h_{k-1} d_k) / (h_{k-1} + h_k)``
   by default), natural open ends (``m_0 = (3 d_0 - m_1) / 2``), zero at held keys: C1.
@@ -72,8 +73,10 @@ class Channel:
         else:
             self.leaving, self.arriving = _kochanek_bartels(chord, h, still, shape)
             self.c1_keys = _monotone(self.leaving, self.arriving, chord, shared=shape.continuity == 0, closed=shape.closed)
-        linear = shape.linear_legs(len(h))  # a linear leg: the straight line between its keys' values
+        linear = shape.linear_legs(len(h))  # a linear leg: the straight line between its keys' values,
         self.leaving[linear], self.arriving[linear] = chord[linear], chord[linear]
+        self.leaving[linear & still[:-1]] = 0.0  # easing at a resting key, as the pose's geodesic does there
+        self.arriving[linear & still[1:]] = 0.0
 
     @property
     def flat_legs(self) -> np.ndarray:

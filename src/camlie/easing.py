@@ -28,12 +28,13 @@ where it cuts to that key (``w(1) = 1``).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from camlie.choices import EASE_CURVES
-from camlie.errors import InputError, Problem
+from camlie.errors import CamlieWarning, InputError, Problem
 from camlie.timing import locate
 
 
@@ -100,6 +101,18 @@ class LegClocks:
         return dw, ddw / np.diff(self.knots)[leg]
 
 
+def leg_kinds(interpolation: np.ndarray | None, count: int, closed: bool) -> np.ndarray:
+    """The interpolation of the leg leaving each of ``count`` keys (``smooth`` where not given); the
+    last key of an open path leaves none, so its own is said to do nothing (a warning) and is
+    ``smooth``."""
+    kind = np.full(count, "smooth") if interpolation is None else np.array(interpolation, dtype=str)
+    if not closed and kind[-1] != "smooth":
+        warnings.warn(f"keyframe {count - 1}'s interpolation '{kind[-1]}' is for the leg leaving it, and the last key of "
+                      "an open path leaves none: it does nothing (with a loop it is the closing leg's)", CamlieWarning, stacklevel=3)
+        kind[-1] = "smooth"
+    return kind
+
+
 def key_eases(ease_in: np.ndarray | None, ease_out: np.ndarray | None, count: int) -> tuple[np.ndarray, np.ndarray]:
     """The eases into and out of each of ``count`` keys ``(K,)`` as the path takes them: a key
     with one ease given has the other too, as long (the camera that comes to rest at a key leaves
@@ -119,12 +132,17 @@ def leg_clocks(ease_in: np.ndarray | None, ease_out: np.ndarray | None, curves: 
     count = len(knots) - 1 + (not closed)
     if not any(v is not None and np.any(v) for v in (ease_in, ease_out, steps)):
         return None
-    into_given, out_given = (np.zeros(count) if v is None else np.asarray(v, dtype=float) for v in (ease_in, ease_out))
-    into, out = key_eases(ease_in, ease_out, count)
+    into_given, out_given = (np.zeros(count) if v is None else np.asarray(v, dtype=float).copy() for v in (ease_in, ease_out))
     ramp = np.full(count, EASE_CURVES.index("smooth")) if curves is None else np.array([EASE_CURVES.index(c) for c in curves])
     first = np.arange(len(knots) - 1)
     nxt = (first + 1) % count
     stepping = np.zeros(count, dtype=bool) if steps is None else np.asarray(steps, dtype=bool)
+    for given, keys, name in ((out_given, first[stepping[first]], "ease_out"), (into_given, nxt[stepping[first]], "ease_in")):
+        for k in keys[given[keys] > 0]:  # a cut's sides: the camera rests there anyway
+            warnings.warn(f"keyframe {k}'s '{name}' is on a leg that steps (the camera stays, then cuts): it does nothing",
+                          CamlieWarning, stacklevel=3)
+        given[keys] = 0.0
+    into, out = key_eases(into_given, out_given, count)
     total = out[first] + into[nxt]
     over = np.flatnonzero((total > 1.0) & ~stepping[first])
     if len(over):
@@ -133,5 +151,6 @@ def leg_clocks(ease_in: np.ndarray | None, ease_out: np.ndarray | None, curves: 
                                   f"is {said(out[k], out_given[k] > 0, 'ease_in')}: together {total[k]:g} of the leg between "
                                   "them, more than all of it; make them add up to 1 or less", int(nxt[k]), "ease_in")
                           for k in over])
-    return LegClocks(knots=knots, start=out[first], end=into[nxt], start_ramp=ramp[first], end_ramp=ramp[nxt],
-                     steps=stepping[first])
+    steps_here = stepping[first]
+    return LegClocks(knots=knots, start=np.where(steps_here, 0.0, out[first]), end=np.where(steps_here, 0.0, into[nxt]),
+                     start_ramp=ramp[first], end_ramp=ramp[nxt], steps=steps_here)

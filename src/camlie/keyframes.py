@@ -18,7 +18,7 @@ from camlie import axes as axes_mod
 from camlie import se3, so3
 from camlie.choices import EASE_CURVES, INTERPOLATIONS, LENS_FIELDS, OVERSHOOTS
 from camlie.lens import depths
-from camlie.errors import InputError, KeyWarning, Problem, ProjectedWarning, option, shown_span, shown_tags, shown_time
+from camlie.errors import InputError, KeyWarning, Problem, ProjectedWarning, option, shown_span, shown_tags, shown_time, shown_value
 
 RIGID_TOL = se3.RIGID_TOL
 """Rotations off orthonormal (``|R^T R - I|_F``) by at most this are kept as they are."""
@@ -172,12 +172,8 @@ class Keyframes:
         targets = None if self.targets is None else floats(self.targets, "targets").reshape(n, 3)
         oriented = None if self.oriented is None else np.array(self.oriented, dtype=bool).reshape(n)
         steady = None if self.steady is None else np.array(self.steady, dtype=bool).reshape(n)
-        eases = {name: _optional_array(getattr(self, name), n, name, problems) for name in ("ease_in", "ease_out")}
-        for name, value in eases.items():
-            if value is not None:
-                problems += [Problem(f"is {value[k]:g}; an ease is the fraction of the leg over which the camera slows to rest "
-                                     "or starts from it, 0 to 1", int(k), name) for k in np.flatnonzero(np.abs(value - 0.5) > 0.5)]
         named = {name: _names(getattr(self, name), n, name, choices, problems) for name, choices in _NAMED.items()}
+        eases = _eases({name: getattr(self, name) for name in ("ease_in", "ease_out", "ease_curve")}, n, problems)
         if self.size is not None:
             size = tuple(self.size)
             if len(size) != 2 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0 for v in size):
@@ -192,7 +188,7 @@ class Keyframes:
             raise InputError(problems)
         object.__setattr__(self, "dropped", tuple(str(note) for note in self.dropped))
         values = dict(poses=poses, times=times, fov=fov, up=up, targets=targets, holds=holds, oriented=oriented, steady=steady,
-                      focus_target=focus_target, dolly_zoom=dolly, **channels, **eases, **named)
+                      focus_target=focus_target, dolly_zoom=dolly, **channels, **named, **eases)
         for name, value in values.items():
             if value is not None:
                 value.setflags(write=False)
@@ -239,7 +235,8 @@ class Keyframes:
                        _poses_checked=True)  # a sign flip of checked poses: as rigid as they were
 
     def select(self, keys: Any) -> "Keyframes":
-        """The keys at ``keys`` (a slice, or indices), with their times, fov, targets and holds; a
+        """The keys at ``keys`` (a slice, or indices), with every per-key field (times, lens, targets,
+        holds, per-key control, ...); a
         loop's closing leg (``loop_seconds``) only while its ends, the last key and the first, stay."""
         index = np.arange(len(self))[keys]
         pick = lambda a: None if a is None else a[index]  # noqa: E731
@@ -504,24 +501,76 @@ def floats(value: Any, name: str) -> np.ndarray:
 
 
 _CHANNELS = ("focal_length", "hfov", "focus_distance", "fstop", "roll")
-_NAMED = {"ease_curve": EASE_CURVES, "interpolation": INTERPOLATIONS, "overshoot": OVERSHOOTS}
-"""The per-key fields that take a name, and their choices."""
-_CONTROLS = ("ease_in", "ease_out", *_NAMED)
+"""The per-key channels beside ``fov`` (one number a key each)."""
+_NAMED = {"interpolation": INTERPOLATIONS, "overshoot": OVERSHOOTS}
+"""The per-key fields that take a name, and their choices (``None`` on a key: the first)."""
+_CONTROLS = ("ease_in", "ease_out", "ease_curve", *_NAMED)
 """The per-key control fields (:mod:`camlie.easing`)."""
+SPELLED = {"interpolation": {"hold": "step"}}
+"""Other spellings a per-key name field takes: ``interpolation: hold`` is ``step``."""
+EASE_RULE = "an ease is the fraction of the leg over which the camera slows to rest or starts from it, 0 to 1"
+NAMED_EASE = 0.5
+"""The fraction of the leg a named ease (``ease_in: smooth``) takes."""
 
 
 def _names(value: Any, n: int, name: str, choices: tuple[str, ...], problems: list[Problem]) -> np.ndarray | None:
-    """A per-key field of names ``(n,)`` (text), each one of ``choices``; ``None`` stays ``None``."""
+    """A per-key field of names ``(n,)`` (text), each one of ``choices`` (or spelled as :data:`SPELLED`
+    says; ``None`` on a key is the first choice); ``None`` stays ``None``."""
     if value is None:
         return None
-    names = np.array(value, dtype=object).reshape(-1)
+    names = [choices[0] if v is None else SPELLED.get(name, {}).get(v, v) for v in np.array(value, dtype=object).reshape(-1).tolist()]
     if len(names) != n:
         problems.append(Problem(f"must be one name per key, {n}, not {len(names)}", field=name))
         return None
-    for k in [k for k, v in enumerate(names.tolist()) if v not in choices]:
-        problems.append(Problem(f"is {names[k]!r}; choose one of {', '.join(choices)}", k, name))
-    return names.astype(str)
-"""The per-key channels beside ``fov`` (one number a key each)."""
+    for k in [k for k, v in enumerate(names) if v not in choices]:
+        problems.append(Problem(f"is {shown_value(names[k])}; choose one of {', '.join(choices)}", k, name))
+    return np.array(names, dtype=str)
+
+
+def _eases(given: dict[str, Any], n: int, problems: list[Problem]) -> dict[str, Any]:
+    """The keys' ``ease_in`` and ``ease_out`` ``(n,)`` as fractions of the leg (0: none), each given
+    on a key as a fraction or a named curve (:data:`NAMED_EASE` of the leg along that curve), and
+    their ``ease_curve`` (given, or named by an ease; ``smooth`` where neither): a key whose eases
+    name two curves is a problem. ``None`` on a key: not given."""
+    out: dict[str, Any] = {}
+    curves: list[dict[str, str]] = [{} for _ in range(n)]
+    for name, value in given.items():
+        if value is None:
+            continue
+        values = np.array(value, dtype=object).reshape(-1).tolist()
+        if len(values) != n:
+            problems.append(Problem(f"must have one value per key, shape ({n},), not ({len(values)},)", field=name))
+            continue
+        if name == "ease_curve":
+            for k, v in enumerate(values):
+                if v is not None and v not in EASE_CURVES:
+                    problems.append(Problem(f"is {shown_value(v)}; choose one of {', '.join(EASE_CURVES)}", k, name))
+                elif v is not None:
+                    curves[k][name] = v
+            continue
+        fractions = np.zeros(n)
+        for k, v in enumerate(values):
+            if isinstance(v, str) and v in EASE_CURVES:
+                fractions[k] = NAMED_EASE
+                curves[k][name] = v
+            elif v is None:
+                continue
+            elif isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
+                problems.append(Problem(f"is {shown_value(v)}; give a fraction of the leg from 0 to 1, or a named curve: "
+                                        f"{', '.join(EASE_CURVES)}", k, name))
+            elif not 0.0 <= v <= 1.0:
+                problems.append(Problem(f"is {float(v):g}; {EASE_RULE}", k, name))
+            else:
+                fractions[k] = float(v)
+        out[name] = fractions
+    for k, said in enumerate(curves):
+        if len(set(said.values())) > 1:
+            shown = " and ".join(f"'{curve}' ({field})" for field, curve in said.items())
+            problems.append(Problem(f"the eases name {shown}; a key's eases have one curve: give it once, as 'ease_curve'",
+                                    k, "ease_curve"))
+    if any(said for said in curves) or given["ease_curve"] is not None:
+        out["ease_curve"] = np.array([next(iter(said.values()), "smooth") for said in curves], dtype=str)
+    return out
 
 
 def dolly_follows(dolly: np.ndarray | None) -> np.ndarray:

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from camlie.choices import KEY_CHANNELS
-from camlie.easing import key_eases
+from camlie.easing import leg_clocks, leg_kinds
 from camlie.errors import option
 from camlie.keyframes import Keyframes
 from camlie.methods.turns import relative_rotvecs, turn_note
@@ -38,25 +38,25 @@ def segment_table(keys: Keyframes, duration: float | None = None) -> list[dict[s
     phi = relative_rotvecs(poses[:, :3, :3], keys.up)
     theta = np.linalg.norm(phi, axis=-1)
     distance = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=-1)
+    kinds = leg_kinds(keys.interpolation, count, keys.loop)  # as the path takes them: refused where interp refuses
+    clocks = leg_clocks(keys.ease_in, keys.ease_out, keys.ease_curve, kinds == "step", plan.knots, keys.loop)
     rows = []
     for k in range(len(poses) - 1):
-        notes = ["closes the loop"] * (k == count - 1) + [turn_note(float(theta[k]))] + _control_notes(keys, k)
+        eases = (0.0, 0.0) if clocks is None else (float(clocks.start[k]), float(clocks.end[k]))
+        notes = ["closes the loop"] * (k == count - 1) + [turn_note(float(theta[k]))] + _control_notes(k, count, kinds[k], *eases)
         rows.append({"segment": k, "keys": f"{k} -> {(k + 1) % count}", "seconds": float(moving[k]),
                      "degrees": float(np.degrees(min(theta[k], 2 * np.pi - theta[k]))), "distance": float(distance[k]),
                      "notes": "; ".join(note for note in notes if note)})
     return rows
 
 
-def _control_notes(keys: Keyframes, leg: int) -> list[str]:
-    """What the keys' per-key control does on ``leg`` (from key ``leg`` to the next): its
-    interpolation where not the curve's, and the eases out of its first key and into its last."""
-    following = (leg + 1) % len(keys)
-    kind = "smooth" if keys.interpolation is None else str(keys.interpolation[leg])
-    notes = {"linear": ["linear (the geodesic)"], "step": [f"step: holds key {leg}, cuts to key {following}"]}.get(kind, [])
-    into, out = key_eases(keys.ease_in, keys.ease_out, len(keys))
-    if kind != "step":
-        notes += [f"{what} over {value:g} of it" for what, value in (("eases out", out[leg]), ("eases in", into[following])) if value > 0]
-    return notes
+def _control_notes(leg: int, count: int, kind: str, start: float, end: float) -> list[str]:
+    """What per-key control does on ``leg`` (from key ``leg`` to the next, of ``count``): its
+    interpolation ``kind`` where not the curve's, and the eases out of its first key (``start``,
+    a fraction of it) and into its last (``end``)."""
+    following = (leg + 1) % count
+    notes = {"linear": ["linear (the geodesic)"], "step": [f"step: stays at key {leg}, cuts to key {following}"]}.get(kind, [])
+    return notes + [f"{what} over {value:g} of it" for what, value in (("eases out", start), ("eases in", end)) if value > 0]
 
 
 def stdout_console() -> Any:

@@ -32,8 +32,8 @@ from camlie.curves import CURVE_NAMES, Curve, Shape, smoothness
 from camlie.curves.legs import fit_legs
 from camlie.channels import KeyChannels
 from camlie.dolly import Dolly, fit_dolly
-from camlie.easing import leg_clocks
-from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, Problem, frame_number, option
+from camlie.easing import key_eases, leg_clocks, leg_kinds
+from camlie.errors import CamlieNotice, CamlieWarning, InputError, NotRigidWarning, frame_number, option
 from camlie.keyframes import Keyframes, depths_in_front, look_at_rotations, roll_rotations
 from camlie.lens import DEFAULT_SENSOR, depths
 from camlie.pinhole import DEFAULT_SIZE
@@ -63,7 +63,9 @@ class CameraSpline:
     ``piecewise`` (the paper's C0 chaining), with Kochanek-Bartels ``tension``, ``continuity``,
     ``bias`` and ``c2``'s ``ends`` (``natural`` or ``chord``); ``overshoot="none"`` limits
     ``catmull-rom``'s tangents so that each leg stays in its keys' hull (still C1;
-    docs/math.md section 4.4). ``loop`` closes the path back to the
+    docs/math.md section 4.4). The keys' own per-key control (``keys.ease_in``, ``ease_out``,
+    ``ease_curve``, ``interpolation``, ``overshoot``; docs/math.md section 11) re-times each leg
+    within itself, makes legs linear or stepped, and limits chosen keys. ``loop`` closes the path back to the
     first key (default ``keys.loop``; a closing leg of ``loop_seconds``, else the keys' own
     ``keys.loop_seconds``, else the mean leg).
 
@@ -126,7 +128,8 @@ class CameraSpline:
         _check_choice("ends", ends, ENDS)
         _check_choice("orient", orient, ORIENTS)
         _check_choice("curve", curve, CURVE_NAMES)
-        _check_overshoot(overshoot, curve, shake)
+        _check_overshoot(overshoot, curve)
+        _check_shake(shake)
         solver = get_method(method)
         _check_orientations(keys, orient)
         loop = keys.loop if loop is None else loop
@@ -164,7 +167,8 @@ class CameraSpline:
         arc = None
         if speed == "constant":
             if legs is not None:
-                k = int(np.flatnonzero(steps | (_given(keys.ease_in) > 0) | (_given(keys.ease_out) > 0))[0])
+                into, out = key_eases(keys.ease_in, keys.ease_out, count)
+                k = int(np.flatnonzero(steps | (into > 0) | (out > 0))[0])
                 raise InputError(f"{option('speed', 'constant')} keeps the camera moving, so it cannot ease to rest or step "
                                  f"at keyframe {k}; drop one of the two")
             if still.any():
@@ -351,7 +355,8 @@ class CameraSpline:
         return PathFrames.evaluated(self.frame_grid(frames, fps, open_seam), self)
 
     def motion(self, times: np.ndarray) -> np.ndarray:
-        """The curve's parameter (motion time, re-timed for constant speed) at clock ``times``."""
+        """The curve's parameter at clock ``times``: motion time (the whole path's ease, the holds),
+        re-timed by the legs' own clocks (per-key eases, steps) or for constant speed."""
         motion = self.schedule.motion_time(clock.ease(np.asarray(times, dtype=float), self.start, self.end, self.ease))
         if self._legs is not None:
             return self._legs(motion)
@@ -423,7 +428,8 @@ class CameraSpline:
 
     def _clock_rates(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The curve's parameter ``tau`` at clock ``times``, and ``d tau/dt``, ``d2 tau/dt2``:
-        the chain rule through the ease, the holds (slope 0) and the constant-speed table."""
+        the chain rule through the ease, the holds (slope 0), and the legs' clocks or the
+        constant-speed table."""
         eased = clock.ease(times, self.start, self.end, self.ease)
         d_ease, dd_ease = clock.ease_rates(times, self.start, self.end, self.ease)
         motion = self.schedule.motion_time(eased)
@@ -531,9 +537,11 @@ class CameraSpline:
             return self._aimed(centres, self._aims(taus)[:, :3, 3], times, "the direction to the target")
         still = self._shape.is_still(len(self._fitted.points))
         if still.any():
-            k = int(np.flatnonzero(still)[0])
+            k = int(np.flatnonzero(still)[0]) % len(self._input)
+            held = self._input.holds is not None and self._input.holds[k] > 0
+            why, fix = ("('hold')", "drop the hold") if held else ("(either side of a step, the camera rests)", "drop the step")
             raise InputError(f"{option('orient', 'path')} looks along the motion, but the camera rests at keyframe {k} "
-                             f"('hold'), where it has no direction; drop the hold or use {option('orient', 'keys')} or "
+                             f"{why}, where it has no direction; {fix} or use {option('orient', 'keys')} or "
                              f"{option('orient', 'target')}")
         knots = self.schedule.knots
         span = knots[-1] - knots[0]
@@ -653,33 +661,35 @@ def _depth_rates(points: np.ndarray, moving: tuple[np.ndarray, np.ndarray] | Non
     return [-s[:, 2], -ds[:, 2], -dds[:, 2]]
 
 
-def _given(values: np.ndarray | None) -> np.ndarray:
-    """A per-key number field, 0 where it is not given."""
-    return np.zeros(1) if values is None else values
+C2_UNLIMITED = "c2's tangents come from one solve over all the keys and cannot be limited"
 
 
 def _leg_controls(keys: Keyframes, curve: str, loop: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per key ``(K,)``: whether the leg leaving it steps, whether it is linear (for an open path
-    the last key leaves no leg), and whether its tangents are limited to their hull (``overshoot:
-    none``, which ``c2`` cannot do: refused, naming the key)."""
+    """Per key ``(K,)``: whether the leg leaving it steps, whether it is linear
+    (:func:`camlie.easing.leg_kinds`), and whether its tangents are limited to their hull: at a key
+    with ``overshoot: none`` and at its neighbours, so that both legs meeting there keep to their
+    hull (``c2`` cannot: a warning, and none is limited)."""
     count = len(keys)
-    kind = np.full(count, "smooth") if keys.interpolation is None else keys.interpolation.copy()
+    kind = leg_kinds(keys.interpolation, count, loop)
+    marked = np.zeros(count, dtype=bool) if keys.overshoot is None else keys.overshoot == "none"
+    if curve == "c2" and marked.any():
+        warnings.warn(f"keyframe {int(np.flatnonzero(marked)[0])}'s 'overshoot: none' limits {option('curve', 'catmull-rom')}'s "
+                      f"tangents; {C2_UNLIMITED}: c2 goes as it goes there", CamlieWarning, stacklevel=3)
+        marked[:] = False
+    before, after = np.roll(marked, 1), np.roll(marked, -1)
     if not loop:
-        kind[-1] = "smooth"
-    limited = np.zeros(count, dtype=bool) if keys.overshoot is None else keys.overshoot == "none"
-    if curve == "c2" and limited.any():
-        k = int(np.flatnonzero(limited)[0])
-        raise InputError([Problem(f"is 'none', which limits {option('curve', 'catmull-rom')}'s tangents at this key; c2's "
-                                  "come from one solve over all the keys and cannot be limited. Use catmull-rom, or drop it",
-                                  k, "overshoot")])
-    return kind == "step", kind == "linear", limited
+        before[0] = after[-1] = False
+    return kind == "step", kind == "linear", marked | before | after
 
 
-def _check_overshoot(overshoot: str, curve: str, shake: object) -> None:
+def _check_overshoot(overshoot: str, curve: str) -> None:
     _check_choice("overshoot", overshoot, OVERSHOOTS)
     if overshoot == "none" and curve == "c2":
         raise InputError(f"{option('overshoot', 'none')} limits {option('curve', 'catmull-rom')}'s tangents at each key; "
-                         f"c2's come from one solve over all the keys and cannot be limited. Use {option('curve', 'catmull-rom')}")
+                         f"{C2_UNLIMITED}. Use {option('curve', 'catmull-rom')}")
+
+
+def _check_shake(shake: object) -> None:
     if shake is not None and not isinstance(shake, Shake):
         raise InputError(f"{option('shake')} must be a camlie.Shake(degrees=..., metres=..., hz=..., seed=...), not {shake!r}")
 

@@ -19,9 +19,9 @@ Leg ``i`` from ``P_i`` to ``P_{i+1}`` (chord ``xi_i``, ``h_i`` seconds) has cont
 
 The leaving and arriving tangents of a key are scaled by the smaller of their two factors (per
 translation coordinate; one for the rotation), so a key keeps one velocity: the curve stays C1,
-catmull-rom's class, its acceleration jumping at the keys (docs/math.md section 4.4). A key's own
-``overshoot: none`` limits its tangents alone: its legs stay in their hull where their other key is
-limited too (a leg's Bezier is in the hull of its control points).
+catmull-rom's class, its acceleration jumping at the keys (docs/math.md section 4.4). ``limited``
+says which keys are (all, or a key's own ``overshoot: none`` and its neighbours: a leg stays in its
+hull where both its keys are limited, its Bezier being in the hull of its control points).
 """
 
 from __future__ import annotations

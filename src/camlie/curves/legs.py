@@ -39,7 +39,10 @@ class LinearLegs(Curve):
 
     def jet(self, taus: np.ndarray) -> Jet:
         taus = np.asarray(taus, dtype=float)
-        jets = [(part, curve.jet(taus[part])) for curve, part in zip(self.curves, self._parts(taus)) if len(part)]
+        parts = self._parts(taus)
+        jets = [(part, curve.jet(taus[part])) for curve, part in zip(self.curves, parts) if len(part)]
+        if not jets:  # no times: the smooth curve's empty jet
+            return self.curves[0].jet(taus)
         point, rate, accel = (np.empty((len(taus),) + getattr(jets[0][1], name).shape[1:]) for name in ("point", "rate", "accel"))
         for part, jet in jets:
             point[part], rate[part], accel[part] = jet.point, jet.rate, jet.accel
@@ -48,8 +51,8 @@ class LinearLegs(Curve):
 
 def fit_legs(name: str, method: Method, points: np.ndarray, knots: np.ndarray, up: np.ndarray, shape: Shape) -> Curve:
     """:func:`~camlie.curves.fit_curve`, with the legs that ``shape.linear`` marks the method's
-    geodesic (a :class:`LinearLegs`) where there are any and the curve is not ``piecewise`` already."""
-    curve = fit_curve(name, method, points, knots, up, shape)
-    if isinstance(curve, Piecewise) or not shape.linear_legs(len(points) - 1).any():
-        return curve
+    geodesic (a :class:`LinearLegs`) where there are any and the curve is not ``piecewise`` (as
+    every curve through two keys is)."""
+    if name == "piecewise" or shape.single_geodesic(len(points)) or not shape.linear_legs(len(points) - 1).any():
+        return fit_curve(name, method, points, knots, up, shape)
     return LinearLegs(method, points, knots, up, shape, get_curve(name))

@@ -139,24 +139,8 @@ _CHECKED = ("extrinsic", "pose", "rotation", "euler")
 converted (the Euler angles' rotation matrices too); their poses are not checked again."""
 
 
-def _controls(keys: list[Any]) -> dict[str, np.ndarray]:
-    """The keys' per-key control fields as :class:`Keyframes` takes them, those some key gives: the
-    eases as fractions (a named curve eases over half the leg, and names the key's ``ease_curve``),
-    ``interpolation`` with ``hold`` spelled ``step``."""
-    out: dict[str, np.ndarray] = {}
-    for name in ("ease_in", "ease_out"):
-        given = [getattr(k, name) for k in keys]
-        if any(value is not None for value in given):
-            out[name] = np.array([0.0 if v is None else HALF_LEG if isinstance(v, str) else v for v in given])
-    named = [k.ease_curve or next((v for v in (k.ease_in, k.ease_out) if isinstance(v, str)), None) for k in keys]
-    if any(named):
-        out["ease_curve"] = np.array([name or "smooth" for name in named])
-    if any(k.interpolation is not None for k in keys):
-        out["interpolation"] = np.array([{None: "smooth", "hold": "step"}.get(k.interpolation, k.interpolation) for k in keys])
-    if any(k.overshoot is not None for k in keys):
-        out["overshoot"] = np.array([k.overshoot or "allow" for k in keys])
-    return out
-
-
-HALF_LEG = 0.5
-"""The fraction of the leg a named ease (``ease_in: smooth``) takes."""
+def _controls(keys: list[Any]) -> dict[str, list[Any]]:
+    """The per-key control fields that some key gives, a value a key (``None`` where a key has
+    none), as :class:`Keyframes` takes them (and checks them, naming the key)."""
+    given = {name: [getattr(k, name) for k in keys] for name in ("ease_in", "ease_out", "ease_curve", "interpolation", "overshoot")}
+    return {name: values for name, values in given.items() if any(v is not None for v in values)}

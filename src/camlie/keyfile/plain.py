@@ -19,15 +19,14 @@ from collections.abc import Callable
 from types import SimpleNamespace
 from typing import Any
 
-from camlie.choices import LENS_FIELDS
+from camlie.choices import EASE_CURVES, INTERPOLATIONS, LENS_FIELDS, OVERSHOOTS
 from camlie.sources import finite
 
 _TOP = {"$schema", "axes", "up", "sensor", "keyframes"}
 _VECTORS = ("position", "rotvec", "look_at", "up", "focus_target", "dolly_zoom")
 _MATRICES = {"extrinsic": 4, "pose": 4, "rotation": 3}
 _SCALARS = ("time", "fov", "hold", "focal_length", "hfov", "focus_distance", "fstop", "roll")
-_NAMES = {"ease_curve": ("linear", "smooth", "smoother"), "interpolation": ("smooth", "linear", "step", "hold"),
-          "overshoot": ("allow", "none")}
+_NAMES = {"ease_curve": EASE_CURVES, "interpolation": (*INTERPOLATIONS, "hold"), "overshoot": OVERSHOOTS}
 """The per-key fields that take a name, and the names (as :mod:`camlie.keyfile.schema` has them)."""
 _KEY_FIELDS = {*_SCALARS, "quaternion", "euler", "steady", "ease_in", "ease_out", *_NAMES, *_VECTORS, *_MATRICES}
 FOCUS_FIELDS = ("focus_distance", "focus_target")
@@ -110,8 +109,6 @@ def _keys(keys: list[Any]) -> list[SimpleNamespace]:
         positive = [fields[name] for name in _POSITIVE if fields[name] is not None]
         if (hold is not None and hold < 0.0) or any(not 0.0 < a < 180.0 for a in angles) or any(not p > 0.0 for p in positive):
             raise _Defer
-        if len({fields[name] for name in ("ease_in", "ease_out", "ease_curve") if type(fields[name]) is str}) > 1:
-            raise _Defer
         out.append(SimpleNamespace(**fields))
     return out
 
@@ -141,7 +138,7 @@ def _flag(value: Any) -> bool:
 
 
 def _ease(value: Any) -> float | str:
-    if type(value) is str and value in _NAMES["ease_curve"]:
+    if type(value) is str and value in EASE_CURVES:
         return value
     number = _number(value)
     if not 0.0 <= number <= 1.0:

@@ -15,7 +15,7 @@ from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
-from camlie.choices import EASE_CURVES, LENS_FIELDS
+from camlie.choices import EASE_CURVES, LENS_FIELDS, EaseCurve, Interpolation, Overshoot
 from camlie.errors import shown_names, shown_value
 from camlie.keyfile.plain import EULER_ORDER, FOCUS_FIELDS, ORIENTATIONS, euler_problem
 from camlie.sources import finite
@@ -95,23 +95,19 @@ Matrix3: TypeAlias = Annotated[tuple[float, ...], BeforeValidator(_matrix_parser
 """A 3x3 matrix, row-major as 9 floats."""
 Vector3: TypeAlias = Annotated[tuple[float, ...], BeforeValidator(_vector_parser(3)), WithJsonSchema(_vector_schema(3))]
 """Three finite numbers."""
-def _ease(value: Any) -> float | str:
-    if isinstance(value, str) and value in EASE_CURVES:
-        return value
-    if isinstance(value, str):
-        raise ValueError(f"is {value!r}; give a fraction of the leg from 0 to 1, or a named curve: {shown_names(EASE_CURVES, 'or')}")
-    number = _number(value, "value")
-    if not 0.0 <= number <= 1.0:
-        raise ValueError(f"is {number:g}; an ease is the fraction of the leg over which the camera slows to rest or starts "
-                         f"from it, 0 to 1 (or a named curve: {shown_names(EASE_CURVES, 'or')})")
-    return number
-
-
-EaseValue: TypeAlias = Annotated[float | str, BeforeValidator(_ease), WithJsonSchema(
-    {"anyOf": [{"type": "number", "minimum": 0, "maximum": 1}, {"enum": list(EASE_CURVES)}]})]
-"""A key's ease: a fraction of the leg (0 to 1), or a named curve over half of it."""
 Vector2: TypeAlias = Annotated[tuple[float, ...], BeforeValidator(_vector_parser(2)), WithJsonSchema(_vector_schema(2))]
 """Two finite numbers."""
+
+
+def _ease(value: Any) -> Any:
+    """A number as a float, anything else as it is: :class:`~camlie.keyframes.Keyframes` checks an
+    ease (a fraction from 0 to 1, or a curve's name) and names the key where one is not."""
+    return value if isinstance(value, (str, bool)) or not isinstance(value, (int, float)) else _number(value, "value")
+
+
+EaseValue: TypeAlias = Annotated[Any, BeforeValidator(_ease), WithJsonSchema(
+    {"anyOf": [{"type": "number", "minimum": 0, "maximum": 1}, {"enum": list(EASE_CURVES)}]})]
+"""A key's ease: a fraction of the leg (0 to 1), or a named curve over half of it."""
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=False)
 
@@ -185,16 +181,16 @@ class Keyframe(BaseModel):
                                       "(linear, smooth, smoother). The key is still passed at its time.")
     ease_out: EaseValue | None = Field(None, description="Ease out of this key: the camera starts from rest here, "
                                        "over this fraction of the leg leaving (0 to 1), or a named curve over half of it.")
-    ease_curve: Literal["linear", "smooth", "smoother"] | None = Field(
+    ease_curve: EaseCurve | None = Field(
         None, description="The shape of this key's eases, the speed's ramp to and from rest: smooth (the default) and "
         "smoother keep the path C2 through the key; linear is a constant acceleration (C1).")
-    interpolation: Literal["smooth", "linear", "step", "hold"] | None = Field(
+    interpolation: Literal[Interpolation, "hold"] | None = Field(
         None, description="The leg leaving this key: smooth (the path's curve, the default), linear (the method's "
         "geodesic between the two keys: corners at both), step or hold (the camera stays at this key, then cuts to "
         "the next at its time).")
-    overshoot: Literal["allow", "none"] | None = Field(
-        None, description="none: this key's tangents keep its legs within their keys' hull (catmull-rom), as the "
-        "path option overshoot none does at every key.")
+    overshoot: Overshoot | None = Field(
+        None, description="none: the two legs that meet at this key stay within their keys' hull (catmull-rom: the "
+        "tangents of this key and its neighbours are limited, as the path option overshoot none limits every key's).")
 
     @model_validator(mode="after")
     def _one_orientation(self) -> "Keyframe":
@@ -214,9 +210,6 @@ class Keyframe(BaseModel):
             both = [name for name in group if getattr(self, name) is not None]
             if len(both) > 1:
                 raise ValueError(f"has {shown_names(both)}; give at most one of {shown_names(group, 'or')}")
-        curves = {value for value in (self.ease_in, self.ease_out, self.ease_curve) if isinstance(value, str)}
-        if len(curves) > 1:
-            raise ValueError(f"eases with {shown_names(sorted(curves))}; a key's eases have one curve")
         if self.up is not None and self.look_at is None:
             raise ValueError("has 'up', which only goes with 'look_at' (the file's 'up' is the world up)")
         return self

@@ -100,7 +100,8 @@ def _in_our_words(item: dict[str, Any], loc: tuple[Any, ...], key: int | None, r
             return f"is {_g(value)} seconds; a hold is how long the camera rests there, 0 or more"
         return f"is {_g(value)}; it must be {_BOUNDS[kind][1]} {limit}"
     if kind == "literal_error":
-        return f"is {shown_value(value)}; choose {ctx['expected']}"
+        yaml_word = " (YAML reads a bare yes, no, on or off as true or false: write the name)" if isinstance(value, bool) else ""
+        return f"is {shown_value(value)}{yaml_word}; choose {ctx['expected']}"
     if kind in _TYPES:
         return f"should be {_TYPES[kind]}, not {_typed(value)}"
     return f"{item['msg'][:1].lower()}{item['msg'][1:]}"
