@@ -1,0 +1,229 @@
+"""The shortest round-trip text of float64 arrays, exactly ``repr(float)``'s bytes, made in numpy
+without a Python object per number; and whole numbers as ``%d`` and ``%0Nd`` give them.
+
+:func:`floats` gives each number's text as a row of a fixed-width ``uint8`` array padded with
+NUL bytes (anywhere in the row: drop them all to read it), so that a chunk of rows is assembled
+as one array and its padding removed by one mask.
+
+Digits: Schubfach (R. Giulietti, "The Schubfach way to render doubles", 2020), vectorised on
+``uint64``. A finite nonzero ``x = c 2^q`` reads back from every decimal in its rounding interval
+``R = [(c - 1/2) 2^q, (c + 1/2) 2^q]`` (the lower end ``c - 1/4`` at a power of two; open ends for
+odd ``c``). With ``k = floor(log10 |R|)``, ``R`` holds a multiple of ``10^k`` and at most one of
+``10^(k+1)``: if it holds one of ``10^(k+1)``, the neighbours ``s' <= x/10^k < t'`` of ``x`` among
+them tell which, and that one is the shortest; else the shortest are ``s = floor(x/10^k)`` or
+``s + 1`` (those in ``R``; of two, the nearer to ``x``, the even one at a tie). The tests need
+``4 x / 10^k`` and the interval's ends scaled alike, each as ``floor`` with a sticky low bit
+(round to odd), which keeps every comparison with an even integer exact: the product of ``4c 2^h``
+and a 126-bit ``g ~ 10^-k 2^(125 - floor(log2 10^-k))``, computed in 32-bit limbs (:func:`_rop`).
+The table of ``g`` is made with Python ints on first use. The four subnormals with ``c < 3``
+(``5e-324``, ``1e-323`` and their negatives) fall outside the method's precision bound and are
+formatted by ``repr`` (:func:`_fallback` of :func:`floats`).
+
+Text: CPython's ``repr`` writes the digits in fixed notation, at least one after the point
+(``1.0``, ``0.0001``, ``123.5``), when the decimal exponent ``e`` (of the leading digit) is in
+``[-4, 16)``, else as ``d.ddde+XX`` (two exponent digits at least, no point for one digit);
+``-0.0``, ``nan``, ``inf``, ``-inf``. A field is the slots sign, ``0.000`` prefix (``e < 0``), 18
+body slots (17 digits and the point) and 5 exponent slots; slots no number of the array uses are
+dropped.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+
+import numpy as np
+
+K_MIN, K_MAX = -324, 292
+"""``floor(log10 2^q)`` over the doubles' exponents ``q``: the rows of the ``g`` table."""
+C_MIN = 1 << 52
+"""The significand of a power of two (a normal double's implicit bit)."""
+M32, M63 = (1 << 32) - 1, (1 << 63) - 1
+ZERO, POINT, MINUS = 48, 46, 45
+"""The ASCII codes of ``0``, ``.`` and ``-``."""
+WIDTH = 29
+"""The slots of a field before unused ones are dropped: sign, 5 prefix, 18 body, 5 exponent."""
+POWERS = np.array([10 ** i for i in range(18)], dtype=np.uint64)
+"""``10^0`` to ``10^17``."""
+SPECIAL = {0x0000000000000000: b"0.0", 0x8000000000000000: b"-0.0", 0x7FF0000000000000: b"inf", 0xFFF0000000000000: b"-inf"}
+"""The texts of the zeros and infinities, by their bits (every other exponent-0x7FF pattern is a nan)."""
+
+
+def _flog10pow2(q: np.ndarray) -> np.ndarray:
+    """``floor(q log10 2)`` (exact for ``|q| < 5e6``)."""
+    return (q * 661_971_961_083) >> 41
+
+
+def _flog2pow10(e: int | np.ndarray) -> int | np.ndarray:
+    """``floor(e log2 10)`` (exact for ``|e| < 1e6``)."""
+    return (e * 913_124_641_741) >> 38
+
+
+@functools.cache
+def g_table() -> tuple[np.ndarray, np.ndarray]:
+    """``g = floor(10^-k 2^(125 - floor(log2 10^-k))) + 1`` (``2^125 <= g < 2^126``) for ``k`` from
+    :data:`K_MIN` to :data:`K_MAX`, as its high and low 63 bits, made with Python ints on first use."""
+    high, low = [], []
+    for k in range(K_MIN, K_MAX + 1):
+        shift = 125 - _flog2pow10(-k)
+        numerator, denominator = (10 ** -k, 1) if k <= 0 else (1, 10 ** k)
+        numerator, denominator = (numerator << shift, denominator) if shift >= 0 else (numerator, denominator << -shift)
+        g = numerator // denominator + 1
+        high.append(g >> 63)
+        low.append(g & M63)
+    return np.array(high, dtype=np.uint64), np.array(low, dtype=np.uint64)
+
+
+@functools.cache
+def digit_table() -> np.ndarray:
+    """The ASCII of ``0000`` to ``9999``, four bytes each as one little-endian ``uint32``."""
+    return np.frombuffer("".join(f"{i:04d}" for i in range(10_000)).encode(), dtype="<u4")
+
+
+def _mulhi(al: np.ndarray, ah: np.ndarray, bl: np.ndarray, bh: np.ndarray) -> np.ndarray:
+    """The high 64 bits of the 128-bit product of ``a = ah 2^32 + al`` and ``b = bh 2^32 + bl``."""
+    low, cross, other = al * bl, al * bh, ah * bl
+    middle = (low >> 32) + (cross & M32) + (other & M32)
+    return ah * bh + (cross >> 32) + (other >> 32) + (middle >> 32)
+
+
+def _rop(g: tuple[np.ndarray, ...], cp: np.ndarray) -> np.ndarray:
+    """``floor(g cp / 2^127)``, its low bit set when the rest is not zero (Schubfach's ``r_o'``);
+    ``g = (g1, g0, limbs of g1, limbs of g0)`` with ``g = g1 2^63 + g0``."""
+    g1, _, g1l, g1h, g0l, g0h = g
+    cl, ch = cp & M32, cp >> 32
+    z = ((g1 * cp) >> 1) + _mulhi(g0l, g0h, cl, ch)
+    return (_mulhi(g1l, g1h, cl, ch) + (z >> 63)) | (((z & M63) + M63) >> 63)
+
+
+def _decimal(bits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The shortest ``d 10^k`` in the rounding interval of each finite nonzero double of ``bits``
+    (magnitudes, sign bit clear; ``c >= 3``), nearest of the shortest, even at a tie."""
+    exponent = bits >> 52
+    fraction = bits & (C_MIN - 1)
+    subnormal = exponent == 0
+    c = fraction | ((~subnormal).astype(np.uint64) << 52)
+    q = exponent.astype(np.int64) - 1075 + subnormal
+    lopsided = (fraction == 0) & (exponent > 1)  # a power of two: the lower neighbour is half as far
+    k = (q * 661_971_961_083 - lopsided * 274_743_187_321) >> 41  # floor(log10 |R|)
+    h = (q + _flog2pow10(-k) + 2).astype(np.uint64)
+    high, low = g_table()
+    g1, g0 = high[k - K_MIN], low[k - K_MIN]
+    g = (g1, g0, g1 & M32, g1 >> 32, g0 & M32, g0 >> 32)
+    cb = c << 2
+    vb = _rop(g, cb << h)
+    vbl = _rop(g, (cb - 2 + lopsided) << h) + (c & 1)  # + 1: an odd c's interval is open
+    vbr = _rop(g, (cb + 2) << h) - (c & 1)
+    s = vb >> 2
+    sp10 = s // 10 * 10
+    upin, wpin = vbl <= sp10 << 2, (sp10 + 10) << 2 <= vbr
+    uin, win = vbl <= s << 2, (s + 1) << 2 <= vbr
+    nearer = (vb < 4 * s + 2) | ((vb == 4 * s + 2) & ((s & 1) == 0))
+    one = uin != win
+    low = (uin & one) | (nearer & ~one)
+    ten = upin != wpin
+    near = s + ~low  # without a multiple of 10^(k+1) in R
+    return near + (sp10 + np.uint64(10) * wpin - near) * ten, k
+
+
+def _digits(n: np.ndarray) -> np.ndarray:
+    """The ASCII of ``n`` (``uint64 < 10^20``), 20 digits with leading zeros, a row per digit: ``(20, N)`` ``uint8``."""
+    table = digit_table()
+    out = np.empty((len(n), 5), dtype="<u4")
+    for group in range(4, -1, -1):
+        rest = n // 10_000
+        out[:, group] = table[(n - rest * 10_000).astype(np.intp)]
+        n = rest
+    return np.ascontiguousarray(out.view(np.uint8).T)
+
+
+def floats(values: np.ndarray) -> np.ndarray:
+    """``repr`` of each of ``values`` (float64, 1-D) as a column of ``uint8`` slots, NUL-padded,
+    the slots no value uses dropped: ``(width, N)``."""
+    bits = np.ascontiguousarray(values, dtype=np.float64).view(np.uint64)
+    magnitude = bits & M63
+    odd = (magnitude >= 0x7FF0000000000000) | (magnitude < 3)  # nan, inf, zero, the two least subnormals
+    regular = ~odd
+    if not regular.all():
+        magnitude = np.where(regular, magnitude, 0x3FF0000000000000)  # 1.0 for now
+    d, k = _decimal(magnitude)
+    long = d >= 10 ** 16
+    digits, e = d * (10 - 9 * long.astype(np.uint64)), k + 15 + long  # 17 digits; d 10^k = d.ddd 10^e (a normal double's d has 16 or 17)
+    short = np.flatnonzero(d < 10 ** 15)  # a subnormal's
+    if len(short):
+        count = (d[short, None] >= POWERS[:17]).sum(1)
+        digits[short], e[short] = d[short] * POWERS[17 - count], k[short] + count - 1
+    field = _layout(bits >> 63 != 0, _digits(digits)[3:], e)
+    if not regular.all():
+        _fallback(field, bits, np.flatnonzero(odd))
+    return field[field.any(axis=1)]
+
+
+def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """The :data:`WIDTH` slots of each number (a column): its 17 digit characters ``chars`` (a row
+    per digit; ``d.dddd 10^e``), trailing zeros dropped, in fixed or exponent notation as ``repr``
+    places them. (Selections by arithmetic on masks: ``np.where`` is slower on ``uint8``.)"""
+    e = e.astype(np.int16)
+    zeros = chars[::-1] == ZERO
+    trailing = zeros[0].astype(np.int16)
+    for row in zeros[1:]:
+        row &= zeros[0]
+        zeros[0] = row
+        trailing += row
+    significant = 17 - trailing
+    scientific = (e < -4) | (e >= 16)
+    fixed = ~scientific & (e >= 0)
+    small = ~scientific & (e < 0)
+    point = 18 - 17 * scientific - (17 - e) * fixed  # the body slot of the point: e + 1 fixed, 1 scientific, 18 (none) small
+    kept = significant + (np.maximum(significant, e + 2) - significant) * fixed  # digits shown: a fixed integer's zeros and one after the point
+    slots = np.arange(18, dtype=np.int16)[:, None]
+    body = np.zeros((19, len(e)), dtype=np.uint8)  # row 0 is the digit before the body, none
+    body[1:18] = chars * (slots[:17] < kept)
+    dot = np.uint8(POINT) * ~(scientific & (significant == 1))
+    field = np.zeros((WIDTH, len(e)), dtype=np.uint8)
+    field[0] = np.uint8(MINUS) * negative
+    start = 5 + (e - 1) * small  # the first slot of 0.000 (5: none)
+    field[1:6] = (slots[:5] >= start) * (np.uint8(ZERO) - np.uint8(ZERO - POINT) * (slots[:5] == start + 1))
+    before, at = slots < point, slots == point
+    field[6:24] = body[1:] * before + dot * at + body[:18] * ~(before | at)
+    rows = np.flatnonzero(scientific)
+    if len(rows):
+        power = e[rows]
+        size = np.abs(power)
+        field[24, rows] = ord("e")
+        field[25, rows] = np.where(power < 0, MINUS, ord("+"))
+        field[26, rows] = np.where(size >= 100, ZERO + size // 100, 0)
+        field[27, rows] = ZERO + size // 10 % 10
+        field[28, rows] = ZERO + size % 10
+    return field
+
+
+def _fallback(field: np.ndarray, bits: np.ndarray, rows: np.ndarray) -> None:
+    """Write the texts of the zeros, infinities, nans and the subnormals ``5e-324``, ``1e-323``
+    (and negatives) in the columns ``rows`` of ``field``: their own texts, the subnormals' by ``repr``."""
+    texts = [SPECIAL.get(b, b"nan" if b & 0x7FF0000000000000 == 0x7FF0000000000000 else repr(v).encode())
+             for b, v in zip(bits[rows].tolist(), bits[rows].view(np.float64).tolist())]
+    field[:, rows] = 0
+    field[: max(map(len, texts)), rows] = np.array(texts, dtype=bytes).view(np.uint8).reshape(len(rows), -1).T
+
+
+INTEGER = re.compile(r"%(0?)(\d*)d")
+"""A ``%d`` or ``%0Nd`` conversion: what :func:`integers` formats."""
+
+
+def integers(values: np.ndarray, spec: str = "%d") -> np.ndarray:
+    """``spec % v`` (``%d`` or ``%0Nd``) of each of ``values`` (whole, ``>= 0``; int64, 1-D) as a
+    column of ``uint8`` slots, NUL-padded: ``(width, N)``."""
+    match = INTEGER.fullmatch(spec)
+    if match is None or match[2] and not match[1]:
+        raise ValueError(f"integers formats %d and %0Nd, not {spec}")
+    least = int(match[2] or 1)
+    numbers = np.asarray(values, dtype=np.int64)
+    if numbers.size and numbers.min() < 0:
+        raise ValueError("integers formats whole numbers >= 0")
+    width = max(least, len(str(int(numbers.max()))) if numbers.size else 1)
+    if width > 19:
+        raise ValueError(f"at most 19 digits, not {width}")
+    digits = _digits(numbers.astype(np.uint64))[20 - width:]
+    size = (numbers >= POWERS[1:width, None].astype(np.int64)).sum(axis=0) + 1
+    return np.where(np.arange(width)[:, None] < width - np.maximum(size, least), 0, digits).astype(np.uint8)
