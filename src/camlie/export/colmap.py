@@ -42,7 +42,7 @@ from camlie import formats
 from camlie.errors import CamlieWarning, InputError, option
 from camlie.export import Options, mark
 from camlie.export.intrinsics import focal_varies, name_pattern, render_size, vertical_fovs
-from camlie.export.text import filled, interleaved, numbered, texts
+from camlie.export.text import Rows, numbered, slices
 from camlie.path import ContinuousQuaternions, PathFrames
 from camlie.pinhole import focal_lengths
 
@@ -88,25 +88,29 @@ def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
         frames = options.side(FRAMES)
         _file(frames, "Frame list with one line of data per frame:\n#   FRAME_ID, RIG_ID, RIG_FROM_WORLD[QW, QX, QY, QZ, TX, TY, TZ], "
               f"NUM_DATA_IDS, DATA_IDS[] as (SENSOR_TYPE, SENSOR_ID, DATA_ID)\n# Number of frames: {n}", "")
-    name = name_pattern(n)
+    images = Rows(f"%d %r %r %r %r %r %r %r %d {name_pattern(n)}\n\n")  # IMAGE_ID, the pose, CAMERA_ID, the frame
+    frame_rows = Rows("%d %d %r %r %r %r %r %r %r 1 CAMERA %d %d\n")
+    camera_rows = Rows(f"%d PINHOLE {width} {height} %r %r {width / 2.0!r} {height / 2.0!r}\n")
+    rig_rows = Rows("%d 1 CAMERA %d\n")
     quaternions = ContinuousQuaternions()
     for begin, chunk in numbered(cv, options.chunk):
         count, stop = len(chunk), begin + len(chunk)
         x, y, z, w = quaternions(chunk).T  # camera-to-world; world-to-camera is the conjugate
         t = -np.einsum("nji,nj->ni", chunk.rotations, chunk.positions)  # -R^T C
-        poses = np.hstack([np.stack([w, -x, -y, -z], -1), t]) + 0.0  # -0.0 prints as 0.0
-        pose = texts("%r %r %r %r %r %r %r", poses)  # each pose formatted once, for both files
-        image = list(range(begin + 1, stop + 1))
-        camera = image if varying else [1] * count
-        stream.write(filled(f"%d %s %d {name}\n\n", interleaved(image, pose, camera, range(begin, stop)), count).encode())
-        if frames is not None:
-            frames.write(filled("%d %d %s 1 CAMERA %d %d\n", interleaved(image, camera, pose, camera, image), count).encode())
+        image = np.arange(begin + 1, stop + 1, dtype=float)
+        camera = image if varying else np.ones(count)
+        block = np.column_stack([image, w, -x, -y, -z, t, camera, image - 1]) + 0.0  # -0.0 prints as 0.0
+        for part in slices(block):
+            fields = images.fields(part)  # each pose formatted once, for both files
+            stream.write(images.joined(fields, len(part)))
+            if frames is not None:
+                number, pose, cam = fields[0], fields[1:8], fields[8]
+                frames.write(frame_rows.joined([number, cam, *pose, cam, number], len(part)))
         if cameras is not None and rigs is not None and (varying or begin == 0):
-            ids = camera if varying else [1]
-            focal = texts("%r", focal_lengths(vertical_fovs(chunk), height).reshape(-1, 1)[: len(ids)])
-            cameras.write(filled(f"%d PINHOLE {width} {height} %s %s {width / 2.0!r} {height / 2.0!r}\n",
-                                 interleaved(ids, focal, focal), len(ids)).encode())
-            rigs.write(filled("%d 1 CAMERA %d\n", interleaved(ids, ids), len(ids)).encode())
+            ids = camera if varying else camera[:1]
+            focal = focal_lengths(vertical_fovs(chunk), height)[: len(ids)]
+            camera_rows.write(cameras, np.column_stack([ids, focal, focal]))
+            rig_rows.write(rigs, np.column_stack([ids, ids]))
         options.advance(count)
 
 

@@ -3,101 +3,133 @@ chunks of a path with the number of each one's first frame; and the header comme
 path's camera axes.
 
 Every float is written as its shortest round-trip repr (``%r``, what ``repr(float)`` and
-``json.dumps`` give): the shortest text that reads back to the same double. A chunk's text is made
-by one ``%`` operation (:func:`filled`): a row template repeated for every row of the chunk, filled
-with the chunk's numbers flattened row after row, so each number is formatted by the same C code
-as ``repr`` without a Python call, a tuple or a string per row. :class:`Rows` also formats each
+``json.dumps`` give): the shortest text that reads back to the same double. :class:`Rows` makes a
+chunk's text in numpy, without a Python object per number: each column's texts as fixed-width
+``uint8`` slots (:mod:`camlie.export.shortest`, NUL-padded), the row template's literal text
+between them, all rows in one array whose NUL bytes one ``bytes.translate`` drops. It formats each
 number only once: a column that holds one value in the whole chunk (the ``0 0 0 1`` row of a pose,
-a constant fov) goes into the chunk's template as text, and a column equal to another (a JSON
-frame's ``position`` and its pose's last column) reuses that one's text. The text is the same as
-formatting every field. A chunk is formatted :data:`SLICE` rows at a time, which bounds the memory
-its text and its Python numbers take.
+a constant fov) goes in as text, and a column equal to another (a JSON frame's ``position`` and
+its pose's last column) reuses that one's slots. The text is the same as formatting every row
+with ``row % tuple(r)``. A chunk is formatted :data:`SLICE` rows at a time, which bounds the
+memory its slots take.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterator, Sequence
-from typing import BinaryIO
+from collections.abc import Callable, Iterator
+from typing import BinaryIO, Union
 
 import numpy as np
 
 from camlie._version import __version__
 from camlie.path import CameraPath, PathFrames
 
-
-def filled(row: str, values: Sequence[object], count: int, separator: str = "") -> str:
-    """``count`` copies of the ``%`` template ``row``, joined by ``separator``, filled with
-    ``values`` (``count`` times the fields of ``row``, row after row) in one ``%`` operation."""
-    return separator.join([row] * count) % tuple(values)
-
-
-def interleaved(*columns: Sequence[object]) -> list[object]:
-    """The items of equally long ``columns`` row after row (``columns[0][0], columns[1][0], ...,
-    columns[0][1], ...``), for :func:`filled` rows that mix numbers and text."""
-    width = len(columns)
-    items: list[object] = [None] * (width * len(columns[0]))
-    for j, column in enumerate(columns):
-        items[j::width] = column
-    return items
-
-
 SLICE = 5_000
-"""Rows formatted at a time by :meth:`Rows.write`."""
+"""Rows formatted at a time by :meth:`Rows.write` (and :func:`slices`)."""
 
 FIELD = re.compile(r"%%|%[-#0 +]*\d*(?:\.\d+)?[a-zA-Z]")
 """A ``%`` conversion of a row template (or ``%%``, a literal percent sign)."""
+
+Field = Union[bytes, np.ndarray]
+"""A column's text in a chunk: the one text of a constant column, or slots ``(width, N)`` ``uint8``
+(NUL-padded, one column of slots a row)."""
+
+
+def slices(block: np.ndarray) -> Iterator[np.ndarray]:
+    """``block`` :data:`SLICE` rows at a time."""
+    for lo in range(0, len(block), SLICE):
+        yield block[lo:lo + SLICE]
 
 
 class Rows:
     """The rows of a ``%`` template ``row`` whose fields each take one number of a row of a block,
     in order, joined by ``separator``: the text of a chunk's ``(N, fields)`` block is
-    ``separator.join(row % tuple(r) for r in block)``, made with :func:`filled` from the columns
-    that vary in the block, each ``%r`` column formatted once even where it repeats."""
+    ``separator.join(row % tuple(r) for r in block)``, each column formatted once even where it
+    repeats (:meth:`fields`) and the rows assembled in one array (:meth:`joined`)."""
 
     def __init__(self, row: str, separator: str = "") -> None:
+        if "\0" in row + separator:
+            raise ValueError("a row template without NUL characters (the padding of its fields)")
         parts = FIELD.split(row)
         specs = FIELD.findall(row)
         self.literals = [parts[0]]
         self.specs: list[str] = []
         for spec, text in zip(specs, parts[1:]):
             if spec == "%%":
-                self.literals[-1] += "%%" + text
+                self.literals[-1] += "%" + text
             else:
                 self.specs.append(spec)
                 self.literals.append(text)
         self.separator = separator
 
     def write(self, stream: BinaryIO, block: np.ndarray, after: bool = False) -> None:
-        """Write the rows of ``block`` to ``stream``, :data:`SLICE` rows at a time (so the text and
-        the Python numbers held at once stay small), after a ``separator`` if ``after`` (rows
-        written before, as a JSON array's previous items)."""
-        for lo in range(0, len(block), SLICE):
-            stream.write(((self.separator if after or lo else "") + self.text(block[lo:lo + SLICE])).encode())
+        """Write the rows of ``block`` to ``stream``, :data:`SLICE` rows at a time (so the slots held
+        at once stay small), after a ``separator`` if ``after`` (rows written before, as a JSON
+        array's previous items)."""
+        for i, part in enumerate(slices(block)):
+            stream.write((self.separator.encode() if after or i else b"") + self.chunk(part))
 
     def text(self, block: np.ndarray) -> str:
         """The rows of ``block`` ``(N, fields)``, a float per field (``%d`` fields take whole numbers)."""
+        return self.chunk(block).decode()
+
+    def chunk(self, block: np.ndarray) -> bytes:
+        """:meth:`text` as bytes."""
+        return self.joined(self.fields(block), len(block))
+
+    def fields(self, block: np.ndarray) -> list[Field]:
+        """The text of each column of ``block`` ``(N, fields)``: a constant column's as its text, the
+        others as slots; ``%r`` columns formatted in one :func:`~camlie.export.shortest.floats`."""
+        from camlie.export import shortest
+
         block = np.ascontiguousarray(block, dtype=float)
         count, width = block.shape
         if width != len(self.specs):
             raise ValueError(f"a row of {len(self.specs)} fields, not {width}")
         if not count:
-            return ""
+            return [b""] * width
         bits = block.view(np.int64)
         constant = bits[0] == bits[-1]  # bit for bit (-0.0 is not 0.0): the candidates, then all their rows
         constant[constant] = np.all(bits[:, constant] == bits[0, constant], axis=0)
         head = block[0].tolist()
-        shown = [self.specs[j] % head[j] if constant[j] else "" for j in range(width)]  # the text of a constant field
+        fields: list[Field | None] = [(self.specs[j] % head[j]).encode() if constant[j] else None for j in range(width)]
         varying = np.flatnonzero(~constant).tolist()
-        copies = self._copies(bits, [j for j in varying if self.specs[j] == "%r"])
-        texts = {j: list(map(repr, block[:, j].tolist())) for j in sorted(set(copies.values()))}
-        texts.update({j: texts[i] for j, i in copies.items()})  # a copy takes its first equal column's text
-        numbers = (block if len(varying) == width else block[:, varying]).ravel().tolist()
-        for k, j in enumerate(varying):
-            if j in texts:
-                numbers[k::len(varying)] = texts[j]
-        row = self._row(shown, {j: "%s" if j in texts else self.specs[j] for j in varying})
-        return filled(row, numbers, count, self.separator)
+        copies = {j: i for j, i in self._copies(bits, varying).items() if self.specs[i] == self.specs[j]}
+        own = [j for j in varying if j not in copies]
+        floats = [j for j in own if self.specs[j] == "%r"]
+        if floats:
+            slots = shortest.floats(block[:, floats].T.ravel()).reshape(-1, len(floats), count)
+            for i, j in enumerate(floats):
+                fields[j] = slots[:, i]
+        for j in own:
+            if fields[j] is None:
+                fields[j] = _other(self.specs[j], block[:, j])
+        for j, i in copies.items():
+            fields[j] = fields[i]  # a copy takes its first equal column's text
+        return [field if field is not None else b"" for field in fields]
+
+    def joined(self, fields: list[Field], count: int) -> bytes:
+        """The ``count`` rows of the template with ``fields`` (by column, as :meth:`fields` gives
+        them) between its literal texts, joined by the separator."""
+        if not count:
+            return b""
+        parts: list[Field] = []
+        literal = self.literals[0].encode()
+        for field, text in zip(fields, self.literals[1:]):
+            if isinstance(field, bytes):
+                literal += field + text.encode()
+            else:
+                parts += [literal, field]
+                literal = text.encode()
+        parts.append(literal + self.separator.encode())
+        rows = np.empty((sum(len(part) for part in parts), count), dtype=np.uint8)
+        at = 0
+        for part in parts:
+            rows[at:at + len(part)] = np.frombuffer(part, dtype=np.uint8)[:, None] if isinstance(part, bytes) else part
+            at += len(part)
+        text = rows.T.tobytes().translate(None, b"\0")
+        return text[: len(text) - len(self.separator.encode())]
 
     @staticmethod
     def _copies(bits: np.ndarray, columns: list[int]) -> dict[int, int]:
@@ -111,18 +143,16 @@ class Rows:
         _, index, inverse = np.unique(keys, return_index=True, return_inverse=True)
         return {j: columns[i] for j, i in zip(columns, index[inverse.ravel()].tolist()) if columns[i] != j}
 
-    def _row(self, shown: list[str], fields: dict[int, str]) -> str:
-        """The row template with ``fields`` (by column) as conversions and the other columns as their ``shown`` text."""
-        row = self.literals[0]
-        for j, text in enumerate(self.literals[1:]):
-            row += (fields[j] if j in fields else shown[j].replace("%", "%%")) + text
-        return row
 
+def _other(spec: str, column: np.ndarray) -> np.ndarray:
+    """The slots of a column of a conversion other than ``%r``: ``%d`` and ``%0Nd`` of whole numbers
+    ``>= 0`` in numpy (:func:`~camlie.export.shortest.integers`), any other by ``%`` itself."""
+    from camlie.export import shortest
 
-def texts(row: str, block: np.ndarray) -> list[str]:
-    """The :class:`Rows` of ``block`` as separate strings (``row`` holds no newline): numbers
-    formatted once for text that two files share."""
-    return Rows(row, "\n").text(block).split("\n") if len(block) else []
+    if shortest.INTEGER.fullmatch(spec) and np.all(np.isfinite(column)) and column.min() > -1:
+        return shortest.integers(column.astype(np.int64), spec)
+    texts = np.array([(spec % value).encode() for value in column.tolist()], dtype=bytes)
+    return np.ascontiguousarray(texts.view(np.uint8).reshape(len(texts), -1).T)
 
 
 def write_rows(
