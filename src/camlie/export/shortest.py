@@ -41,6 +41,8 @@ C_MIN = 1 << 52
 M32, M63 = (1 << 32) - 1, (1 << 63) - 1
 ZERO, POINT, MINUS = 48, 46, 45
 """The ASCII codes of ``0``, ``.`` and ``-``."""
+PIECE = 16_384
+"""Numbers formatted at a time: the temporaries (a dozen arrays of them) stay in the cache."""
 WIDTH = 29
 """The slots of a field before unused ones are dropped: sign, 5 prefix, 18 body, 5 exponent."""
 POWERS = np.array([10 ** i for i in range(18)], dtype=np.uint64)
@@ -139,8 +141,16 @@ def _digits(n: np.ndarray) -> np.ndarray:
 
 def floats(values: np.ndarray) -> np.ndarray:
     """``repr`` of each of ``values`` (float64, 1-D) as a column of ``uint8`` slots, NUL-padded,
-    the slots no value uses dropped: ``(width, N)``."""
-    bits = np.ascontiguousarray(values, dtype=np.float64).view(np.uint64)
+    the slots no value uses dropped: ``(width, N)``. Made :data:`PIECE` values at a time."""
+    values = np.ascontiguousarray(values, dtype=np.float64)
+    field = np.empty((WIDTH, len(values)), dtype=np.uint8)
+    for lo in range(0, len(values), PIECE):
+        _floats(values[lo:lo + PIECE].view(np.uint64), field[:, lo:lo + PIECE])
+    return field[field.any(axis=1)]
+
+
+def _floats(bits: np.ndarray, field: np.ndarray) -> None:
+    """The slots of the doubles of ``bits`` into ``field`` (:data:`WIDTH`, N)."""
     magnitude = bits & M63
     odd = (magnitude >= 0x7FF0000000000000) | (magnitude < 3)  # nan, inf, zero, the two least subnormals
     regular = ~odd
@@ -153,14 +163,13 @@ def floats(values: np.ndarray) -> np.ndarray:
     if len(short):
         count = (d[short, None] >= POWERS[:17]).sum(1)
         digits[short], e[short] = d[short] * POWERS[17 - count], k[short] + count - 1
-    field = _layout(bits >> 63 != 0, _digits(digits)[3:], e)
+    _layout(bits >> 63 != 0, _digits(digits)[3:], e, field)
     if not regular.all():
         _fallback(field, bits, np.flatnonzero(odd))
-    return field[field.any(axis=1)]
 
 
-def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """The :data:`WIDTH` slots of each number (a column): its 17 digit characters ``chars`` (a row
+def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray, field: np.ndarray) -> None:
+    """The :data:`WIDTH` slots of each number (a column of ``field``): its 17 digit characters ``chars`` (a row
     per digit; ``d.dddd 10^e``), trailing zeros dropped, in fixed or exponent notation as ``repr``
     places them. (Selections by arithmetic on masks: ``np.where`` is slower on ``uint8``.)"""
     e = e.astype(np.int16)
@@ -180,12 +189,12 @@ def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray) -> np.ndarra
     body = np.zeros((19, len(e)), dtype=np.uint8)  # row 0 is the digit before the body, none
     body[1:18] = chars * (slots[:17] < kept)
     dot = np.uint8(POINT) * ~(scientific & (significant == 1))
-    field = np.zeros((WIDTH, len(e)), dtype=np.uint8)
     field[0] = np.uint8(MINUS) * negative
     start = 5 + (e - 1) * small  # the first slot of 0.000 (5: none)
     field[1:6] = (slots[:5] >= start) * (np.uint8(ZERO) - np.uint8(ZERO - POINT) * (slots[:5] == start + 1))
     before, at = slots < point, slots == point
     field[6:24] = body[1:] * before + dot * at + body[:18] * ~(before | at)
+    field[24:] = 0
     rows = np.flatnonzero(scientific)
     if len(rows):
         power = e[rows]
@@ -195,7 +204,6 @@ def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray) -> np.ndarra
         field[26, rows] = np.where(size >= 100, ZERO + size // 100, 0)
         field[27, rows] = ZERO + size // 10 % 10
         field[28, rows] = ZERO + size % 10
-    return field
 
 
 def _fallback(field: np.ndarray, bits: np.ndarray, rows: np.ndarray) -> None:

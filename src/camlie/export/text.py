@@ -28,6 +28,9 @@ from camlie.path import CameraPath, PathFrames
 SLICE = 5_000
 """Rows formatted at a time by :meth:`Rows.write` (and :func:`slices`)."""
 
+ASSEMBLED = 1 << 19
+"""Bytes of rows (padding included) assembled at a time by :meth:`Rows.joined`."""
+
 FIELD = re.compile(r"%%|%[-#0 +]*\d*(?:\.\d+)?[a-zA-Z]")
 """A ``%`` conversion of a row template (or ``%%``, a literal percent sign)."""
 
@@ -123,25 +126,33 @@ class Rows:
                 parts += [literal, field]
                 literal = text.encode()
         parts.append(literal + self.separator.encode())
-        rows = np.empty((sum(len(part) for part in parts), count), dtype=np.uint8)
-        at = 0
-        for part in parts:
-            rows[at:at + len(part)] = np.frombuffer(part, dtype=np.uint8)[:, None] if isinstance(part, bytes) else part
-            at += len(part)
-        text = rows.T.tobytes().translate(None, b"\0")
+        width = sum(len(part) for part in parts)
+        step = max(1, ASSEMBLED // width)
+        texts = []
+        for lo in range(0, count, step):  # a cache-sized block of rows at a time (its transpose is the cost)
+            rows = np.empty((width, min(step, count - lo)), dtype=np.uint8)
+            at = 0
+            for part in parts:
+                rows[at:at + len(part)] = np.frombuffer(part, dtype=np.uint8)[:, None] if isinstance(part, bytes) else part[:, lo:lo + step]
+                at += len(part)
+            texts.append(rows.T.tobytes().translate(None, b"\0"))
+        text = b"".join(texts)
         return text[: len(text) - len(self.separator.encode())]
 
     @staticmethod
     def _copies(bits: np.ndarray, columns: list[int]) -> dict[int, int]:
         """Each of ``columns`` of ``bits`` ``(N, M)`` equal bit for bit to an earlier one of them: that
         earlier column's index (the first equal one)."""
-        ends = [(bits[0, j], bits[-1, j]) for j in columns]  # columns that differ there differ
-        if len(set(ends)) == len(ends):
-            return {}
-        keys = np.ascontiguousarray(bits[:, columns].T)
-        keys = keys.view(np.dtype((np.void, keys.shape[1] * keys.itemsize))).ravel()
-        _, index, inverse = np.unique(keys, return_index=True, return_inverse=True)
-        return {j: columns[i] for j, i in zip(columns, index[inverse.ravel()].tolist()) if columns[i] != j}
+        first: dict[tuple[int, int], list[int]] = {}  # columns that differ at the ends differ
+        copies = {}
+        for j in columns:
+            same = first.setdefault((int(bits[0, j]), int(bits[-1, j])), [])
+            equal = next((i for i in same if np.array_equal(bits[:, i], bits[:, j])), None)
+            if equal is None:
+                same.append(j)
+            else:
+                copies[j] = equal
+        return copies
 
 
 def _other(spec: str, column: np.ndarray) -> np.ndarray:
