@@ -58,6 +58,7 @@ LAYER_OF = {
     "camlie.gltf": "io",  # glTF 2.0's numbers and reading an asset: shared by the glTF reader and the writers' scene=
     "camlie.readers": "io",
     "camlie.export": "io",
+    "camlie.export.shortest": "io",  # repr's text of float64 arrays (and %d's) in numpy, for the text writers
     "camlie.resample": "io",  # the times a path is evaluated at when asked for (--at-times): lists, columns, trajectories
     "camlie.steps": "analysis",  # a dense path's checked poses and frame steps, shared by metrics and jumps
     "camlie.metrics": "analysis",

@@ -96,6 +96,15 @@ def test_rows_whole_number_fields_and_literal_percent():
         rows.text(block[:, :3])
 
 
+def test_rows_other_conversions_are_percent_formatting():
+    """Conversions other than ``%r``, and ``%d`` of a negative number, are formatted by ``%`` itself."""
+    block = np.array([[-3.0, 2.5, 7.0, 0.1, 1.0], [12.0, -0.25, 8.0, 1e-7, 2.0], [5.0, 1e20, 9.0, 3.0, 3.0]])
+    row = "%d %.3f %5d %r %03d\n"
+    assert Rows(row).text(block) == "".join(row % tuple(r) for r in block.tolist())
+    with pytest.raises(ValueError, match="NUL"):
+        Rows("%r\0")
+
+
 # --- each writer: a path of adversarial numbers ------------------------------------------------
 
 N = 8

@@ -17,7 +17,7 @@ them tell which, and that one is the shortest; else the shortest are ``s = floor
 and a 126-bit ``g ~ 10^-k 2^(125 - floor(log2 10^-k))``, computed in 32-bit limbs (:func:`_rop`).
 The table of ``g`` is made with Python ints on first use. The four subnormals with ``c < 3``
 (``5e-324``, ``1e-323`` and their negatives) fall outside the method's precision bound and are
-formatted by ``repr`` (:func:`_fallback` of :func:`floats`).
+formatted by ``repr`` (:func:`odd` tells them, with nan, inf and zero).
 
 Text: CPython's ``repr`` writes the digits in fixed notation, at least one after the point
 (``1.0``, ``0.0001``, ``123.5``), when the decimal exponent ``e`` (of the leading digit) is in
@@ -45,8 +45,8 @@ PIECE = 16_384
 """Numbers formatted at a time: the temporaries (a dozen arrays of them) stay in the cache."""
 WIDTH = 29
 """The slots of a field before unused ones are dropped: sign, 5 prefix, 18 body, 5 exponent."""
-POWERS = np.array([10 ** i for i in range(18)], dtype=np.uint64)
-"""``10^0`` to ``10^17``."""
+POWERS = np.array([10 ** i for i in range(20)], dtype=np.uint64)
+"""``10^0`` to ``10^19``."""
 SPECIAL = {0x0000000000000000: b"0.0", 0x8000000000000000: b"-0.0", 0x7FF0000000000000: b"inf", 0xFFF0000000000000: b"-inf"}
 """The texts of the zeros and infinities, by their bits (every other exponent-0x7FF pattern is a nan)."""
 
@@ -152,10 +152,9 @@ def floats(values: np.ndarray) -> np.ndarray:
 def _floats(bits: np.ndarray, field: np.ndarray) -> None:
     """The slots of the doubles of ``bits`` into ``field`` (:data:`WIDTH`, N)."""
     magnitude = bits & M63
-    odd = (magnitude >= 0x7FF0000000000000) | (magnitude < 3)  # nan, inf, zero, the two least subnormals
-    regular = ~odd
-    if not regular.all():
-        magnitude = np.where(regular, magnitude, 0x3FF0000000000000)  # 1.0 for now
+    irregular = odd(bits)
+    if irregular.any():
+        magnitude = np.where(irregular, 0x3FF0000000000000, magnitude)  # 1.0 for now
     d, k = _decimal(magnitude)
     long = d >= 10 ** 16
     digits, e = d * (10 - 9 * long.astype(np.uint64)), k + 15 + long  # 17 digits; d 10^k = d.ddd 10^e (a normal double's d has 16 or 17)
@@ -164,8 +163,15 @@ def _floats(bits: np.ndarray, field: np.ndarray) -> None:
         count = (d[short, None] >= POWERS[:17]).sum(1)
         digits[short], e[short] = d[short] * POWERS[17 - count], k[short] + count - 1
     _layout(bits >> 63 != 0, _digits(digits)[3:], e, field)
-    if not regular.all():
-        _fallback(field, bits, np.flatnonzero(odd))
+    if irregular.any():
+        _fallback(field, bits, np.flatnonzero(irregular))
+
+
+def odd(bits: np.ndarray) -> np.ndarray:
+    """Which doubles of ``bits`` (``uint64``) :func:`floats` writes by their own texts, not by
+    Schubfach: nan, inf, zero, and the subnormals ``c < 3`` (the method's bound)."""
+    magnitude = bits & M63
+    return (magnitude >= 0x7FF0000000000000) | (magnitude < 3)
 
 
 def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray, field: np.ndarray) -> None:
@@ -215,7 +221,7 @@ def _fallback(field: np.ndarray, bits: np.ndarray, rows: np.ndarray) -> None:
     field[: max(map(len, texts)), rows] = np.array(texts, dtype=bytes).view(np.uint8).reshape(len(rows), -1).T
 
 
-INTEGER = re.compile(r"%(0?)(\d*)d")
+INTEGER = re.compile(r"%(?:0(\d+))?d")
 """A ``%d`` or ``%0Nd`` conversion: what :func:`integers` formats."""
 
 
@@ -223,9 +229,9 @@ def integers(values: np.ndarray, spec: str = "%d") -> np.ndarray:
     """``spec % v`` (``%d`` or ``%0Nd``) of each of ``values`` (whole, ``>= 0``; int64, 1-D) as a
     column of ``uint8`` slots, NUL-padded: ``(width, N)``."""
     match = INTEGER.fullmatch(spec)
-    if match is None or match[2] and not match[1]:
+    if match is None:
         raise ValueError(f"integers formats %d and %0Nd, not {spec}")
-    least = int(match[2] or 1)
+    least = int(match[1] or 1)
     numbers = np.asarray(values, dtype=np.int64)
     if numbers.size and numbers.min() < 0:
         raise ValueError("integers formats whole numbers >= 0")
@@ -233,5 +239,5 @@ def integers(values: np.ndarray, spec: str = "%d") -> np.ndarray:
     if width > 19:
         raise ValueError(f"at most 19 digits, not {width}")
     digits = _digits(numbers.astype(np.uint64))[20 - width:]
-    size = (numbers >= POWERS[1:width, None].astype(np.int64)).sum(axis=0) + 1
+    size = (numbers.astype(np.uint64) >= POWERS[1:width, None]).sum(axis=0) + 1
     return np.where(np.arange(width)[:, None] < width - np.maximum(size, least), 0, digits).astype(np.uint8)
