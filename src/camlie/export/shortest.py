@@ -191,15 +191,20 @@ def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray, field: np.nd
     small = ~scientific & (e < 0)
     point = 18 - 17 * scientific - (17 - e) * fixed  # the body slot of the point: e + 1 fixed, 1 scientific, 18 (none) small
     kept = significant + (np.maximum(significant, e + 2) - significant) * fixed  # digits shown: a fixed integer's zeros and one after the point
-    slots = np.arange(18, dtype=np.int16)[:, None]
-    body = np.zeros((19, len(e)), dtype=np.uint8)  # row 0 is the digit before the body, none
-    body[1:18] = chars * (slots[:17] < kept)
-    dot = np.uint8(POINT) * ~(scientific & (significant == 1))
+    slots = np.arange(18, dtype=np.int8)[:, None]
+    body = np.empty((19, len(e)), dtype=np.uint8)  # the digits shown; rows 0 and 18 the none before and after them
+    body[0] = body[18] = 0
+    np.multiply(chars, slots[:17] < kept.astype(np.int8), out=body[1:18])
     field[0] = np.uint8(MINUS) * negative
-    start = 5 + (e - 1) * small  # the first slot of 0.000 (5: none)
+    start = (5 + (e - 1) * small).astype(np.int8)  # the first slot of 0.000 (5: none)
     field[1:6] = (slots[:5] >= start) * (np.uint8(ZERO) - np.uint8(ZERO - POINT) * (slots[:5] == start + 1))
-    before, at = slots < point, slots == point
-    field[6:24] = body[1:] * before + dot * at + body[:18] * ~(before | at)
+    point = point.astype(np.int8)
+    shown = field[6:24]  # digit j before the point, digit j - 1 after it
+    np.subtract(body[1:], body[:18], out=shown)
+    shown *= slots < point
+    shown += body[:18]
+    dot = np.uint8(POINT) * ~(scientific & (significant == 1))
+    shown += (dot - body[:18]) * (slots == point)  # the point (or none) in place of digit j - 1
     field[24:] = 0
     rows = np.flatnonzero(scientific)
     if len(rows):
