@@ -89,13 +89,21 @@ def _mulhi(al: np.ndarray, ah: np.ndarray, bl: np.ndarray, bh: np.ndarray) -> np
     return ah * bh + (cross >> 32) + (other >> 32) + (middle >> 32)
 
 
-def _rop(g: tuple[np.ndarray, ...], cp: np.ndarray) -> np.ndarray:
-    """``floor(g cp / 2^127)``, its low bit set when the rest is not zero (Schubfach's ``r_o'``);
-    ``g = (g1, g0, limbs of g1, limbs of g0)`` with ``g = g1 2^63 + g0``."""
-    g1, _, g1l, g1h, g0l, g0h = g
-    cl, ch = cp & M32, cp >> 32
-    z = ((g1 * cp) >> 1) + _mulhi(g0l, g0h, cl, ch)
-    return (_mulhi(g1l, g1h, cl, ch) + (z >> 63)) | (((z & M63) + M63) >> 63)
+def _rounded(y1: np.ndarray, y0: np.ndarray, x1: np.ndarray) -> np.ndarray:
+    """Schubfach's ``r_o'``: ``floor(g cp / 2^127)``, its low bit set when the rest is not zero, from
+    the 128-bit products ``g1 cp = y1 2^64 + y0`` and the high half ``x1`` of ``g0 cp`` (``g = g1 2^63 + g0``)."""
+    z = (y0 >> 1) + x1
+    return (y1 + (z >> 63)) | (((z & M63) + M63) >> 63)
+
+
+def _moved(high: np.ndarray, low: np.ndarray, g: np.ndarray, shift: np.ndarray, sign: int) -> tuple[np.ndarray, np.ndarray]:
+    """The 128-bit ``high 2^64 + low`` plus (``sign`` 1) or minus (-1) ``g 2^shift`` (``0 < shift < 64``)."""
+    up, down = g >> (64 - shift), g << shift
+    if sign > 0:
+        moved = low + down
+        return high + up + (moved < low), moved
+    moved = low - down
+    return high - up - (moved > low), moved
 
 
 def _decimal(bits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -111,11 +119,16 @@ def _decimal(bits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     h = (q + _flog2pow10(-k) + 2).astype(np.uint64)
     high, low = g_table()
     g1, g0 = high[k - K_MIN], low[k - K_MIN]
-    g = (g1, g0, g1 & M32, g1 >> 32, g0 & M32, g0 >> 32)
-    cb = c << 2
-    vb = _rop(g, cb << h)
-    vbl = _rop(g, (cb - 2 + lopsided) << h) + (c & 1)  # + 1: an odd c's interval is open
-    vbr = _rop(g, (cb + 2) << h) - (c & 1)
+    cp = c << (h + 2)  # 4 c 2^h, the middle of the interval; its ends 4 c 2^h -+ 2^(h+1) (2^h below a power of two)
+    cl, ch = cp & M32, cp >> 32
+    y1, y0 = _mulhi(g1 & M32, g1 >> 32, cl, ch), g1 * cp
+    x1, x0 = _mulhi(g0 & M32, g0 >> 32, cl, ch), g0 * cp
+    vb = _rounded(y1, y0, x1)
+    ends = []
+    for shift, sign in ((h + 1 - lopsided, -1), (h + 1, 1)):  # g cp -+ g 2^shift, exactly
+        (y1e, y0e), (x1e, _) = _moved(y1, y0, g1, shift, sign), _moved(x1, x0, g0, shift, sign)
+        ends.append(_rounded(y1e, y0e, x1e))
+    vbl, vbr = ends[0] + (c & 1), ends[1] - (c & 1)  # an odd c's interval is open
     s = vb >> 2
     sp10 = s // 10 * 10
     upin, wpin = vbl <= sp10 << 2, (sp10 + 10) << 2 <= vbr
