@@ -131,8 +131,8 @@ def test_the_module_is_imported_and_its_table_made_only_by_text_writers(tmp_path
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert out.splitlines()[-1] == "imported: False False True 1"
-    code = "import camlie.export.shortest as s; print(s.g_table.cache_info().currsize, s.digit_table.cache_info().currsize)"
-    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split() == ["0", "0"]
+    code = "import camlie.export.shortest as s; print(s.g_table.cache_info().currsize)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split() == ["0"]
 
 
 @pytest.mark.parametrize("spec", ["%d", "%05d", "%08d", "%01d"])

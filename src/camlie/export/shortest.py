@@ -76,12 +76,6 @@ def g_table() -> tuple[np.ndarray, np.ndarray]:
     return np.array(high, dtype=np.uint64), np.array(low, dtype=np.uint64)
 
 
-@functools.cache
-def digit_table() -> np.ndarray:
-    """The ASCII of ``0000`` to ``9999``, four bytes each as one little-endian ``uint32``."""
-    return np.frombuffer("".join(f"{i:04d}" for i in range(10_000)).encode(), dtype="<u4")
-
-
 def _mulhi(al: np.ndarray, ah: np.ndarray, bl: np.ndarray, bh: np.ndarray) -> np.ndarray:
     """The high 64 bits of the 128-bit product of ``a = ah 2^32 + al`` and ``b = bh 2^32 + bl``."""
     low, cross, other = al * bl, al * bh, ah * bl
@@ -141,15 +135,20 @@ def _decimal(bits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return near + (sp10 + np.uint64(10) * wpin - near) * ten, k
 
 
-def _digits(n: np.ndarray) -> np.ndarray:
-    """The ASCII of ``n`` (``uint64 < 10^20``), 20 digits with leading zeros, a row per digit: ``(20, N)`` ``uint8``."""
-    table = digit_table()
-    out = np.empty((len(n), 5), dtype="<u4")
-    for group in range(4, -1, -1):
-        rest = n // 10_000
-        out[:, group] = table[(n - rest * 10_000).astype(np.intp)]
+def _digits(n: np.ndarray, count: int) -> np.ndarray:
+    """The ASCII of the last ``count`` digits of ``n`` (``uint64``), leading zeros included, a row
+    per digit: ``(count, N)`` ``uint8``; nine digits at a time in ``uint32``."""
+    rows = np.empty((count, len(n)), dtype=np.uint8)
+    for end in range(count, 0, -9):
+        rest = n // 1_000_000_000
+        part = (n - rest * 1_000_000_000).astype(np.uint32)
+        for j in range(end - 1, max(end - 9, 0) - 1, -1):
+            tens = part // 10
+            rows[j] = part - tens * 10
+            part = tens
         n = rest
-    return np.ascontiguousarray(out.view(np.uint8).T)
+    rows += ZERO
+    return rows
 
 
 def floats(values: np.ndarray) -> np.ndarray:
@@ -175,7 +174,7 @@ def _floats(bits: np.ndarray, field: np.ndarray) -> None:
     if len(short):
         count = (d[short, None] >= POWERS[:17]).sum(1)
         digits[short], e[short] = d[short] * POWERS[17 - count], k[short] + count - 1
-    _layout(bits >> 63 != 0, _digits(digits)[3:], e, field)
+    _layout(bits >> 63 != 0, _digits(digits, 17), e, field)
     if irregular.any():
         _fallback(field, bits, np.flatnonzero(irregular))
 
@@ -254,8 +253,6 @@ def integers(values: np.ndarray, spec: str = "%d") -> np.ndarray:
     if numbers.size and numbers.min() < 0:
         raise ValueError("integers formats whole numbers >= 0")
     width = max(least, len(str(int(numbers.max()))) if numbers.size else 1)
-    if width > 19:
-        raise ValueError(f"at most 19 digits, not {width}")
-    digits = _digits(numbers.astype(np.uint64))[20 - width:]
+    digits = _digits(numbers.astype(np.uint64), width)
     size = (numbers.astype(np.uint64) >= POWERS[1:width, None]).sum(axis=0) + 1
     return np.where(np.arange(width)[:, None] < width - np.maximum(size, least), 0, digits).astype(np.uint8)
