@@ -1,30 +1,28 @@
 """The shortest round-trip text of float64 arrays, exactly ``repr(float)``'s bytes, made in numpy
 without a Python object per number; and whole numbers as ``%d`` and ``%0Nd`` give them.
 
-:func:`floats` gives each number's text as a row of a fixed-width ``uint8`` array padded with
-NUL bytes (anywhere in the row: drop them all to read it), so that a chunk of rows is assembled
-as one array and its padding removed by one mask.
+:func:`floats` gives each number's text as a column of ``uint8`` slots padded with NUL bytes
+(anywhere in the column: drop them all to read it), so that a chunk of rows is assembled as one
+array and its padding dropped at once (:class:`camlie.export.text.Rows`).
 
-Digits: Schubfach (R. Giulietti, "The Schubfach way to render doubles", 2020), vectorised on
-``uint64``. A finite nonzero ``x = c 2^q`` reads back from every decimal in its rounding interval
-``R = [(c - 1/2) 2^q, (c + 1/2) 2^q]`` (the lower end ``c - 1/4`` at a power of two; open ends for
-odd ``c``). With ``k = floor(log10 |R|)``, ``R`` holds a multiple of ``10^k`` and at most one of
-``10^(k+1)``: if it holds one of ``10^(k+1)``, the neighbours ``s' <= x/10^k < t'`` of ``x`` among
-them tell which, and that one is the shortest; else the shortest are ``s = floor(x/10^k)`` or
-``s + 1`` (those in ``R``; of two, the nearer to ``x``, the even one at a tie). The tests need
-``4 x / 10^k`` and the interval's ends scaled alike, each as ``floor`` with a sticky low bit
-(round to odd), which keeps every comparison with an even integer exact: the product of ``4c 2^h``
-and a 126-bit ``g ~ 10^-k 2^(125 - floor(log2 10^-k))``, computed in 32-bit limbs (:func:`_rop`).
-The table of ``g`` is made with Python ints on first use. The four subnormals with ``c < 3``
-(``5e-324``, ``1e-323`` and their negatives) fall outside the method's precision bound and are
-formatted by ``repr`` (:func:`odd` tells them, with nan, inf and zero).
+Digits: Schubfach (R. Giulietti, "The Schubfach way to render doubles", 2020; Java's
+``Double.toString``), vectorised on ``uint64`` (``docs/math.md`` section 11). A finite nonzero
+``x = c 2^q`` reads back from every decimal in its rounding interval ``R``; with
+``k = floor(log10 |R|)``, ``R`` holds a multiple of ``10^k`` and at most one of ``10^(k+1)``: that
+one if any (the shortest), else the multiple of ``10^k`` nearest ``x``. The tests need ``4 x /
+10^k`` and ``R``'s ends alike, each the ``floor`` with a sticky low bit (:func:`_rounded`), from
+the products of ``4c 2^h`` and a 126-bit ``g ~ 10^-k`` in 32-bit limbs (:func:`_mulhi`); the
+ends' products are the middle's plus or minus ``g 2^s`` (:func:`_moved`), exactly. The table of
+``g`` is made with Python ints on first use (:func:`g_table`). nan, inf, zero and the four
+subnormals with ``c < 3`` (``5e-324``, ``1e-323`` and their negatives, below the method's
+precision bound) get their own texts, the subnormals' by ``repr`` (:func:`odd` tells them).
 
 Text: CPython's ``repr`` writes the digits in fixed notation, at least one after the point
 (``1.0``, ``0.0001``, ``123.5``), when the decimal exponent ``e`` (of the leading digit) is in
 ``[-4, 16)``, else as ``d.ddde+XX`` (two exponent digits at least, no point for one digit);
-``-0.0``, ``nan``, ``inf``, ``-inf``. A field is the slots sign, ``0.000`` prefix (``e < 0``), 18
-body slots (17 digits and the point) and 5 exponent slots; slots no number of the array uses are
-dropped.
+``-0.0``, ``nan``, ``inf``, ``-inf``. A number's slots are its sign, a ``0.000`` prefix (``e <
+0``), 18 body slots (the 17 digits, trailing zeros dropped, and the point) and 5 exponent slots;
+the slots no number of the array uses are dropped.
 """
 
 from __future__ import annotations
