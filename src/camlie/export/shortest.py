@@ -6,7 +6,7 @@ without a Python object per number; and whole numbers as ``%d`` and ``%0Nd`` giv
 array and its padding dropped at once (:class:`camlie.export.text.Rows`).
 
 Digits: Schubfach (R. Giulietti, "The Schubfach way to render doubles", 2020; Java's
-``Double.toString``), vectorised on ``uint64`` (``docs/math.md`` section 11). A finite nonzero
+``Double.toString``), vectorised on ``uint64`` (``docs/math.md`` section 12). A finite nonzero
 ``x = c 2^q`` reads back from every decimal in its rounding interval ``R``; with
 ``k = floor(log10 |R|)``, ``R`` holds a multiple of ``10^k`` and at most one of ``10^(k+1)``: that
 one if any (the shortest), else the multiple of ``10^k`` nearest ``x``. The tests need ``4 x /
