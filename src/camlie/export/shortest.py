@@ -15,7 +15,7 @@ the products of ``4c 2^h`` and a 126-bit ``g ~ 10^-k`` in 32-bit limbs (:func:`_
 ends' products are the middle's plus or minus ``g 2^s`` (:func:`_moved`), exactly. The table of
 ``g`` is made with Python ints on first use (:func:`g_table`). nan, inf, zero and the four
 subnormals with ``c < 3`` (``5e-324``, ``1e-323`` and their negatives, below the method's
-precision bound) get their own texts, the subnormals' by ``repr`` (:func:`odd` tells them).
+precision bound) get ``repr``'s texts from a table (:func:`odd` tells them, :func:`odd_texts`).
 
 Text: CPython's ``repr`` writes the digits in fixed notation, at least one after the point
 (``1.0``, ``0.0001``, ``123.5``), when the decimal exponent ``e`` (of the leading digit) is in
@@ -45,13 +45,6 @@ WIDTH = 29
 """The slots of a field before unused ones are dropped: sign, 5 prefix, 18 body, 5 exponent."""
 POWERS = np.array([10 ** i for i in range(20)], dtype=np.uint64)
 """``10^0`` to ``10^19``."""
-SPECIAL = {0x0000000000000000: b"0.0", 0x8000000000000000: b"-0.0", 0x7FF0000000000000: b"inf", 0xFFF0000000000000: b"-inf"}
-"""The texts of the zeros and infinities, by their bits (every other exponent-0x7FF pattern is a nan)."""
-
-
-def _flog10pow2(q: np.ndarray) -> np.ndarray:
-    """``floor(q log10 2)`` (exact for ``|q| < 5e6``)."""
-    return (q * 661_971_961_083) >> 41
 
 
 def _flog2pow10(e: int | np.ndarray) -> int | np.ndarray:
@@ -227,13 +220,24 @@ def _layout(negative: np.ndarray, chars: np.ndarray, e: np.ndarray, field: np.nd
         field[28, rows] = ZERO + size % 10
 
 
+ODD = (0.0, 5e-324, 1e-323, float("inf"), float("nan"))
+"""The magnitudes :func:`odd` finds, in the order of their classes (:func:`_fallback`)."""
+
+
+@functools.cache
+def odd_texts() -> np.ndarray:
+    """The ``repr`` of each of :data:`ODD` and its negative, as slots: ``(7, 10)`` ``uint8``."""
+    texts = [repr(sign * value).encode() for value in ODD for sign in (1.0, -1.0)]
+    return np.ascontiguousarray(np.array(texts, dtype="S7").view(np.uint8).reshape(len(texts), 7).T)
+
+
 def _fallback(field: np.ndarray, bits: np.ndarray, rows: np.ndarray) -> None:
-    """Write the texts of the zeros, infinities, nans and the subnormals ``5e-324``, ``1e-323``
-    (and negatives) in the columns ``rows`` of ``field``: their own texts, the subnormals' by ``repr``."""
-    texts = [SPECIAL.get(b, b"nan" if b & 0x7FF0000000000000 == 0x7FF0000000000000 else repr(v).encode())
-             for b, v in zip(bits[rows].tolist(), bits[rows].view(np.float64).tolist())]
+    """Write the texts of the :func:`odd` doubles at ``rows`` of ``bits`` into those columns of
+    ``field``: ``repr``'s of their class of :data:`ODD` (zero, the two least subnormals, inf, nan) and sign."""
+    magnitude = bits[rows] & M63
+    kind = (magnitude >= 1).view(np.uint8) + (magnitude >= 2) + (magnitude >= 0x7FF0000000000000) + (magnitude > 0x7FF0000000000000)
     field[:, rows] = 0
-    field[: max(map(len, texts)), rows] = np.array(texts, dtype=bytes).view(np.uint8).reshape(len(rows), -1).T
+    field[:7, rows] = odd_texts()[:, 2 * kind.astype(np.intp) + (bits[rows] >> 63).astype(np.intp)]
 
 
 INTEGER = re.compile(r"%(?:0(\d+))?d")
