@@ -70,8 +70,13 @@ class Rows:
         """Write the rows of ``block`` to ``stream``, :data:`SLICE` rows at a time (so the slots held
         at once stay small), after a ``separator`` if ``after`` (rows written before, as a JSON
         array's previous items)."""
-        for i, part in enumerate(slices(block)):
-            stream.write((self.separator.encode() if after or i else b"") + self.chunk(part))
+        separator = self.separator.encode()
+        last = separator if after and len(block) else b""
+        for part in slices(block):
+            for piece in self.pieces(self.fields(part), len(part)):
+                stream.write(last)
+                last = piece
+        stream.write(last[: len(last) - len(separator)] if len(block) else last)
 
     def text(self, block: np.ndarray) -> str:
         """The rows of ``block`` ``(N, fields)``, a float per field (``%d`` fields take whole numbers)."""
@@ -115,29 +120,31 @@ class Rows:
     def joined(self, fields: list[Field], count: int) -> bytes:
         """The ``count`` rows of the template with ``fields`` (by column, as :meth:`fields` gives
         them) between its literal texts, joined by the separator."""
-        if not count:
-            return b""
+        text = b"".join(self.pieces(fields, count))
+        return text[: len(text) - len(self.separator.encode())]
+
+    def pieces(self, fields: list[Field], count: int) -> Iterator[bytes]:
+        """:meth:`joined`'s text, each row followed by the separator, in pieces of
+        :data:`ASSEMBLED` bytes (padding included): a cache-sized block of rows at a time, whose
+        transpose into text order is the cost."""
         parts: list[Field] = []
         literal = self.literals[0].encode()
         for field, text in zip(fields, self.literals[1:]):
             if isinstance(field, bytes):
                 literal += field + text.encode()
             else:
-                parts += [literal, field]
+                parts += [np.frombuffer(literal, dtype=np.uint8)[:, None], field]
                 literal = text.encode()
-        parts.append(literal + self.separator.encode())
+        parts.append(np.frombuffer(literal + self.separator.encode(), dtype=np.uint8)[:, None])
         width = sum(len(part) for part in parts)
         step = max(1, ASSEMBLED // width)
-        texts = []
-        for lo in range(0, count, step):  # a cache-sized block of rows at a time (its transpose is the cost)
+        for lo in range(0, count, step):
             rows = np.empty((width, min(step, count - lo)), dtype=np.uint8)
             at = 0
             for part in parts:
-                rows[at:at + len(part)] = np.frombuffer(part, dtype=np.uint8)[:, None] if isinstance(part, bytes) else part[:, lo:lo + step]
+                rows[at:at + len(part)] = part if part.shape[1] == 1 else part[:, lo:lo + step]
                 at += len(part)
-            texts.append(rows.T.tobytes().translate(None, b"\0"))
-        text = b"".join(texts)
-        return text[: len(text) - len(self.separator.encode())]
+            yield rows.T.tobytes().translate(None, b"\0")
 
     @staticmethod
     def _copies(bits: np.ndarray, columns: list[int]) -> dict[int, int]:
