@@ -127,7 +127,7 @@ class Rows:
         """:meth:`joined`'s text, each row followed by the separator, in pieces of
         :data:`ASSEMBLED` bytes (padding included): a cache-sized block of rows at a time, whose
         transpose into text order is the cost."""
-        parts: list[Field] = []
+        parts: list[np.ndarray] = []  # the literal texts as (length, 1) columns, the fields' slots
         literal = self.literals[0].encode()
         for field, text in zip(fields, self.literals[1:]):
             if isinstance(field, bytes):
