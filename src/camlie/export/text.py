@@ -6,7 +6,8 @@ Every float is written as its shortest round-trip repr (``%r``, what ``repr(floa
 ``json.dumps`` give): the shortest text that reads back to the same double. :class:`Rows` makes a
 chunk's text in numpy, without a Python object per number: each column's texts as fixed-width
 ``uint8`` slots (:mod:`camlie.export.shortest`, NUL-padded), the row template's literal text
-between them, all rows in one array whose NUL bytes one ``bytes.translate`` drops. It formats each
+between them, a block of rows in one array (transposed into text order, its NUL bytes dropped by
+one ``bytes.translate``). It formats each
 number only once: a column that holds one value in the whole chunk (the ``0 0 0 1`` row of a pose,
 a constant fov) goes in as text, and a column equal to another (a JSON frame's ``position`` and
 its pose's last column) reuses that one's slots. The text is the same as formatting every row
