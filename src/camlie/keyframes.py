@@ -16,9 +16,9 @@ import numpy as np
 
 from camlie import axes as axes_mod
 from camlie import se3, so3
-from camlie.choices import EASE_CURVES, INTERPOLATIONS, OVERSHOOTS
+from camlie.choices import EASE_CURVES, INTERPOLATIONS, LENS_FIELDS, OVERSHOOTS
+from camlie.lens import depths
 from camlie.errors import InputError, KeyWarning, Problem, ProjectedWarning, option, shown_span, shown_tags, shown_time
-from camlie.lens import LENS_FIELDS
 
 RIGID_TOL = se3.RIGID_TOL
 """Rotations off orthonormal (``|R^T R - I|_F``) by at most this are kept as they are."""
@@ -218,6 +218,20 @@ class Keyframes:
     def extrinsics(self) -> np.ndarray:
         """World-to-camera matrices ``(K, 4, 4)``, the inverse poses."""
         return se3.inverse(self.poses)
+
+    def vertical_fovs(self, aspect: float | None = None) -> np.ndarray | None:
+        """The keys' lens (``fov``, ``focal_length`` on the ``sensor`` or ``hfov``) as vertical
+        degrees ``(K,)`` for images of ``aspect`` (width / height; default the keys' ``size``, else
+        1920 x 1080's), ``NaN`` where a dolly zoom sets it; ``None`` without a lens."""
+        from camlie.lens import DEFAULT_SENSOR, fov_of_zoom, zoom_of
+        from camlie.pinhole import DEFAULT_SIZE
+
+        kind = next((name for name in LENS_FIELDS if getattr(self, name) is not None), None)
+        if kind is None:
+            return None
+        width, height = self.size or DEFAULT_SIZE
+        ratio = width / height if aspect is None else aspect
+        return fov_of_zoom(zoom_of(kind, getattr(self, kind), ratio, (self.sensor or DEFAULT_SENSOR)[0]))
 
     def to_axes(self, axes: str) -> "Keyframes":
         """The same cameras in other camera axes (see :mod:`camlie.axes`)."""
@@ -466,6 +480,18 @@ def roll_rotations(roll: np.ndarray, axes: str = "opengl") -> np.ndarray:
     out[:, 0, 1], out[:, 1, 0] = -s, s
     out[:, 2, 2] = 1.0
     return out
+
+
+def depths_in_front(points: np.ndarray, poses: np.ndarray, keys: np.ndarray, field: str, fix: str) -> np.ndarray:
+    """:func:`depths` of ``points`` at keys ``keys`` (their indices) of OpenGL ``poses``, each of
+    which must be in front of its camera: else an :class:`InputError` naming each
+    such key and ``field``, and saying ``fix``."""
+    depth = depths(points, poses)
+    behind = np.flatnonzero(~(depth > 0))
+    if len(behind):
+        raise InputError([Problem(f"{points[i].tolist()} is not in front of the camera (its depth along the viewing axis is "
+                                  f"{depth[i]:.6g} m); {fix}", int(keys[i]), field) for i in behind])
+    return depth
 
 
 def floats(value: Any, name: str) -> np.ndarray:
