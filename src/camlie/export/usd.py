@@ -51,6 +51,7 @@ from camlie.errors import InputError
 from camlie.export import Options
 from camlie.export.clock import frame_numbers, frame_rate
 from camlie.export.intrinsics import render_size, vertical_fovs
+from camlie.export.text import Rows
 from camlie.path import CameraPath, ContinuousQuaternions, PathFrames
 from camlie.pinhole import DEFAULT_FOV, focal_lengths
 
@@ -68,6 +69,12 @@ NEAR = 0.01
 
 FAR = 10_000.0
 """``clippingRange``'s far plane at least, in scene units; 100 times the keys' extent where that is more."""
+
+
+TRANSLATE = Rows("        %r: (%r, %r, %r),\n")
+"""A ``double3`` time sample a line, ``code: (x, y, z),``, each number its shortest round-trip text."""
+ORIENT = Rows("        %r: (%r, %r, %r, %r),\n")
+"""A ``quatd`` time sample a line, ``code: (w, x, y, z),``."""
 
 
 def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
@@ -98,11 +105,11 @@ def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
         stream.write(b"    double3 xformOp:translate.timeSamples = {\n")
         lo = 0
         for chunk in gl.chunks(options.chunk):
-            codes = (first_code + frame_numbers(gl, rate, lo, chunk.times) + 0.0).tolist()
-            stream.write(_samples(codes, (chunk.positions + 0.0).tolist()))
-            orients.write(_samples(codes, (quaternions(chunk)[:, [3, 0, 1, 2]] + 0.0).tolist()))
+            codes = first_code + frame_numbers(gl, rate, lo, chunk.times) + 0.0
+            stream.write(TRANSLATE.chunk(np.column_stack([codes, chunk.positions + 0.0])))
+            orients.write(ORIENT.chunk(np.column_stack([codes, quaternions(chunk)[:, [3, 0, 1, 2]] + 0.0])))
             for name, values in lens.items():
-                attributes[name].add(codes, values(chunk))
+                attributes[name].add(codes.tolist(), values(chunk))
             lo += len(chunk)
             options.advance(len(chunk))
         stream.write(b"    }\n    quatd xformOp:orient.timeSamples = {\n")
@@ -151,11 +158,6 @@ def _header(path: PathFrames, rate: float, first: float, last: float, up: str) -
             f"    timeCodesPerSecond = {rate!r}\n"
             f'    upAxis = "{up}"\n'
             f")\n\n")
-
-
-def _samples(codes: list[float], values: list[list[float]]) -> bytes:
-    """Time samples ``code: (v0, v1, ...),`` one a line, each number its shortest round-trip text."""
-    return "".join([f"        {code!r}: ({', '.join(map(repr, value))}),\n" for code, value in zip(codes, values)]).encode()
 
 
 def _float32(value: float) -> str:
