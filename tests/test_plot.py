@@ -420,3 +420,16 @@ def test_other_cameras_frusta_open_as_their_lens_does(keys):
         up = capture.poses[0, :3, 1]
         half_height = np.abs(corners @ up).max()
         assert half_height / depth == pytest.approx(np.tan(np.radians(fov) / 2), rel=1e-12), lens
+
+
+def test_a_step_legs_cut_is_a_break_in_the_trajectory_not_a_line():
+    """examples/shots.yaml steps from key 2 to key 3 at 9 s: the trajectory drawn is the path's
+    positions with one NaN row before the first frame at the cut, so no line joins the two shots."""
+    keys = camlie.read_keyframes(EXAMPLES / "shots.yaml")
+    path = camlie.interpolate(keys, fps=4, method="quaternion")
+    plot = draw_paths([path], views=("3d", "top"))
+    drawn = plot.panels[0].trajectory
+    cut = int(np.flatnonzero(path.times == 9.0)[0])
+    assert np.isnan(drawn[cut]).all() and np.isnan(drawn).any(axis=1).sum() == 1
+    np.testing.assert_array_equal(np.delete(drawn, cut, axis=0), path.positions)
+    assert np.isfinite(plot.limits).all()

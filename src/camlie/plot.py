@@ -100,8 +100,11 @@ class Panel:
 
     @property
     def trajectory(self) -> np.ndarray:
-        """The centre trajectory drawn: ``path.positions`` ``(N, 3)``."""
-        return self.path.positions
+        """The centre trajectory drawn: ``path.positions`` ``(N, 3)``, broken by a row of ``NaN``
+        before the first frame after each cut (a key's ``interpolation: step``: the camera jumps to
+        the next key there, it does not travel)."""
+        cuts = _cuts(self.path)
+        return self.path.positions if not len(cuts) else np.insert(self.path.positions, cuts, np.nan, axis=0)
 
     @property
     def rays(self) -> np.ndarray:
@@ -471,6 +474,17 @@ def _key_points(keyset: Keyframes | None) -> tuple[np.ndarray, np.ndarray]:
     return keyset.positions, np.unique(targets, axis=0)
 
 
+def _cuts(path: CameraPath) -> np.ndarray:
+    """The indices of ``path``'s first frames at or after each cut of a step leg (the keys'
+    ``interpolation``, the times the path passes its keys), where a frame before it is drawn."""
+    keys, passed = path.keys, path.key_times
+    if keys is None or keys.interpolation is None or passed is None:
+        return np.zeros(0, dtype=int)
+    ends = np.flatnonzero(keys.interpolation == "step") + 1
+    at = np.searchsorted(path.times, passed[ends[ends < len(passed)]])
+    return np.unique(at[(at > 0) & (at < len(path.times))])
+
+
 def _extent(paths: list[CameraPath], key_sets: list[Keyframes | None]) -> float:
     points = np.concatenate([p.positions for p in paths] + [np.concatenate(_key_points(k)) for k in key_sets])
     return float(np.max(points.max(axis=0) - points.min(axis=0)))
@@ -481,7 +495,7 @@ def _limits(panels: list[Panel], key_sets: list[Keyframes | None]) -> np.ndarray
     points = np.concatenate(
         [p.trajectory for p in panels] + [p.frusta.reshape(-1, 3) for p in panels]
         + [np.concatenate(_key_points(k)) for k in key_sets])
-    low, high = points.min(axis=0), points.max(axis=0)
+    low, high = np.nanmin(points, axis=0), np.nanmax(points, axis=0)  # a cut's break is NaN
     centre = (low + high) / 2.0
     half = max(float(np.max(high - low)) / 2.0 * 1.05, 1e-9 * max(1.0, float(np.max(np.abs(centre)))))
     return np.stack([centre - half, centre + half], axis=1)
