@@ -470,3 +470,21 @@ def test_without_chromium_the_browser_tests_skip_except_in_ci(monkeypatch, tmp_p
     monkeypatch.setenv("CI", "true")
     with pytest.raises(pytest.fail.Exception, match=r"Chromium is not installed .* \(CI must run them\)"):
         chromium()
+
+
+def test_a_cut_is_not_crossed_by_the_pages_path_or_camera(tmp_path):
+    """examples/shots.yaml steps to another shot at 9 s: the page names the first frame after the cut
+    (``cuts``), draws no segment across it and holds the camera before it, so the error it states
+    between frames stays the interpolation's, far below the 4 m jump (it would be half of it)."""
+    from camlie.keyframes import Keyframes
+    from camlie.readers import read_keyframes
+
+    keys: Keyframes = read_keyframes(str(ROOT / "examples" / "shots.yaml"))
+    out = tmp_path / "shots.html"
+    page = view.write_page(keys, out, fps=4, method="quaternion")
+    data = page.data
+    cut = data["times"].index(9.0)
+    assert data["cuts"] == [cut]
+    assert data["between"]["position"] < 0.05 * data["extent"], data["between"]
+    text = out.read_text()
+    assert "cuts.has(lo + 1)" in text and "!cuts.has(i + 1)" in text

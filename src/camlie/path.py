@@ -97,6 +97,17 @@ class CameraPath:
         """Camera centres ``(N, 3)`` (for a non-rigid frame, the point its extrinsic maps to 0)."""
         return self.poses[:, :3, 3]
 
+    def cut_frames(self) -> np.ndarray:
+        """The indices of the first frames at or after each cut (where a key's ``interpolation:
+        step`` jumps to the next key, at the time the path passes it), those with a frame before
+        them: where a drawing of the path is broken, not joined."""
+        keys, passed = self.keys, self.key_times
+        if keys is None or keys.interpolation is None or passed is None:
+            return np.zeros(0, dtype=int)
+        ends = np.flatnonzero(keys.interpolation == "step") + 1
+        at = np.searchsorted(self.times, passed[ends[ends < len(passed)]])
+        return np.unique(at[(at > 0) & (at < len(self.times))])
+
     @cached_property
     def rotations(self) -> np.ndarray:
         """Camera-to-world rotations ``(N, 3, 3)``; for a non-rigid path the nearest rotations

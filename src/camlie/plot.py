@@ -103,7 +103,7 @@ class Panel:
         """The centre trajectory drawn: ``path.positions`` ``(N, 3)``, broken by a row of ``NaN``
         before the first frame after each cut (a key's ``interpolation: step``: the camera jumps to
         the next key there, it does not travel)."""
-        cuts = _cuts(self.path)
+        cuts = self.path.cut_frames()
         return self.path.positions if not len(cuts) else np.insert(self.path.positions, cuts, np.nan, axis=0)
 
     @property
@@ -472,17 +472,6 @@ def _key_points(keyset: Keyframes | None) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros((0, 3)), np.zeros((0, 3))
     targets = np.zeros((0, 3)) if keyset.targets is None else keyset.targets[np.all(np.isfinite(keyset.targets), axis=1)]
     return keyset.positions, np.unique(targets, axis=0)
-
-
-def _cuts(path: CameraPath) -> np.ndarray:
-    """The indices of ``path``'s first frames at or after each cut of a step leg (the keys'
-    ``interpolation``, the times the path passes its keys), where a frame before it is drawn."""
-    keys, passed = path.keys, path.key_times
-    if keys is None or keys.interpolation is None or passed is None:
-        return np.zeros(0, dtype=int)
-    ends = np.flatnonzero(keys.interpolation == "step") + 1
-    at = np.searchsorted(path.times, passed[ends[ends < len(passed)]])
-    return np.unique(at[(at > 0) & (at < len(path.times))])
 
 
 def _extent(paths: list[CameraPath], key_sets: list[Keyframes | None]) -> float:

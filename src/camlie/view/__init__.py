@@ -142,7 +142,8 @@ def page_data(spline: CameraSpline, grid: FrameTimes, keys: Keyframes, *, title:
         "positions": positions.ravel().tolist(),
         "quaternions": quaternions.ravel().tolist(),
         "fov": None if path.fov is None else np.asarray(path.fov, dtype=float).tolist(),
-        "between": between_error(spline, times, positions, quaternions),
+        "cuts": path.cut_frames().tolist(),
+        "between": between_error(spline, times, positions, quaternions, path.cut_frames()),
         "frusta": FRUSTA,
         "keys": {
             "times": spline.key_times.tolist(),
@@ -161,19 +162,24 @@ leading error term, ``s (1 - s)``, peaks at 1/2; the next, ``s (1 - s) (1 - 2 s)
 where the first vanishes, as for a turn at a steady rate), near 1/4 and 3/4 (at 0.21 and 0.79)."""
 
 
-def between_error(spline: CameraSpline, times: np.ndarray, positions: np.ndarray, quaternions: np.ndarray) -> dict[str, float]:
+def between_error(spline: CameraSpline, times: np.ndarray, positions: np.ndarray, quaternions: np.ndarray,
+                  cuts: np.ndarray | None = None) -> dict[str, float]:
     """How far the page's camera (centres lerped, orientations slerped between the embedded frames
-    at ``times``) is from ``spline``'s, at the :data:`PROBES` of every interval: ``{"position":
-    largest centre distance, "angle": largest angle (radians)}``. The quaternions are unit and
-    sign-continuous, as three.js's slerp takes them."""
+    at ``times``; held at the earlier frame of an interval that ends at a cut, the frames ``cuts``)
+    is from ``spline``'s, at the :data:`PROBES` of every interval: ``{"position": largest centre
+    distance, "angle": largest angle (radians)}``. The quaternions are unit and sign-continuous, as
+    three.js's slerp takes them."""
     if len(times) < 2:
         return {"position": 0.0, "angle": 0.0}
     worst = {"position": 0.0, "angle": 0.0}
-    q0, q1 = quaternions[:-1], quaternions[1:]
+    q0, q1 = quaternions[:-1], quaternions[1:].copy()
+    ends = positions[1:].copy()
+    if cuts is not None and len(cuts):  # the page holds the earlier frame up to the cut
+        q1[cuts - 1], ends[cuts - 1] = q0[cuts - 1], positions[cuts - 1]
     half = np.arctan2(np.linalg.norm(q1 - q0, axis=1), np.linalg.norm(q1 + q0, axis=1))  # half the turn, accurately
     for s in PROBES:
         exact = spline(times[:-1] + s * (times[1:] - times[:-1])).to_axes("opengl")
-        centre = positions[:-1] + s * (positions[1:] - positions[:-1])
+        centre = positions[:-1] + s * (ends - positions[:-1])
         sine = np.sin(2 * half)
         still = sine < 1e-300
         a = np.where(still, 1 - s, np.sin((1 - s) * 2 * half) / np.where(still, 1, sine))
