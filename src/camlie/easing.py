@@ -89,16 +89,19 @@ class LegClocks:
 
     def __call__(self, taus: np.ndarray) -> np.ndarray:
         """The re-timed motion times ``t_k + h w(u)``; ``taus`` on legs with no ease nor step unchanged."""
-        taus = np.asarray(taus, dtype=float)
-        leg, u, w, _, _ = self._warp(taus)
-        h = np.diff(self.knots)[leg]
-        plain = ~(self.steps | (self.start > 0) | (self.end > 0))[leg]
-        return np.where(plain, taus, self.knots[leg] + h * w)
+        return self.jet(taus)[0]
 
     def rates(self, taus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``d/dtau`` of the re-timing and its second derivative at ``taus``: ``w'(u)``, ``w''(u) / h``."""
-        leg, _, _, dw, ddw = self._warp(np.asarray(taus, dtype=float))
-        return dw, ddw / np.diff(self.knots)[leg]
+        return self.jet(taus)[1:]
+
+    def jet(self, taus: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The re-timed motion times (:meth:`__call__`) and their two derivatives (:meth:`rates`), at once."""
+        taus = np.asarray(taus, dtype=float)
+        leg, _, w, dw, ddw = self._warp(taus)
+        h = np.diff(self.knots)[leg]
+        plain = ~(self.steps | (self.start > 0) | (self.end > 0))[leg]
+        return np.where(plain, taus, self.knots[leg] + h * w), dw, ddw / h
 
 
 def leg_kinds(interpolation: np.ndarray | None, count: int, closed: bool) -> np.ndarray:
@@ -136,21 +139,20 @@ def leg_clocks(ease_in: np.ndarray | None, ease_out: np.ndarray | None, curves: 
     ramp = np.full(count, EASE_CURVES.index("smooth")) if curves is None else np.array([EASE_CURVES.index(c) for c in curves])
     first = np.arange(len(knots) - 1)
     nxt = (first + 1) % count
-    stepping = np.zeros(count, dtype=bool) if steps is None else np.asarray(steps, dtype=bool)
-    for given, keys, name in ((out_given, first[stepping[first]], "ease_out"), (into_given, nxt[stepping[first]], "ease_in")):
+    stepping = (np.zeros(count, dtype=bool) if steps is None else np.asarray(steps, dtype=bool))[first]  # per leg
+    for given, keys, name in ((out_given, first[stepping], "ease_out"), (into_given, nxt[stepping], "ease_in")):
         for k in keys[given[keys] > 0]:  # a cut's sides: the camera rests there anyway
             warnings.warn(f"keyframe {k}'s '{name}' is on a leg that steps (the camera stays, then cuts): it does nothing",
                           CamlieWarning, stacklevel=3)
         given[keys] = 0.0
     into, out = key_eases(into_given, out_given, count)
     total = out[first] + into[nxt]
-    over = np.flatnonzero((total > 1.0) & ~stepping[first])
+    over = np.flatnonzero((total > 1.0) & ~stepping)
     if len(over):
         said = lambda value, given, other: f"{value:g}" + ("" if given else f" (its '{other}': the camera stops there)")  # noqa: E731
         raise InputError([Problem(f"is {said(into[nxt[k]], into_given[nxt[k]] > 0, 'ease_out')} and keyframe {k}'s 'ease_out' "
                                   f"is {said(out[k], out_given[k] > 0, 'ease_in')}: together {total[k]:g} of the leg between "
                                   "them, more than all of it; make them add up to 1 or less", int(nxt[k]), "ease_in")
                           for k in over])
-    steps_here = stepping[first]
-    return LegClocks(knots=knots, start=np.where(steps_here, 0.0, out[first]), end=np.where(steps_here, 0.0, into[nxt]),
-                     start_ramp=ramp[first], end_ramp=ramp[nxt], steps=steps_here)
+    return LegClocks(knots=knots, start=np.where(stepping, 0.0, out[first]), end=np.where(stepping, 0.0, into[nxt]),
+                     start_ramp=ramp[first], end_ramp=ramp[nxt], steps=stepping)

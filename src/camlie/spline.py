@@ -260,13 +260,14 @@ class CameraSpline:
         taus, rate, accel = self._clock_rates(times)
         if self._channels is not None:
             rates = self._channels.rates(taus, rate, accel, order)
+        poses = None if self._dolly is None and self._focus is None else self._path(times, times).to_axes("opengl").poses
         if self._dolly is not None and self._channels is not None:  # the lens from each frame's depth of the subject
-            poses = self._path(times, times).to_axes("opengl").poses
-            if self._noise is not None:  # the dolly zoom follows the unshaken camera
-                poses = poses @ se3.inverse(offsets(self._noise(times)))
-            on = self._dolly.zoom(clock.locate(self.schedule.knots, taus)[0], poses)[0]
-            leg = clock.locate(self.schedule.knots, taus[on])[0]
-            depth = _depth_rates(self._dolly.subjects[leg], None, poses[on], *self._twists(times[on], True, shake=False))
+            assert poses is not None  # made above for a dolly zoom
+            unshaken = poses if self._noise is None else poses @ se3.inverse(offsets(self._noise(times)))  # as the zoom follows
+            legs = clock.locate(self.schedule.knots, taus)[0]
+            on = self._dolly.zoom(legs, unshaken)[0]
+            leg = legs[on]
+            depth = _depth_rates(self._dolly.subjects[leg], None, unshaken[on], *self._twists(times[on], True, shake=False))
             d, d1, d2 = depth  # the zoom L - log d and its rates
             zoom = self._channels.lens_rates(self._dolly.levels[leg] - np.log(d), -d1 / d, (d1 / d) ** 2 - d2 / d, order)
             for name, value in zoom.items():
@@ -274,8 +275,8 @@ class CameraSpline:
         if self._focus is not None:
             jet = self._focus.jet(taus)
             moving = (jet.rate[:, :3] * rate[:, None], jet.accel[:, :3] * rate[:, None] ** 2 + jet.rate[:, :3] * accel[:, None])
-            path = self._path(times, times).to_axes("opengl")
-            rates["focus_distance"] = _depth_rates(jet.point[:, :3, 3], moving, path.poses, *self._twists(times, True))[order]
+            assert poses is not None  # made above for a focus target
+            rates["focus_distance"] = _depth_rates(jet.point[:, :3, 3], moving, poses, *self._twists(times, True))[order]
         for value in rates.values():
             value[held] = 0.0  # at rest, held at an end
         return rates
@@ -435,8 +436,8 @@ class CameraSpline:
         motion = self.schedule.motion_time(eased)
         slope = self.schedule.motion_rate(eased)
         if self._legs is not None:  # the legs' own clocks (no constant speed with them)
-            d_leg, dd_leg = self._legs.rates(motion)
-            return self._legs(motion), d_leg * slope * d_ease, dd_leg * (slope * d_ease) ** 2 + d_leg * slope * dd_ease
+            taus, d_leg, dd_leg = self._legs.jet(motion)
+            return taus, d_leg * slope * d_ease, dd_leg * (slope * d_ease) ** 2 + d_leg * slope * dd_ease
         if self._arc is None:
             return motion, slope * d_ease, slope * dd_ease
         d_arc, dd_arc = self._arc.rates(motion)
