@@ -96,9 +96,12 @@ class ShakeNoise:
         for keys, valid in ((self.steady[np.minimum(right, len(self.steady) - 1)], right < len(self.steady)),
                             (self.steady[np.maximum(right - 1, 0)], right > 0)) if len(self.steady) else ():
             u = np.where(valid, np.minimum(1.0, np.abs(times - keys) / self.ramp), 1.0)
-            du = np.where(u < 1.0, np.sign(times - keys) / self.ramp, 0.0)
-            slope, bend = ease_rates(u, 0.0, 1.0, "smoother")
-            out = _product(out, [ease(u, 0.0, 1.0, "smoother"), slope * du, bend * du * du][: order + 1])
+            ramp = [ease(u, 0.0, 1.0, "smoother")]
+            if order:  # its rates by the chain rule through u = |t - t_k| / r
+                du = np.where(u < 1.0, np.sign(times - keys) / self.ramp, 0.0)
+                slope, bend = ease_rates(u, 0.0, 1.0, "smoother")
+                ramp += [slope * du, bend * du * du][:order]
+            out = _product(out, ramp)
         return out
 
     def rates(self, times: np.ndarray, first: np.ndarray, second: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
