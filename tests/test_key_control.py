@@ -115,7 +115,7 @@ def test_eased_keys_are_passed_at_their_times_at_rest(curve, method):
     mean = np.abs(spline(spline.frame_times(400), order=1)).mean()
     eased = (keys.ease_in > 0) | (keys.ease_out > 0)
     assert np.abs(rates[eased]).max() <= 1e-12 * mean
-    assert np.abs(rates[~eased]).min(axis=1).max() >= 0 and np.linalg.norm(rates[~eased], axis=1).min() > 1e-3 * mean
+    assert np.linalg.norm(rates[~eased], axis=1).min() > 1e-3 * mean  # the others pass moving
 
 
 @pytest.mark.parametrize("ramp, continuity", [("smooth", "C2"), ("smoother", "C2"), ("linear", "C1")])

@@ -473,9 +473,10 @@ def test_without_chromium_the_browser_tests_skip_except_in_ci(monkeypatch, tmp_p
 
 
 def test_a_cut_is_not_crossed_by_the_pages_path_or_camera(tmp_path):
-    """examples/shots.yaml steps to another shot at 9 s: the page names the first frame after the cut
-    (``cuts``), draws no segment across it and holds the camera before it, so the error it states
-    between frames stays the interpolation's, far below the 4 m jump (it would be half of it)."""
+    """examples/shots.yaml steps to another shot at 9 s: the page's data names the first frame after
+    the cut (``cuts``), the error it states between frames counts the camera held before the cut (far
+    below the 4 m jump; lerping across it would be half of it), and its script skips the cut in the
+    path and the seek. (The browser cases do not open this page: the script is checked as text.)"""
     from camlie.keyframes import Keyframes
     from camlie.readers import read_keyframes
 

@@ -77,6 +77,8 @@ LOSSES: tuple[Loss, ...] = get_args(Loss)
 PATH_CHANNELS = ("fov", "focal_length", "focus_distance", "fstop", "roll")
 """A path's optional per-frame channels, in the order of the CSV and JSON columns (vertical fov in
 degrees, focal length in mm, focus distance in m, f-number, roll in degrees)."""
+CHANNEL_UNITS = {"fov": "deg", "focal_length": "mm", "focus_distance": "m", "fstop": "", "roll": "deg"}
+"""The unit of each of :data:`PATH_CHANNELS` (the f-number has none)."""
 LENS_FIELDS = ("fov", "focal_length", "hfov")
 """The ways a key gives its lens; at most one per key, the same for every key."""
 KEY_CHANNELS = ("fov", "focal_length", "hfov", "focus_distance", "focus_target", "dolly_zoom", "fstop", "roll")

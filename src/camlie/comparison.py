@@ -119,5 +119,10 @@ def _channel_numbers(spline: CameraSpline, path: CameraPath) -> dict[str, Any]:
     if not path.channels:
         return {}
     names = tuple(path.channels)
-    classes = channel_continuity(lambda t: np.column_stack([spline.channels(t)[name] for name in names]), spline.key_times)
+
+    def columns(times: np.ndarray) -> np.ndarray:  # every channel from one evaluation
+        values = spline.channels(times)
+        return np.column_stack([values[name] for name in names])
+
+    classes = channel_continuity(columns, spline.key_times)
     return {f"{name}_continuity": c for name, c in zip(names, classes)} | channel_metrics(path.times, path.channels)

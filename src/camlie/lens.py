@@ -13,7 +13,7 @@ Every lens is therefore ``tan(fov / 2) = c / f`` for one constant ``c`` (given t
 sensor), so camlie interpolates ``zoom = log tan(fov / 2)``: that is ``log c - log f``, the log of
 the focal length up to sign and a constant, whichever field the keys used, and any value maps back
 to a fov strictly between 0 and 180 degrees and a positive focal length (docs/math.md section 10.1).
-Geometry only: numpy, no camlie imports.
+Geometry only: numpy and camlie.choices (a leaf).
 """
 
 from __future__ import annotations

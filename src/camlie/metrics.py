@@ -272,15 +272,11 @@ def path_metrics(times: np.ndarray, poses: np.ndarray, length_scale: float | Non
     return PathMetrics(**out)
 
 
-CHANNEL_UNITS = {"fov": "deg", "focal_length": "mm", "focus_distance": "m", "fstop": "f-number", "roll": "deg"}
-"""The unit of each of a path's channels (:data:`camlie.path.CHANNELS`)."""
-
-
 def channel_metrics(times: np.ndarray, channels: Mapping[str, np.ndarray]) -> dict[str, float]:
     """Smoothness of a dense path's scalar channels (``{name: (N,)}``, the lens, focus, f-stop and
     roll), by the divided differences of :func:`path_metrics` placed at the midpoints: for each,
     ``{name}_rate_max`` (``max |dx/dt|``), ``{name}_acceleration_{rms,max}`` and ``{name}_jerk_{rms,max}``,
-    RMS weighted by the time each difference spans; units per second (:data:`CHANNEL_UNITS`)."""
+    RMS weighted by the time each difference spans; units per second (:data:`camlie.choices.CHANNEL_UNITS`)."""
     times = np.asarray(times, dtype=float)
     mid = 0.5 * (times[1:] + times[:-1])
     out: dict[str, float] = {}

@@ -295,7 +295,7 @@ class _Problem:
             yield part, (self.data[0][:, part], self.data[1][:, part], self.data[2][:, part])
 
     def errors(self, spline: GroupBSpline) -> np.ndarray:
-        """``e_k`` ``(6, N)``, the residuals of the poses from the spline (:meth:`Group.error`)."""
+        """``e_k`` ``(6, N)``, the residuals of the poses from the spline (:meth:`Group.error_soa`)."""
         g = spline.group
         return np.concatenate([g.error_soa(spline.poses(self.times[part]), data) for part, data in self.chunks()], -1)
 

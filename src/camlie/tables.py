@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from camlie.choices import CHANNEL_UNITS
+
 
 def as_json(value: Any) -> Any:
     """``value`` with numpy arrays and scalars made plain lists and numbers, tuples made lists and
@@ -69,9 +71,8 @@ JUMP_FIELDS: tuple[tuple[str, str, str], ...] = (
 """``(key, label, unit)`` of the :func:`~camlie.jumps.jump_summary` numbers shown in a comparison table."""
 
 
-_CHANNEL_UNITS = {"fov": "deg", "focal_length": "mm", "focus_distance": "m", "fstop": "", "roll": "deg"}
 CHANNEL_FIELDS: tuple[tuple[str, str, str], ...] = tuple(
-    row for name, unit in _CHANNEL_UNITS.items() for row in (
+    row for name, unit in CHANNEL_UNITS.items() for row in (
         (f"{name}_continuity", f"{name}: continuity at keys", ""),
         (f"{name}_rate_max", f"{name}: rate max", f"{unit or 1}/s"),
         (f"{name}_acceleration_rms", f"{name}: acceleration RMS", f"{unit or 1}/s^2"),

@@ -75,6 +75,8 @@ TRANSLATE = Rows("        %r: (%r, %r, %r),\n")
 """A ``double3`` time sample a line, ``code: (x, y, z),``, each number its shortest round-trip text."""
 ORIENT = Rows("        %r: (%r, %r, %r, %r),\n")
 """A ``quatd`` time sample a line, ``code: (w, x, y, z),``."""
+SAMPLE = Rows("        %r: %r,\n")
+"""A ``float`` time sample a line, ``code: value,`` (the value's slots are its float32 text)."""
 
 
 def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
@@ -109,7 +111,7 @@ def write(path: PathFrames, stream: BinaryIO, options: Options) -> None:
             stream.write(TRANSLATE.chunk(np.column_stack([codes, chunk.positions + 0.0])))
             orients.write(ORIENT.chunk(np.column_stack([codes, quaternions(chunk)[:, [3, 0, 1, 2]] + 0.0])))
             for name, values in lens.items():
-                attributes[name].add(codes.tolist(), values(chunk))
+                attributes[name].add(codes, values(chunk))
             lo += len(chunk)
             options.advance(len(chunk))
         stream.write(b"    }\n    quatd xformOp:orient.timeSamples = {\n")
@@ -130,11 +132,21 @@ class _FloatSamples:
         self.file, self.one = file, True
         self.first: str | None = None
 
-    def add(self, codes: list[float], values: np.ndarray) -> None:
-        texts = [_float32(v) for v in np.asarray(values, dtype=float).tolist()]
-        self.first = texts[0] if self.first is None and texts else self.first
-        self.one = self.one and all(text == self.first for text in texts)
-        self.file.write("".join(f"        {code!r}: {text},\n" for code, text in zip(codes, texts)).encode())
+    def add(self, codes: np.ndarray, values: np.ndarray) -> None:
+        """Time samples ``code: value,`` of a chunk: each distinct float32 value's shortest text made
+        once (``str(np.float32)``) and put in as slots beside the codes' (:class:`Rows`)."""
+        if not len(codes):
+            return
+        distinct, which = np.unique(np.asarray(values, dtype=float).astype(np.float32), return_inverse=True)
+        texts = [str(value).encode() for value in distinct]
+        self.first = texts[which[0]].decode() if self.first is None else self.first
+        self.one = self.one and len(texts) == 1 and texts[0].decode() == self.first
+        table = np.zeros((len(texts), max(map(len, texts))), dtype=np.uint8)  # NUL-padded, as Rows' slots
+        for row, text in zip(table, texts):
+            row[:len(text)] = np.frombuffer(text, dtype=np.uint8)
+        fields = SAMPLE.fields(np.column_stack([codes, np.zeros(len(codes))]))
+        fields[1] = np.ascontiguousarray(table[which.ravel()].T)
+        self.file.write(SAMPLE.joined(fields, len(codes)))
 
     def write(self, stream: BinaryIO, name: str, default: str) -> None:
         if self.one:

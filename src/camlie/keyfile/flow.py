@@ -25,6 +25,8 @@ import json
 import re
 from collections.abc import Callable
 
+from camlie.keyfile.plain import KEY_FIELDS
+
 _KEY = r"(?:[A-Za-z_$][A-Za-z0-9_$]*|\"[^\"\\\n]*\")"
 _LINE = re.compile(
     rf"(?P<blank> *(?:#.*)?)|(?P<item>(?P<indent> *)- +(?P<value>\S.*))|(?P<key>{_KEY}):(?: +(?P<flow>(?!#)\S.*)|(?: +#.*| *))")
@@ -39,8 +41,7 @@ _WORDS = re.compile(rf"(\"[^\"\\\n]*\"|{_NUMBER})|'([^'\"\\\n]*)'|(?<![^ ])#.*|(
 """The tokens of a flow value that JSON writes differently: strings and numbers (kept as they are,
 so that no word is looked for inside them), single-quoted strings, comments, bare words (not
 followed by a colon without a space, where YAML reads one longer word)."""
-_FIELDS = ("time", "fov", "hold", "focal_length", "hfov", "focus_distance", "focus_target", "dolly_zoom", "fstop", "roll", "sensor", "position", "quaternion", "euler", "rotvec", "look_at", "up", "extrinsic", "pose",
-           "rotation", "x", "y", "z", "w", "angles", "order", "degrees")
+_FIELDS = (*sorted(KEY_FIELDS), "x", "y", "z", "w", "angles", "order", "degrees")
 """The fields of a key: words :func:`_quick` quotes (as mapping keys) without looking for them."""
 _JSON_WORDS = {"true": "tag:yaml.org,2002:bool", "false": "tag:yaml.org,2002:bool", "null": "tag:yaml.org,2002:null"}
 _TEXT = "tag:yaml.org,2002:str"

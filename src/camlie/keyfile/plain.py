@@ -28,7 +28,7 @@ _MATRICES = {"extrinsic": 4, "pose": 4, "rotation": 3}
 _SCALARS = ("time", "fov", "hold", "focal_length", "hfov", "focus_distance", "fstop", "roll")
 _NAMES = {"ease_curve": EASE_CURVES, "interpolation": (*INTERPOLATIONS, "hold"), "overshoot": OVERSHOOTS}
 """The per-key fields that take a name, and the names (as :mod:`camlie.keyfile.schema` has them)."""
-_KEY_FIELDS = {*_SCALARS, "quaternion", "euler", "steady", "ease_in", "ease_out", *_NAMES, *_VECTORS, *_MATRICES}
+KEY_FIELDS = {*_SCALARS, "quaternion", "euler", "steady", "ease_in", "ease_out", *_NAMES, *_VECTORS, *_MATRICES}
 FOCUS_FIELDS = ("focus_distance", "focus_target")
 """The ways a key gives its focus; at most one per key (and the same on every key)."""
 _POSITIVE = ("focal_length", "focus_distance", "fstop")
@@ -101,7 +101,7 @@ def _keys(keys: list[Any]) -> list[SimpleNamespace]:
         plan = plans.get(names)
         if plan is None:
             plan = plans[names] = _plan(names)
-        fields: dict[str, Any] = dict.fromkeys(_KEY_FIELDS)
+        fields: dict[str, Any] = dict.fromkeys(KEY_FIELDS)
         for name, convert in plan:
             fields[name] = convert(key[name])
         hold = fields["hold"]
@@ -118,7 +118,7 @@ def _plan(names: tuple[str, ...]) -> tuple[tuple[str, Callable[[Any], Any]], ...
     with them is not plainly valid: one pose (a matrix, or a position with at most one orientation),
     and ``up`` only with ``look_at``."""
     given = set(names)
-    if not given <= _KEY_FIELDS:
+    if not given <= KEY_FIELDS:
         raise _Defer
     orientations = len(given & set(ORIENTATIONS))
     matrices = len(given & {"extrinsic", "pose"})

@@ -112,6 +112,7 @@ def page_data(spline: CameraSpline, grid: FrameTimes, keys: Keyframes, *, title:
     else:
         times = grid.between(0)
     path = spline(times).to_axes("opengl")
+    cuts = path.cut_frames()
     positions, quaternions = path.positions, path.quaternions
     at_keys = spline(spline.key_times).to_axes("opengl")
     extent_points = [positions, at_keys.positions]
@@ -142,8 +143,8 @@ def page_data(spline: CameraSpline, grid: FrameTimes, keys: Keyframes, *, title:
         "positions": positions.ravel().tolist(),
         "quaternions": quaternions.ravel().tolist(),
         "fov": None if path.fov is None else np.asarray(path.fov, dtype=float).tolist(),
-        "cuts": path.cut_frames().tolist(),
-        "between": between_error(spline, times, positions, quaternions, path.cut_frames()),
+        "cuts": cuts.tolist(),
+        "between": between_error(spline, times, positions, quaternions, cuts),
         "frusta": FRUSTA,
         "keys": {
             "times": spline.key_times.tolist(),
