@@ -338,20 +338,30 @@ def test_the_example_zooms_and_pulls_focus_and_size_sets_the_aspect(cli):
     assert [cell.strip() for cell in last.split("│")[-4:-1]] == ["85", "3.2", "4"], table  # focal length, focus, f-stop
 
 
+LENS_ONLY = ["focal_length", "focus_distance", "fstop"]
+DROPPED = {"csv": [], "json": [], "gltf": [], "glb": [], "usda": ["focal_length"], "usdc": ["focal_length"],
+           "colmap": LENS_ONLY, "nerfstudio": LENS_ONLY, "nerf": LENS_ONLY, "chan": LENS_ONLY,
+           "tum": ["fov", *LENS_ONLY], "kitti": ["fov", *LENS_ONLY], "npy": ["fov", *LENS_ONLY]}
+"""What each writer drops of a path with every channel (its roll is in the poses): written out here,
+not read from the format registry that the writers read."""
+
+
+def test_every_writer_is_in_the_table_of_drops():
+    assert set(DROPPED) == set(camlie.formats.WRITERS)
+
+
 @pytest.mark.parametrize("fmt", camlie.formats.WRITERS)
 def test_every_writer_says_which_channels_it_drops(tmp_path, fmt):
     import warnings
 
-    from camlie import formats
     from camlie.errors import CamlieNotice
-    from camlie.path import CHANNELS
 
     path = CameraSpline(keys(), curve="c2").sample(20)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         camlie.write(path, tmp_path / "out", format=fmt)
     notes = [str(w.message) for w in caught if issubclass(w.category, CamlieNotice) and "holds no" in str(w.message)]
-    dropped = [name for name in CHANNELS if name not in formats.get(fmt).channels and name != "roll"]
+    dropped = DROPPED[fmt]
     assert len(notes) == (1 if dropped else 0), notes
     if dropped:
         named = notes[0].split("holds no ")[1].split(":")[0].replace(" and ", ", ").split(", ")
