@@ -322,17 +322,16 @@ def channel_continuity(evaluate: Callable[[np.ndarray], np.ndarray], key_times: 
     At each key, :func:`one_sided_derivatives` at ``h`` (:data:`H_FRACTION` of the shortest leg) and
     ``h / refine``: a jump of the velocity (or the acceleration) that keeps more than ``threshold`` of
     its size is real, as in :func:`classify_jumps`, when the refined one is above the stencil's
-    rounding floor (:data:`NOISE_ULPS` ``eps |x|_max`` times ``29/6 / h`` and ``10 / h^2``)."""
+    rounding floor (:data:`NOISE_ULPS` ``eps |x|_max`` times :data:`_WEIGHT_V` ``/ h`` and :data:`_WEIGHT_A` ``/ h^2``)."""
     times = np.asarray(key_times, dtype=float)[1:-1]
     if len(times) == 0:
         return []
     h = H_FRACTION * float(np.min(np.diff(key_times)))
-    offsets = np.arange(-3, 4)
     steps = np.array([h, h / refine])
-    values = evaluate((times[None, :, None] + steps[:, None, None] * offsets).ravel())
+    values = evaluate((times[None, :, None] + steps[:, None, None] * _OFFSETS).ravel())
     values = np.asarray(values, dtype=float).reshape(2, len(times), 7, -1)
     vm, vp, am, ap = one_sided_derivatives(values - values[:, :, 3:4], steps[:, None])
-    noise = NOISE_ULPS * np.finfo(float).eps * np.abs(values).max(axis=(0, 1, 2))
+    noise = NOISE_ULPS * EPS * np.abs(values).max(axis=(0, 1, 2))
     velocity, acceleration = np.abs(vp - vm), np.abs(ap - am)
 
     def jumps(jump: np.ndarray, floor: np.ndarray) -> np.ndarray:
@@ -340,8 +339,8 @@ def channel_continuity(evaluate: Callable[[np.ndarray], np.ndarray], key_times: 
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.any((fine > floor) & (fine > threshold * coarse), axis=0)
 
-    c0 = jumps(velocity, noise * 29.0 / 6.0 / steps[1])
-    c1 = jumps(acceleration, noise * 10.0 / steps[1] ** 2)
+    c0 = jumps(velocity, noise * _WEIGHT_V / steps[1])
+    c1 = jumps(acceleration, noise * _WEIGHT_A / steps[1] ** 2)
     return ["C0" if v else "C1" if a else "C2" for v, a in zip(c0, c1)]
 
 
