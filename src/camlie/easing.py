@@ -35,7 +35,7 @@ import numpy as np
 
 from camlie.choices import EASE_CURVES
 from camlie.errors import CamlieWarning, InputError, Problem
-from camlie.timing import locate
+from camlie.timing import ease, ease_rates, locate
 
 
 def _ramps(x: np.ndarray, kind: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -78,10 +78,10 @@ class LegClocks:
         i_a, r_a, d_a = _side(u, a, self.start_ramp[leg])
         i_b, r_b, d_b = _side(1 - u, b, self.end_ramp[leg])
         c = (a + b) / 2
-        u2 = u * u
-        w = i_a + (1 - b / 2) - i_b - u + c * u2 * u * (u * (6 * u - 15) + 10)
-        dw = r_a + r_b - 1 + c * 30 * u2 * (1 - u) ** 2
-        ddw = d_a - d_b + c * 60 * u * (1 - u) * (1 - 2 * u)
+        bump, slope = ease_rates(u, 0.0, 1.0, "smoother")  # B and B': the smoother ease's rates; S is the ease
+        w = i_a + (1 - b / 2) - i_b - u + c * ease(u, 0.0, 1.0, "smoother")
+        dw = r_a + r_b - 1 + c * bump
+        ddw = d_a - d_b + c * slope
         step = self.steps[leg]
         w = np.where(step, 0.0, np.clip(w, 0.0, 1.0))
         w[u == 0.0], w[u == 1.0] = 0.0, 1.0  # the knots exactly
