@@ -31,7 +31,6 @@ from functools import cached_property
 
 import numpy as np
 
-from camlie.choices import LENS_FIELDS
 from camlie.curves import Shape
 from camlie.keyframes import Keyframes
 from camlie.timing import locate
@@ -259,7 +258,7 @@ class KeyChannels:
 
         self.aspect = aspect
         self.sensor = keys.sensor or lens.DEFAULT_SENSOR
-        self.lens_kind = next((name for name in LENS_FIELDS if getattr(keys, name) is not None), None)
+        self.lens_kind = keys.lens_kind
         given: dict[str, np.ndarray] = {}
         if self.lens_kind is not None:
             given["zoom"] = lens.zoom_of(self.lens_kind, getattr(keys, self.lens_kind), aspect, self.sensor[0])

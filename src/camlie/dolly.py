@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from camlie.keyframes import Keyframes, depths_in_front, dolly_follows
-from camlie.choices import LENS_FIELDS
 from camlie.lens import DEFAULT_SENSOR, depths, lens_of_zoom, zoom_of
 
 
@@ -55,7 +54,8 @@ def fit_dolly(keys: Keyframes, poses: np.ndarray, aspect: float) -> tuple[dict[s
     if not follows.any():
         return None
     assert keys.dolly_zoom is not None  # follows is all False without one
-    kind = next(name for name in LENS_FIELDS if getattr(keys, name) is not None)  # Keyframes needs a lens with a dolly zoom
+    kind = keys.lens_kind
+    assert kind is not None  # Keyframes needs a lens with a dolly zoom
     width = (keys.sensor or DEFAULT_SENSOR)[0]
     subjects = keys.dolly_zoom
     given = ~np.isnan(subjects[:, 0])

@@ -215,6 +215,11 @@ class Keyframes:
         """World-to-camera matrices ``(K, 4, 4)``, the inverse poses."""
         return se3.inverse(self.poses)
 
+    @property
+    def lens_kind(self) -> str | None:
+        """The field the keys give their lens by (one of :data:`~camlie.choices.LENS_FIELDS`), or ``None``."""
+        return next((name for name in LENS_FIELDS if getattr(self, name) is not None), None)
+
     def vertical_fovs(self, aspect: float | None = None) -> np.ndarray | None:
         """The keys' lens (``fov``, ``focal_length`` on the ``sensor`` or ``hfov``) as vertical
         degrees ``(K,)`` for images of ``aspect`` (width / height; default the keys' ``size``, else
@@ -222,7 +227,7 @@ class Keyframes:
         from camlie.lens import DEFAULT_SENSOR, fov_of_zoom, zoom_of
         from camlie.pinhole import DEFAULT_SIZE
 
-        kind = next((name for name in LENS_FIELDS if getattr(self, name) is not None), None)
+        kind = self.lens_kind
         if kind is None:
             return None
         width, height = self.size or DEFAULT_SIZE
